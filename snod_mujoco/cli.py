@@ -1,0 +1,67 @@
+"""The `snod` command: argparse front end, no logic of its own.
+
+    snod run [SCENARIO] [--controller snod|nod|goal] [--seed N] [--duration S]
+             [--save FILE.rrd] [--metrics FILE.json] [--no-record]
+    snod list
+    snod figures [--out DIR]
+
+Bad input prints one line `error: <file>: <field>: <what is wrong>` and exits with 2.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from collections.abc import Sequence
+
+from snod_mujoco.errors import InputError, SimulationError
+
+
+def _parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="snod", description=__doc__.splitlines()[0])
+    sub = p.add_subparsers(dest="command", required=True)
+
+    run = sub.add_parser("run", help="run a scenario headless")
+    run.add_argument("scenario", nargs="?", default=None, help="name from `snod list` or a TOML path")
+    run.add_argument("--controller", choices=("snod", "nod", "goal"), default=None)
+    run.add_argument("--seed", type=int, default=None)
+    run.add_argument("--duration", type=float, default=None, help="simulated time [s]")
+    run.add_argument("--save", default=None, metavar="FILE.rrd", help="Rerun recording path")
+    run.add_argument("--metrics", default=None, metavar="FILE.json", help="metrics JSON path")
+    run.add_argument("--no-record", action="store_true", help="write no Rerun recording")
+
+    sub.add_parser("list", help="list the scenarios that ship")
+
+    fig = sub.add_parser("figures", help="write the paper's analysis figures as PNG files")
+    fig.add_argument("--out", default="figures", help="output directory")
+    return p
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    args = _parser().parse_args(argv)
+    try:
+        if args.command == "figures":
+            from snod_mujoco.figures import write_figures
+
+            for path in write_figures(args.out):
+                print(path)
+            return 0
+        if args.command == "list":
+            from snod_mujoco.config import list_scenarios
+
+            for name, description in list_scenarios():
+                print(f"{name:16s} {description}")
+            return 0
+        from snod_mujoco.runner import run_from_cli
+
+        return run_from_cli(args)
+    except InputError as err:
+        print(f"error: {err}", file=sys.stderr)
+        return 2
+    except SimulationError as err:
+        print(f"error: simulation failed: {err}", file=sys.stderr)
+        return 1
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
