@@ -22,7 +22,9 @@ def _parser() -> argparse.ArgumentParser:
     sub = p.add_subparsers(dest="command", required=True)
 
     run = sub.add_parser("run", help="run a scenario headless")
-    run.add_argument("scenario", nargs="?", default=None, help="name from `snod list` or a TOML path")
+    run.add_argument(
+        "scenario", nargs="?", default=None, help="a name from `snod list` or a .toml path"
+    )
     run.add_argument("--controller", choices=("snod", "nod", "goal"), default=None)
     run.add_argument("--seed", type=int, default=None)
     run.add_argument("--duration", type=float, default=None, help="simulated time [s]")

@@ -1,0 +1,256 @@
+"""Scenarios: TOML files validated into frozen dataclasses.
+
+A scenario file (see `scenarios/*.toml`) has top-level keys `description`, `world`, `duration`,
+`seed`, `controller`, and tables `[physics]`, `[controller_params]`, `[network]`, `[[robots]]`,
+`[[humans]]`. Each table maps keyword for keyword onto the dataclass of the module that owns it
+(`control.ControllerParams`, `control.NetworkParams`, `scene.RobotPlacement`, the scripts of
+`humans`), so a field's name in TOML is its name in code. Any problem (malformed TOML, an unknown
+field, a wrong type, a value out of range, a missing required field) raises `InputError` naming the
+file and the field, e.g. `scenarios/x.toml: robots[1].goal: missing required field`.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import tomllib
+import types
+import typing
+from collections.abc import Mapping
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from snod_mujoco import humans as humans_mod
+from snod_mujoco.control import CONTROLLERS, ControllerParams, NetworkParams
+from snod_mujoco.errors import InputError
+from snod_mujoco.params import check_ranges, param, range_problem
+from snod_mujoco.scene import WORLDS, RobotPlacement
+
+SCENARIO_DIR = Path(__file__).resolve().parent.parent / "scenarios"
+DEFAULT_SCENARIO = "sharp_turn"
+
+# `type = "..."` of a [[humans]] entry -> the script class in `humans`.
+HUMAN_TYPES: dict[str, type] = {
+    "waypoints": humans_mod.WaypointWalker,
+    "walker": humans_mod.ConstantVelocityWalker,
+}
+
+
+@dataclass(frozen=True)
+class Physics:
+    """Physics step and control period; the control period is a whole number of steps."""
+
+    timestep: float = param(0.002, gt=0, le=0.01)  # [s]
+    control_period: float = param(0.02, gt=0, le=0.5)  # [s]
+
+    def __post_init__(self) -> None:
+        check_ranges(self)
+        ratio = self.control_period / self.timestep
+        if abs(ratio - round(ratio)) > 1e-9 * ratio or round(ratio) < 1:
+            raise ValueError(
+                f"control_period: {self.control_period} s is not a whole multiple of "
+                f"physics.timestep {self.timestep} s"
+            )
+
+    @property
+    def substeps(self) -> int:
+        """Physics steps per control period."""
+        return round(self.control_period / self.timestep)
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """Everything one run needs, validated."""
+
+    name: str
+    description: str
+    world: str
+    duration: float  # [s]
+    seed: int
+    controller: str
+    physics: Physics
+    controller_params: ControllerParams
+    network: NetworkParams
+    robots: tuple[RobotPlacement, ...]
+    humans: tuple[Any, ...]
+    source: str = ""
+
+
+_TOP_LEVEL = {
+    "description": str,
+    "world": str,
+    "duration": float,
+    "seed": int,
+    "controller": str,
+    "physics": Physics,
+    "controller_params": ControllerParams,
+    "network": NetworkParams,
+    "robots": tuple[RobotPlacement, ...],
+    "humans": list,
+}
+
+
+def _type_name(tp: Any) -> str:
+    return getattr(tp, "__name__", str(tp))
+
+
+def _coerce(value: Any, tp: Any, file: str, where: str) -> Any:
+    """Check `value` (parsed TOML) against the annotation `tp` and convert lists to tuples."""
+    origin = typing.get_origin(tp)
+    if origin in (typing.Union, types.UnionType):
+        options = [a for a in typing.get_args(tp) if a is not type(None)]
+        return _coerce(value, options[0], file, where)
+    if dataclasses.is_dataclass(tp):
+        if not isinstance(value, Mapping):
+            raise InputError(file, where, f"expected a table, got {type(value).__name__}")
+        return _build(tp, value, file, where)
+    if origin is tuple:
+        args = typing.get_args(tp)
+        if not isinstance(value, list | tuple):
+            raise InputError(file, where, f"expected an array, got {type(value).__name__}")
+        if len(args) == 2 and args[1] is Ellipsis:
+            return tuple(_coerce(v, args[0], file, f"{where}[{i}]") for i, v in enumerate(value))
+        if len(value) != len(args):
+            raise InputError(file, where, f"expected {len(args)} numbers, got {len(value)}")
+        return tuple(
+            _coerce(v, a, file, f"{where}[{i}]")
+            for i, (v, a) in enumerate(zip(value, args, strict=True))
+        )
+    if tp is float:
+        if isinstance(value, bool) or not isinstance(value, int | float):
+            raise InputError(file, where, f"expected a number, got {type(value).__name__}")
+        if not math.isfinite(value):
+            raise InputError(file, where, f"{value!r} is not a finite number")
+        return float(value)
+    if tp is int:
+        if isinstance(value, bool) or not isinstance(value, int):
+            raise InputError(file, where, f"expected an integer, got {type(value).__name__}")
+        return value
+    if tp in (str, bool):
+        if not isinstance(value, tp):
+            raise InputError(file, where, f"expected {_type_name(tp)}, got {type(value).__name__}")
+        return value
+    return value
+
+
+def _build(cls: type, table: Mapping[str, Any], file: str, where: str) -> Any:
+    """Build dataclass `cls` from a TOML table, naming the field of any problem."""
+    hints = typing.get_type_hints(cls)
+    fields = {f.name: f for f in dataclasses.fields(cls) if f.init}
+    prefix = f"{where}." if where else ""
+    for key in table:
+        if key not in fields:
+            valid = ", ".join(sorted(fields))
+            raise InputError(file, f"{prefix}{key}", f"unknown field (valid: {valid})")
+    kwargs = {}
+    for name, f in fields.items():
+        if name in table:
+            value = _coerce(table[name], hints[name], file, prefix + name)
+            problem = range_problem(value, f.metadata)
+            if problem is not None:
+                raise InputError(file, prefix + name, problem)
+            kwargs[name] = value
+        elif f.default is dataclasses.MISSING and f.default_factory is dataclasses.MISSING:
+            raise InputError(file, prefix + name, "missing required field")
+    try:
+        return cls(**kwargs)
+    except (ValueError, TypeError) as err:
+        # __post_init__ checks say "field: problem"; keep the field in the path.
+        msg = str(err)
+        head, sep, rest = msg.partition(": ")
+        if sep and head in fields:
+            raise InputError(file, prefix + head, rest) from None
+        raise InputError(file, where or "scenario", msg) from None
+
+
+def _human(entry: Any, file: str, where: str) -> Any:
+    if not isinstance(entry, Mapping):
+        raise InputError(file, where, "expected a table")
+    kind = entry.get("type")
+    if kind not in HUMAN_TYPES:
+        valid = ", ".join(repr(k) for k in HUMAN_TYPES)
+        raise InputError(file, f"{where}.type", f"{kind!r} is not one of {valid}")
+    rest = {k: v for k, v in entry.items() if k != "type"}
+    return _build(HUMAN_TYPES[kind], rest, file, where)
+
+
+def parse_scenario(data: Mapping[str, Any], file: str, name: str) -> Scenario:
+    """Validate a parsed TOML document into a Scenario."""
+    for key in data:
+        if key not in _TOP_LEVEL:
+            valid = ", ".join(sorted(_TOP_LEVEL))
+            raise InputError(file, key, f"unknown field (valid: {valid})")
+    for key in ("world", "duration", "robots"):
+        if key not in data:
+            raise InputError(file, key, "missing required field")
+    world = _coerce(data["world"], str, file, "world")
+    if world not in WORLDS:
+        raise InputError(file, "world", f"unknown world {world!r} (valid: {', '.join(WORLDS)})")
+    duration = _coerce(data["duration"], float, file, "duration")
+    if duration <= 0:
+        raise InputError(file, "duration", f"{duration!r} is out of range: must be > 0")
+    seed = _coerce(data.get("seed", 0), int, file, "seed")
+    controller = _coerce(data.get("controller", "snod"), str, file, "controller")
+    if controller not in CONTROLLERS:
+        raise InputError(file, "controller", f"{controller!r} is not one of {CONTROLLERS}")
+    robots = _coerce(data["robots"], tuple[RobotPlacement, ...], file, "robots")
+    if not robots:
+        raise InputError(file, "robots", "a scenario needs at least one robot")
+    humans_raw = data.get("humans", [])
+    if not isinstance(humans_raw, list):
+        raise InputError(file, "humans", "expected an array of tables [[humans]]")
+    return Scenario(
+        name=name,
+        description=_coerce(data.get("description", ""), str, file, "description"),
+        world=world,
+        duration=duration,
+        seed=seed,
+        controller=controller,
+        physics=_coerce(data.get("physics", {}), Physics, file, "physics"),
+        controller_params=_coerce(
+            data.get("controller_params", {}), ControllerParams, file, "controller_params"
+        ),
+        network=_coerce(data.get("network", {}), NetworkParams, file, "network"),
+        robots=robots,
+        humans=tuple(_human(h, file, f"humans[{i}]") for i, h in enumerate(humans_raw)),
+        source=file,
+    )
+
+
+def scenario_names() -> list[str]:
+    """Names of the scenarios that ship, sorted."""
+    return sorted(p.stem for p in SCENARIO_DIR.glob("*.toml"))
+
+
+def resolve(scenario: str | None) -> Path:
+    """The TOML file for a shipped scenario name or a path; InputError if there is none."""
+    name = scenario or DEFAULT_SCENARIO
+    path = Path(name)
+    if path.suffix == ".toml" or path.exists():
+        if not path.is_file():
+            raise InputError(name, "scenario", "no such file")
+        return path
+    shipped = SCENARIO_DIR / f"{name}.toml"
+    if not shipped.is_file():
+        valid = ", ".join(scenario_names())
+        raise InputError(name, "scenario", f"unknown scenario (valid: {valid})")
+    return shipped
+
+
+def load_scenario(scenario: str | None = None) -> Scenario:
+    """Load and validate a shipped scenario by name, or a TOML file by path."""
+    path = resolve(scenario)
+    file = str(path)
+    try:
+        data = tomllib.loads(path.read_text(encoding="utf-8"))
+    except tomllib.TOMLDecodeError as err:
+        raise InputError(file, "toml", f"malformed TOML: {err}") from None
+    except (OSError, UnicodeDecodeError) as err:
+        raise InputError(file, "file", f"cannot read: {err}") from None
+    return parse_scenario(data, file, path.stem)
+
+
+def list_scenarios() -> list[tuple[str, str]]:
+    """(name, one-line description) of every shipped scenario."""
+    return [(name, load_scenario(name).description) for name in scenario_names()]

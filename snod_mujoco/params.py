@@ -1,0 +1,58 @@
+"""Declaring parameters with their valid ranges, and checking them.
+
+A parameter dataclass declares each field with `param(default, gt=..., ge=..., le=...)`; the range
+lives beside the default, so the TOML loader (`config.py`) can reject an out-of-range value with the
+field's name, and `check_ranges` lets code that builds the dataclass directly get the same checks.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from typing import Any
+
+
+def param(
+    default: Any = dataclasses.MISSING,
+    *,
+    gt: float | None = None,
+    ge: float | None = None,
+    lt: float | None = None,
+    le: float | None = None,
+    choices: tuple[str, ...] | None = None,
+) -> Any:
+    """A dataclass field with a default and an allowed range (bounds on numbers, or choices)."""
+    meta = {"gt": gt, "ge": ge, "lt": lt, "le": le, "choices": choices}
+    metadata = {k: v for k, v in meta.items() if v is not None}
+    return dataclasses.field(default=default, metadata=metadata)
+
+
+def range_problem(value: Any, metadata: Any) -> str | None:
+    """What is wrong with `value` under a field's range metadata, or None when it is valid."""
+    choices = metadata.get("choices")
+    if choices is not None and value not in choices:
+        return f"{value!r} is not one of {', '.join(repr(c) for c in choices)}"
+    numbers = value if isinstance(value, tuple) else (value,)
+    for x in numbers:
+        if not isinstance(x, int | float) or isinstance(x, bool):
+            continue
+        if not math.isfinite(x):
+            return f"{x!r} is not a finite number"
+        for key, ok, word in (
+            ("gt", lambda b, x=x: x > b, ">"),
+            ("ge", lambda b, x=x: x >= b, ">="),
+            ("lt", lambda b, x=x: x < b, "<"),
+            ("le", lambda b, x=x: x <= b, "<="),
+        ):
+            bound = metadata.get(key)
+            if bound is not None and not ok(bound):
+                return f"{x!r} is out of range: must be {word} {bound}"
+    return None
+
+
+def check_ranges(obj: Any) -> None:
+    """Raise ValueError naming the first field of a parameter dataclass that is out of range."""
+    for f in dataclasses.fields(obj):
+        problem = range_problem(getattr(obj, f.name), f.metadata)
+        if problem is not None:
+            raise ValueError(f"{f.name}: {problem}")

@@ -1,0 +1,60 @@
+"""`snod run` end to end: resolve the scenario, run it, write metrics and the recording.
+
+Everything that can be rejected (scenario, flags, output paths) is validated before any file is
+opened, so bad input leaves nothing behind.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+from pathlib import Path
+
+from snod_mujoco.config import load_scenario
+from snod_mujoco.errors import InputError
+from snod_mujoco.metrics import summary_table, write_json_atomic
+from snod_mujoco.sim import run
+
+RUNS_DIR = Path("runs")
+
+
+def _output_path(flag: str, value: str, suffix: str) -> Path:
+    path = Path(value)
+    if path.suffix != suffix:
+        raise InputError(value, flag, f"the file name must end in {suffix}")
+    if path.is_dir():
+        raise InputError(value, flag, "is a directory")
+    parent = path.parent
+    while not parent.exists():
+        parent = parent.parent
+    if not parent.is_dir():
+        raise InputError(value, flag, f"{parent} is not a directory")
+    return path
+
+
+def run_from_cli(args: argparse.Namespace) -> int:
+    """Run `snod run` with parsed arguments; returns the exit status."""
+    scenario = load_scenario(args.scenario)
+    controller = args.controller or scenario.controller
+    seed = scenario.seed if args.seed is None else args.seed
+    if args.duration is not None and not (math.isfinite(args.duration) and args.duration > 0):
+        raise InputError("--duration", "duration", f"{args.duration!r} must be > 0")
+    metrics_path = _output_path("--metrics", args.metrics, ".json") if args.metrics else None
+    if args.no_record and args.save:
+        raise InputError("--save", "save", "cannot be combined with --no-record")
+    save = None
+    if not args.no_record:
+        default = RUNS_DIR / f"{scenario.name}_{controller}_seed{seed}.rrd"
+        save = _output_path("--save", args.save or str(default), ".rrd")
+
+    if save is not None:
+        save.parent.mkdir(parents=True, exist_ok=True)
+    result = run(scenario, controller=controller, seed=seed, duration=args.duration, save=save)
+    if metrics_path is not None:
+        write_json_atomic(metrics_path, result.metrics)
+    print(summary_table(result.metrics))
+    if metrics_path is not None:
+        print(f"metrics: {metrics_path}")
+    if save is not None:
+        print(f"replay:  rerun {save}")
+    return 0
