@@ -88,11 +88,16 @@ def snod_rhs(
     NOD is the special case Kus = 0 with us = 0. tau_z, tau_us in [s].
     Returns (dz/dt, dus/dt) [1/s].
     """
-    z = np.asarray(z, dtype=float)
-    us = np.asarray(us, dtype=float)
     A = np.asarray(A, dtype=float)
     if A.ndim == 0:
         A = A.reshape(1, 1)
+    z = np.asarray(z, dtype=float)
+    us = np.asarray(us, dtype=float)
+    return _rhs(z, us, A, u, Ku, Kus, d, tau_z, tau_us, b, h)
+
+
+def _rhs(z, us, A, u, Ku, Kus, d, tau_z, tau_us, b, h):
+    """`snod_rhs` on arrays already converted: the inner loop calls this directly."""
     zz = z * z
     gain = u - us + Ku * zz
     dz = (np.tanh(gain * _coupling(A, z, h) + b) - d * z) / tau_z
@@ -108,11 +113,21 @@ def rk4_step(
     z, us: (..., N); dt: step [s]; params: the keyword arguments of `snod_rhs`.
     Returns the new (z, us).
     """
-    k1z, k1u = snod_rhs(z, us, **params)
+    A = np.asarray(params.pop("A"), dtype=float)
+    if A.ndim == 0:
+        A = A.reshape(1, 1)
+    p = {"d": 1.0, "tau_z": 1.0, "tau_us": 10.0, "b": 0.0, "h": 0.0, **params}
+    args = (A, p["u"], p["Ku"], p["Kus"], p["d"], p["tau_z"], p["tau_us"], p["b"], p["h"])
+    return _rk4(np.asarray(z, dtype=float), np.asarray(us, dtype=float), dt, args)
+
+
+def _rk4(z: np.ndarray, us: np.ndarray, dt: float, args: tuple) -> tuple[np.ndarray, np.ndarray]:
+    """RK4 on converted arrays; args = (A, u, Ku, Kus, d, tau_z, tau_us, b, h)."""
+    k1z, k1u = _rhs(z, us, *args)
     hdt = 0.5 * dt
-    k2z, k2u = snod_rhs(z + hdt * k1z, us + hdt * k1u, **params)
-    k3z, k3u = snod_rhs(z + hdt * k2z, us + hdt * k2u, **params)
-    k4z, k4u = snod_rhs(z + dt * k3z, us + dt * k3u, **params)
+    k2z, k2u = _rhs(z + hdt * k1z, us + hdt * k1u, *args)
+    k3z, k3u = _rhs(z + hdt * k2z, us + hdt * k2u, *args)
+    k4z, k4u = _rhs(z + dt * k3z, us + dt * k3u, *args)
     sixth = dt / 6.0
     z_new = z + sixth * (k1z + 2.0 * (k2z + k3z) + k4z)
     us_new = us + sixth * (k1u + 2.0 * (k2u + k3u) + k4u)
@@ -323,8 +338,8 @@ def simulate(
     batch = shape[0]
     z = np.broadcast_to(np.asarray(z0, dtype=float), shape).copy()
     us = np.broadcast_to(np.asarray(us0, dtype=float), shape).copy()
-    params = {k: np.asarray(v, dtype=float) for k, v in consts.items()}
-    sig = params.pop("sigma")
+    P = {k: np.asarray(v, dtype=float) for k, v in consts.items()}
+    sig = P.pop("sigma")
     noisy = bool(np.any(sig != 0.0))
     # Zero inputs stay Python scalars: `_coupling` then skips the addition of h.
     varying = [k for k, v in timed.items() if callable(v)]
@@ -338,22 +353,25 @@ def simulate(
     z_rec[0], us_rec[0] = z, us
     if noisy:
         gens = [np.random.default_rng(s) for s in _seeds(seed, batch)]
-        noise_scale = np.broadcast_to(sig / params["tau_z"] * math.sqrt(dt), shape)
+        noise_scale = np.broadcast_to(sig / P["tau_z"] * math.sqrt(dt), shape)
         block = np.empty((0, *shape))
     for k in range(n_steps):
         t = k * dt  # multiply, not accumulate, so t_k is exact for any k
-        for key in varying:
-            fixed[key] = np.asarray(timed[key](t), dtype=float)  # type: ignore[operator]
+        if varying or k == 0:
+            for key in varying:
+                fixed[key] = np.asarray(timed[key](t), dtype=float)  # type: ignore[operator]
+            args = (A, fixed["u"], P["Ku"], P["Kus"], P["d"], P["tau_z"], P["tau_us"])
+            args = (*args, fixed["b"], fixed["h"])
         if noisy:
             j = k % _NOISE_CHUNK
             if j == 0:
                 m = min(_NOISE_CHUNK, n_steps - k)
                 block = np.stack([g.standard_normal((m, n)) for g in gens], axis=1)
-            fz, fus = snod_rhs(z, us, A=A, **fixed, **params)
+            fz, fus = _rhs(z, us, *args)
             z = z + fz * dt + noise_scale * block[j]
             us = us + fus * dt
         else:
-            z, us = rk4_step(z, us, dt, A=A, **fixed, **params)
+            z, us = _rk4(z, us, dt, args)
         if (k + 1) % record_every == 0:
             i = (k + 1) // record_every
             z_rec[i], us_rec[i] = z, us
