@@ -1,0 +1,640 @@
+"""Rerun recording of a run (`.rrd`): the only module of the package that imports rerun.
+
+A `Recording` observes a run and never changes it. It logs the compiled MuJoCo model's geometry
+once (static), buffers one row per control step in numpy, and writes the buffers with
+`send_columns` every `flush_every` steps and on `close()`, because one `rec.log` call costs
+25-50 us (DESIGN.md sec. 7), far more than a physics step. Replay with `rerun FILE.rrd`.
+
+Entity layout (the world is Z-up, lengths in [m], timeline `sim_time` in [s]):
+
+    world/env/<geom>                      floor, walls, obstacles: static geoms, world frame
+    world/robots/<robot>/<body>           pose over time (Transform3D from xpos / xquat)
+    world/robots/<robot>/<body>/<geom>    the body's geoms in the body frame, static
+    world/humans/<human>/<body>[/<geom>]  the same for the scripted human movers
+    world/objects/<body>[/<geom>]         any other moving body
+    world/goals                           one labelled marker per robot goal, static
+    world/trajectories/<name>             path: one line segment per control step
+    world/events/spikes/<robot>           marker where the robot's opinion spiked (decided)
+    world/events/collisions               marker where a contact began (red, larger)
+    opinion/z/<robot>                     opinion z (left > 0, right < 0)
+    opinion/spikes/<robot>                spike onsets as points on the z plot
+    opinion/u_s/<robot>                   slow regulator u_s
+    attention/u/<robot>                   attention u
+    attention/gain/<robot>                effective gain u - u_s + Ku z^2
+    events/log                            text: "robot1: spike down at 6.20 s", collisions
+
+Each robot has one colour, used for its chassis, path, goal, spike markers and plot lines.
+Geoms drawn are the ones MuJoCo's viewer shows by default (groups 0-2, not transparent), so a
+model's collision-only geoms (group 3) do not hide its visual ones; a body with nothing else
+visible is drawn from its other geoms. Height-field and SDF geoms are not drawn.
+
+The default blueprint puts a 3D scene view (slightly oblique top view, paths and event markers
+accumulating up to the time cursor) beside time-series panels of z, u_s, u and the gain, and
+the event log.
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+from typing import Any
+
+import mujoco
+import numpy as np
+import rerun as rr
+import rerun.blueprint as rrb
+
+from snod_mujoco.errors import InputError
+
+TIMELINE = "sim_time"
+# Okabe-Ito colour-blind-safe palette: distinct for up to 7 robots, then it repeats.
+ROBOT_COLORS = np.array(
+    [
+        [0, 114, 178],
+        [213, 94, 0],
+        [0, 158, 115],
+        [204, 121, 167],
+        [230, 159, 0],
+        [86, 180, 233],
+        [240, 228, 66],
+    ],
+    dtype=np.uint8,
+)
+HUMAN_PATH_COLOR = np.array([90, 90, 90], dtype=np.uint8)
+COLLISION_COLOR = np.array([220, 20, 60], dtype=np.uint8)
+PATH_HEIGHT = 0.01  # [m] paths and markers float just above the floor so they stay visible
+_MJ_VIEWER_GROUPS = 3  # MuJoCo's viewer shows geom groups 0, 1, 2 by default
+
+
+def robot_color(i: int) -> np.ndarray:
+    """The RGB colour (uint8) of robot i, shared by the 3D view and the plots."""
+    return ROBOT_COLORS[i % len(ROBOT_COLORS)]
+
+
+def _name(model: mujoco.MjModel, obj: mujoco.mjtObj, i: int, fallback: str) -> str:
+    return mujoco.mj_id2name(model, obj, i) or f"{fallback}{i}"
+
+
+def _part(name: str) -> str:
+    """One entity-path part: MJCF names may contain '/', which rerun would read as nesting."""
+    return rr.escape_entity_path_part(name)
+
+
+def _rgba(model: mujoco.MjModel, g: int) -> np.ndarray:
+    mat = model.geom_matid[g]
+    rgba = model.mat_rgba[mat] if mat >= 0 else model.geom_rgba[g]
+    return np.round(np.clip(rgba, 0.0, 1.0) * 255).astype(np.uint8)
+
+
+def _geom_archetype(
+    model: mujoco.MjModel,
+    g: int,
+    pos: np.ndarray,
+    quat_wxyz: np.ndarray,
+    color: np.ndarray,
+    plane_half: float,
+    label: str | None,
+) -> Any:
+    """Rerun archetype for geom g placed at pos [m] / quat (wxyz) in its parent frame."""
+    gt = model.geom_type[g]
+    size = model.geom_size[g]
+    quat = rr.Quaternion(xyzw=[quat_wxyz[1], quat_wxyz[2], quat_wxyz[3], quat_wxyz[0]])
+    extra: dict[str, Any] = {"colors": [color]}
+    if label is not None:
+        extra.update(labels=[label], show_labels=True)
+    if gt == mujoco.mjtGeom.mjGEOM_BOX:
+        return rr.Boxes3D(
+            half_sizes=[size], centers=[pos], quaternions=[quat], fill_mode="solid", **extra
+        )
+    if gt == mujoco.mjtGeom.mjGEOM_PLANE:
+        # A zero plane size means infinite in MuJoCo; draw it as far as the scene reaches.
+        hx = size[0] if size[0] > 0 else plane_half
+        hy = size[1] if size[1] > 0 else plane_half
+        # Thin slab whose top face is the plane (z = 0 in the plane frame).
+        thick = 0.002
+        center = pos + _rotate(quat_wxyz, np.array([0.0, 0.0, -thick]))
+        return rr.Boxes3D(
+            half_sizes=[[hx, hy, thick]],
+            centers=[center],
+            quaternions=[quat],
+            fill_mode="solid",
+            **extra,
+        )
+    if gt == mujoco.mjtGeom.mjGEOM_SPHERE:
+        return rr.Ellipsoids3D(
+            half_sizes=[[size[0]] * 3],
+            centers=[pos],
+            quaternions=[quat],
+            fill_mode="solid",
+            **extra,
+        )
+    if gt == mujoco.mjtGeom.mjGEOM_ELLIPSOID:
+        return rr.Ellipsoids3D(
+            half_sizes=[size], centers=[pos], quaternions=[quat], fill_mode="solid", **extra
+        )
+    if gt == mujoco.mjtGeom.mjGEOM_CYLINDER:
+        return rr.Cylinders3D(
+            lengths=[2 * size[1]],
+            radii=[size[0]],
+            centers=[pos],
+            quaternions=[quat],
+            fill_mode="solid",
+            **extra,
+        )
+    if gt == mujoco.mjtGeom.mjGEOM_CAPSULE:
+        # Rerun's capsule runs from its origin along +z; MuJoCo's is centred on the geom frame.
+        start = pos + _rotate(quat_wxyz, np.array([0.0, 0.0, -size[1]]))
+        return rr.Capsules3D(
+            lengths=[2 * size[1]],
+            radii=[size[0]],
+            translations=[start],
+            quaternions=[quat],
+            fill_mode="solid",
+            **extra,
+        )
+    if gt == mujoco.mjtGeom.mjGEOM_MESH:
+        mesh = model.geom_dataid[g]
+        v0, nv = model.mesh_vertadr[mesh], model.mesh_vertnum[mesh]
+        f0, nf = model.mesh_faceadr[mesh], model.mesh_facenum[mesh]
+        rot = np.empty(9)
+        mujoco.mju_quat2Mat(rot, quat_wxyz)
+        verts = model.mesh_vert[v0 : v0 + nv] @ rot.reshape(3, 3).T + pos
+        return rr.Mesh3D(
+            vertex_positions=verts,
+            triangle_indices=model.mesh_face[f0 : f0 + nf],
+            albedo_factor=color,
+        )
+    return None  # height fields and SDFs are not drawn
+
+
+def _rotate(quat_wxyz: np.ndarray, v: np.ndarray) -> np.ndarray:
+    out = np.empty(3)
+    mujoco.mju_rotVecQuat(out, v, np.asarray(quat_wxyz, dtype=float))
+    return out
+
+
+def _drawn_geoms(model: mujoco.MjModel, body: int) -> list[int]:
+    """Geoms of `body` to draw: the viewer-visible ones, else all of them."""
+    geoms = list(
+        range(model.body_geomadr[body], model.body_geomadr[body] + model.body_geomnum[body])
+    )
+    geoms = [g for g in geoms if model.geom_rgba[g][3] > 0 or model.geom_matid[g] >= 0]
+    visible = [g for g in geoms if model.geom_group[g] < _MJ_VIEWER_GROUPS]
+    return visible or geoms
+
+
+class Recording:
+    """A `.rrd` recording of one run; see the module docstring for the entity layout.
+
+    Args:
+        path: output file [.rrd]; its folder is created if missing.
+        scene: object with `model`, `data`, `robot_names`, `robot_body_ids`, `human_names`,
+            `human_body_ids`, `goals` ((R, 2) [m]). Bodies named f"{robot_names[i]}/..." belong
+            to robot i, f"{human_names[j]}/..." to human j; fixed bodies are world geometry.
+        app_id: Rerun application id.
+        scenario, controller: shown as the recording's name and properties.
+        flush_every: control steps buffered before they are written to the file.
+
+    Raises:
+        InputError: the path is not a writable `.rrd` file; no file is left behind.
+    """
+
+    def __init__(
+        self,
+        path: str | os.PathLike,
+        scene: Any,
+        *,
+        app_id: str = "snod_mujoco",
+        scenario: str = "",
+        controller: str = "",
+        flush_every: int = 500,
+    ) -> None:
+        self.path = Path(path)
+        if self.path.suffix != ".rrd":
+            raise InputError(str(path), "--save", "a recording file must end in .rrd")
+        if flush_every < 1:
+            raise ValueError(f"flush_every must be >= 1, got {flush_every}")
+        self._closed = True  # until the file is open, close() has nothing to do
+        model = scene.model
+        self.robot_names = [str(n) for n in scene.robot_names]
+        self.human_names = [str(n) for n in scene.human_names]
+        goals = np.asarray(scene.goals, dtype=float).reshape(len(self.robot_names), 2)
+        self._plan_bodies(model, scene)
+        R = len(self.robot_names)
+        self._n = 0
+        self._cap = flush_every
+        self._t = np.empty(flush_every)
+        # All bodies are copied per step (one contiguous copy is ~5x cheaper than a fancy-indexed
+        # gather); the moving ones are picked out at flush time.
+        self._pos = np.empty((flush_every, model.nbody, 3))
+        self._quat = np.empty((flush_every, model.nbody, 4))
+        self._scalars = np.empty((flush_every, 4, R))  # z, u_s, u, gain
+        self._last_pos: np.ndarray | None = None  # last step's body positions, joins chunks
+        self._last_z = np.zeros(R)  # z of the last flushed step, for spike markers
+        self._spikes: list[tuple[float, int, int, np.ndarray, float]] = []
+        self._collisions: list[tuple[float, int, str, str, np.ndarray]] = []
+        self.steps = 0
+        kin = self._initial_kinematics(model, scene)
+        center, half = self._scene_box(kin, goals)
+        try:
+            self.path.parent.mkdir(parents=True, exist_ok=True)
+        except OSError as err:
+            raise InputError(str(path), "--save", f"cannot create the folder: {err}") from None
+        self._rec = rr.RecordingStream(app_id)
+        self._rec.set_log_time_enabled(False)  # sim_time is the only meaningful clock
+        try:
+            self._rec.save(self.path, default_blueprint=self._blueprint(center, half))
+            self._closed = False
+            name = " / ".join(s for s in (scenario, controller) if s)
+            if name:
+                self._rec.send_recording_name(name)
+            self._log_static(model, kin, goals, half)
+        except Exception as err:
+            self._closed = False
+            self.discard()
+            if isinstance(err, OSError):
+                raise InputError(str(path), "--save", f"cannot write: {err}") from None
+            raise
+
+    # ---------------------------------------------------------------- setup
+
+    def _plan_bodies(self, model: mujoco.MjModel, scene: Any) -> None:
+        """Decide the entity of every body and which bodies move (and so are logged per step)."""
+        owners = [(f"{n}/", f"world/robots/{_part(n)}") for n in self.robot_names]
+        owners += [(f"{n}/", f"world/humans/{_part(n)}") for n in self.human_names]
+        self._robot_roots = np.asarray(scene.robot_body_ids, dtype=int).reshape(-1)
+        self._human_roots = np.asarray(scene.human_body_ids, dtype=int).reshape(-1)
+        if len(self._robot_roots) != len(self.robot_names) or len(self._human_roots) != len(
+            self.human_names
+        ):
+            raise ValueError("scene: robot/human names and body ids differ in length")
+        roots = set(self._robot_roots.tolist()) | set(self._human_roots.tolist())
+        self._bodies: list[int] = []  # moving bodies, logged every step
+        self._entity: dict[int, str] = {}
+        for b in range(1, model.nbody):
+            name = _name(model, mujoco.mjtObj.mjOBJ_BODY, b, "body")
+            moving = model.body_weldid[b] != 0  # mocap bodies weld to themselves, not world
+            if not moving:
+                continue
+            ent = f"world/objects/{_part(name)}"
+            for prefix, base in owners:
+                if name.startswith(prefix):
+                    ent = f"{base}/{_part(name[len(prefix) :])}"
+                    break
+            if _drawn_geoms(model, b) or b in roots:
+                self._bodies.append(b)
+                self._entity[b] = ent
+
+    def _initial_kinematics(self, model: mujoco.MjModel, scene: Any) -> mujoco.MjData:
+        """World poses at the scene's current state, computed on a copy: recording only observes."""
+        d = mujoco.MjData(model)
+        d.qpos[:] = scene.data.qpos
+        d.mocap_pos[:] = scene.data.mocap_pos
+        d.mocap_quat[:] = scene.data.mocap_quat
+        mujoco.mj_kinematics(model, d)
+        return d
+
+    def _scene_box(self, d: mujoco.MjData, goals: np.ndarray) -> tuple[np.ndarray, float]:
+        """Centre [m] and half-size [m] of the region where robots, humans and goals are."""
+        pts = [d.xpos[self._robot_roots, :2], d.xpos[self._human_roots, :2], goals]
+        xy = np.concatenate([p.reshape(-1, 2) for p in pts]) if self._bodies else goals
+        if len(xy) == 0:
+            return np.zeros(3), 5.0
+        lo, hi = xy.min(axis=0), xy.max(axis=0)
+        center = np.array([*(0.5 * (lo + hi)), 0.0])
+        return center, max(float(np.max(hi - lo)) * 0.5 + 2.0, 3.0)
+
+    def _log_static(
+        self, model: mujoco.MjModel, d: mujoco.MjData, goals: np.ndarray, half: float
+    ) -> None:
+        rec = self._rec
+        rec.log("world", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
+        # Fixed geometry, already in the world frame.
+        for b in range(model.nbody):
+            if model.body_weldid[b] != 0:
+                continue
+            for g in _drawn_geoms(model, b):
+                quat = np.empty(4)
+                mujoco.mju_mat2Quat(quat, d.geom_xmat[g])
+                arch = _geom_archetype(
+                    model, g, d.geom_xpos[g], quat, _rgba(model, g), half + 5.0, None
+                )
+                if arch is not None:
+                    gname = _name(model, mujoco.mjtObj.mjOBJ_GEOM, g, "geom")
+                    rec.log(f"world/env/{_part(gname)}", arch, static=True)
+        # Moving bodies: geoms in the body frame; the robot's chassis takes the robot's colour.
+        labels = {b: n for b, n in zip(self._robot_roots, self.robot_names, strict=True)}
+        labels.update({b: n for b, n in zip(self._human_roots, self.human_names, strict=True)})
+        tint = {b: robot_color(i) for i, b in enumerate(self._robot_roots)}
+        for b in self._bodies:
+            label = labels.get(b)
+            for g in _drawn_geoms(model, b):
+                color = tint.get(b, _rgba(model, g))
+                arch = _geom_archetype(
+                    model, g, model.geom_pos[g], model.geom_quat[g], color, half, label
+                )
+                if arch is None:
+                    continue
+                label = None  # one label per robot / human
+                gname = _name(model, mujoco.mjtObj.mjOBJ_GEOM, g, "geom")
+                for prefix in (f"{n}/" for n in self.robot_names + self.human_names):
+                    if gname.startswith(prefix):
+                        gname = gname[len(prefix) :]
+                        break
+                rec.log(f"{self._entity[b]}/{_part(gname)}", arch, static=True)
+        if len(goals):
+            rec.log(
+                "world/goals",
+                rr.Points3D(
+                    np.column_stack([goals, np.full(len(goals), PATH_HEIGHT)]),
+                    radii=0.12,
+                    colors=[robot_color(i) for i in range(len(goals))],
+                    labels=[f"goal {n}" for n in self.robot_names],
+                    show_labels=True,
+                ),
+                static=True,
+            )
+        for i, n in enumerate(self.robot_names):
+            style = rr.LineStrips3D.from_fields(colors=[robot_color(i)], radii=0.02)
+            rec.log(f"world/trajectories/{_part(n)}", style, static=True)
+            line = rr.SeriesLines(colors=[robot_color(i)], names=[n])
+            for root in ("opinion/z", "opinion/u_s", "attention/u", "attention/gain"):
+                rec.log(f"{root}/{_part(n)}", line, static=True)
+            rec.log(
+                f"opinion/spikes/{_part(n)}",
+                rr.SeriesPoints(colors=[robot_color(i)], names=[f"{n} spike"], marker_sizes=5.0),
+                static=True,
+            )
+        for n in self.human_names:
+            style = rr.LineStrips3D.from_fields(colors=[HUMAN_PATH_COLOR], radii=0.015)
+            rec.log(f"world/trajectories/{_part(n)}", style, static=True)
+
+    def _blueprint(self, center: np.ndarray, half: float) -> rrb.Blueprint:
+        """Scene view beside z / u_s / u / gain plots and the event log."""
+        history = rrb.VisibleTimeRange(
+            TIMELINE,
+            start=rrb.TimeRangeBoundary.infinite(),
+            end=rrb.TimeRangeBoundary.cursor_relative(),
+        )
+        scene_view = rrb.Spatial3DView(
+            name="Scene (paths and events up to the time cursor)",
+            origin="world",
+            time_ranges=[history],  # transforms stay latest-at, so bodies are drawn once
+            line_grid=rrb.LineGrid3D(visible=True, spacing=1.0),
+            # Oblique top view of the encounter region: the floor reads like a map, yet body
+            # heights (robots vs humans) stay visible.
+            eye_controls=rrb.EyeControls3D(
+                position=center + np.array([0.0, -0.9 * half, 1.8 * half]),
+                look_target=center,
+                eye_up=[0.0, 0.0, 1.0],
+            ),
+        )
+        plots = rrb.Vertical(
+            rrb.TimeSeriesView(
+                name="Opinion z (left > 0, right < 0), dots: spikes",
+                origin="opinion",
+                contents=["opinion/z/**", "opinion/spikes/**"],
+            ),
+            rrb.TimeSeriesView(name="Slow regulator u_s", origin="opinion/u_s"),
+            rrb.TimeSeriesView(name="Attention u", origin="attention/u"),
+            rrb.TimeSeriesView(name="Effective gain u - u_s + Ku z^2", origin="attention/gain"),
+            rrb.TextLogView(name="Events", origin="events"),
+            row_shares=[3, 2, 2, 2, 2],
+        )
+        return rrb.Blueprint(
+            rrb.Horizontal(scene_view, plots, column_shares=[3, 2]),
+            rrb.TimePanel(timeline=TIMELINE),
+            collapse_panels=True,
+        )
+
+    # ---------------------------------------------------------------- per step
+
+    def log_step(self, t: float, data: Any, z: Any, us: Any, u: Any, gain: Any) -> None:
+        """Buffer one control step (a few us: numpy copies only; the file is written in chunks).
+
+        Args:
+            t: simulated time [s].
+            data: the run's mujoco.MjData; body poses are read from xpos [m] / xquat (wxyz).
+            z, us, u, gain: arrays (R,) of the controller's opinion, slow regulator, attention
+                and effective gain u - u_s + Ku z^2 (dimensionless).
+        """
+        if self._closed:
+            raise RuntimeError("log_step on a closed Recording")
+        k = self._n
+        self._t[k] = t
+        self._pos[k] = data.xpos
+        self._quat[k] = data.xquat
+        self._scalars[k] = (z, us, u, gain)
+        self._n = k + 1
+        self.steps += 1
+        if self._n == self._cap:
+            self._flush()
+
+    def log_spike(self, t: float, robot: int, direction: int, position: Any) -> None:
+        """A decision spike onset of robot index `robot` at time t [s].
+
+        Args:
+            direction: +1 up (left), -1 down (right).
+            position: the robot's position (2,) or (3,) [m]; the marker sits on its path.
+        """
+        self._check_open()
+        xy = np.asarray(position, dtype=float).reshape(-1)[:2]
+        z = self._scalars[self._n - 1, 0, robot] if self._n else self._last_z[robot]
+        self._spikes.append((float(t), int(robot), int(np.sign(direction)), xy, float(z)))
+
+    def log_collision(self, t: float, robot: int, kind: str, other: str, position: Any) -> None:
+        """A contact onset at time t [s] between robot index `robot` and body `other`.
+
+        Args:
+            kind: "human", "robot" or "wall".
+            other: name of the other body.
+            position: where it happened, (2,) or (3,) [m].
+        """
+        self._check_open()
+        p = np.asarray(position, dtype=float).reshape(-1)
+        xyz = np.array([p[0], p[1], p[2] if len(p) > 2 else PATH_HEIGHT])
+        self._collisions.append((float(t), int(robot), str(kind), str(other), xyz))
+
+    def _check_open(self) -> None:
+        if self._closed:
+            raise RuntimeError("logging to a closed Recording")
+
+    # ---------------------------------------------------------------- writing
+
+    def _flush(self) -> None:
+        """Write every buffered row to the file and empty the buffers."""
+        rec, n = self._rec, self._n
+        if n:
+            times = [rr.TimeColumn(TIMELINE, duration=self._t[:n])]
+            pos, quat = self._pos[:n], self._quat[:n]
+            for b in self._bodies:
+                rec.send_columns(
+                    self._entity[b],
+                    times,
+                    rr.Transform3D.columns(
+                        translation=pos[:, b],
+                        quaternion=quat[:, b][:, [1, 2, 3, 0]],  # MuJoCo is wxyz, rerun xyzw
+                    ),
+                )
+            # Paths: one segment per step, from the previous step's position (carried across
+            # chunks) to this one, so that the view's time range draws the path grown so far.
+            first = pos[:1] if self._last_pos is None else self._last_pos[None]
+            prev = np.concatenate([first, pos[:-1]])
+            agents = zip(
+                self.robot_names + self.human_names,
+                [*self._robot_roots, *self._human_roots],
+                strict=True,
+            )
+            for name, k in agents:
+                segs = np.stack([prev[:, k], pos[:, k]], axis=1)  # (n, 2, 3)
+                segs[:, :, 2] = PATH_HEIGHT
+                rec.send_columns(
+                    f"world/trajectories/{_part(name)}", times, rr.LineStrips3D.columns(strips=segs)
+                )
+            self._last_pos = pos[-1].copy()
+            for q, root in enumerate(("opinion/z", "opinion/u_s", "attention/u", "attention/gain")):
+                for i, name in enumerate(self.robot_names):
+                    rec.send_columns(
+                        f"{root}/{_part(name)}",
+                        times,
+                        rr.Scalars.columns(scalars=self._scalars[:n, q, i]),
+                    )
+            self._last_z[:] = self._scalars[n - 1, 0]
+            self._n = 0
+        self._flush_events()
+
+    def _flush_events(self) -> None:
+        rec = self._rec
+        texts: list[tuple[float, str, str]] = []
+        spikes = sorted(self._spikes, key=lambda s: (s[1], s[0]))
+        for i, name in enumerate(self.robot_names):
+            mine = [s for s in spikes if s[1] == i]
+            if not mine:
+                continue
+            times = [rr.TimeColumn(TIMELINE, duration=[s[0] for s in mine])]
+            xyz = np.array([[*s[3], PATH_HEIGHT] for s in mine])
+            rec.send_columns(
+                f"world/events/spikes/{_part(name)}",
+                times,
+                rr.Points3D.columns(
+                    positions=xyz,
+                    radii=np.full(len(mine), 0.08, dtype=np.float32),
+                    colors=np.tile(robot_color(i), (len(mine), 1)),
+                    labels=[f"{'up' if s[2] > 0 else 'down'} {s[0]:.2f} s" for s in mine],
+                ),
+            )
+            rec.send_columns(
+                f"opinion/spikes/{_part(name)}",
+                times,
+                rr.Scalars.columns(scalars=[s[4] for s in mine]),
+            )
+            for s in mine:
+                word = "up (left)" if s[2] > 0 else "down (right)"
+                texts.append((s[0], "INFO", f"{name}: spike {word} at {s[0]:.2f} s"))
+        if self._collisions:
+            hits = sorted(self._collisions, key=lambda c: (c[0], c[1]))
+            rec.send_columns(
+                "world/events/collisions",
+                [rr.TimeColumn(TIMELINE, duration=[c[0] for c in hits])],
+                rr.Points3D.columns(
+                    positions=np.array([c[4] for c in hits]),
+                    radii=np.full(len(hits), 0.15, dtype=np.float32),
+                    colors=np.tile(COLLISION_COLOR, (len(hits), 1)),
+                    labels=[f"{self.robot_names[c[1]]} x {c[3]}" for c in hits],
+                ),
+            )
+            for c in hits:
+                what = f"{self.robot_names[c[1]]}: collision with {c[2]} {c[3]} at {c[0]:.2f} s"
+                texts.append((c[0], "WARN", what))
+        if texts:
+            texts.sort(key=lambda x: x[0])
+            rec.send_columns(
+                "events/log",
+                [rr.TimeColumn(TIMELINE, duration=[x[0] for x in texts])],
+                rr.TextLog.columns(text=[x[2] for x in texts], level=[x[1] for x in texts]),
+            )
+        self._spikes.clear()
+        self._collisions.clear()
+
+    def close(self) -> None:
+        """Write all buffered data and close the file. Idempotent; safe in `finally`."""
+        if self._closed:
+            return
+        self._closed = True
+        try:
+            self._flush()
+        finally:
+            self._rec.flush()
+            self._rec.disconnect()
+
+    def discard(self) -> None:
+        """Close and delete the file: for a run rejected as bad input after it was opened."""
+        try:
+            self.close()
+        finally:
+            self.path.unlink(missing_ok=True)
+
+    def __enter__(self) -> Recording:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+
+# -------------------------------------------------------------------- reading back
+
+
+def _chunks(path: str | os.PathLike, entity: str | None = None) -> list[Any]:
+    """Record batches of the recording's chunks (all, or those of one entity)."""
+    from rerun.chunk import RrdReader
+
+    want = None if entity is None else "/" + entity.strip("/")
+    out = []
+    for chunk in RrdReader(str(path)).store().stream():
+        if want is None or chunk.entity_path == want:
+            out.append((chunk.entity_path, chunk.is_static, chunk.to_record_batch()))
+    return out
+
+
+def entity_paths(path: str | os.PathLike) -> set[str]:
+    """Every entity path in a recording, without the leading '/'."""
+    return {ent.lstrip("/") for ent, _, _ in _chunks(path)}
+
+
+def read_column(
+    path: str | os.PathLike, entity: str, component: str
+) -> tuple[np.ndarray, list[Any]]:
+    """Time-stamped rows of one component of one entity, sorted by time.
+
+    Args:
+        component: e.g. "Scalars:scalars", "TextLog:text", "Points3D:positions".
+
+    Returns:
+        (times [s] (n,), values: one Python list per row).
+    """
+    times: list[np.ndarray] = []
+    values: list[Any] = []
+    for _, static, batch in _chunks(path, entity):
+        if static or TIMELINE not in batch.schema.names or component not in batch.schema.names:
+            continue
+        t_ns = batch.column(TIMELINE).cast("int64").to_numpy()
+        times.append(t_ns / 1e9)
+        values.extend(batch.column(component).to_pylist())
+    if not times:
+        return np.zeros(0), []
+    t = np.concatenate(times)
+    order = np.argsort(t, kind="stable")
+    return t[order], [values[i] for i in order]
+
+
+def read_scalars(path: str | os.PathLike, entity: str) -> tuple[np.ndarray, np.ndarray]:
+    """A scalar series, e.g. `read_scalars(f, "opinion/z/robot0")` -> (times [s], values)."""
+    t, rows = read_column(path, entity, "Scalars:scalars")
+    return t, np.array([r[0] for r in rows], dtype=float)
+
+
+def read_events(path: str | os.PathLike) -> list[tuple[float, str, str]]:
+    """The event log as (time [s], level, text), sorted by time."""
+    t, texts = read_column(path, "events/log", "TextLog:text")
+    _, levels = read_column(path, "events/log", "TextLog:level")
+    return [(float(ti), lv[0], tx[0]) for ti, lv, tx in zip(t, levels, texts, strict=True)]
