@@ -405,9 +405,11 @@ class Fig4Params:
     b = +b_amp for t < t_switch, -b_amp after; initial (z, u0) = (0.01, 0.9) as in the paper.
 
     The paper gives no other numbers; ours: d = a = 1 (u0* = 1, so u0 = 0.9 sits below the
-    pitchfork), Ku1 = 3 (saddle-node at u0_dag ~ 0.62: at u0 = 0.9 the z > 0 branch survives
-    b = -b_amp, so NOD gets stuck), Ku2 = 0.6 (u0_dag ~ 0.88: b = -b_amp removes the z > 0
-    branch, so NOD tracks, but slowly). S-NOD uses Ku1 with Kus, tau_us as below."""
+    pitchfork), Ku1 = 3 (folds at u0_dag ~ -0.81: at u0 = 0.9 both z != 0 branches exist for
+    b = +-b_amp, so NOD stays on the one it reached first), Ku2 = 0.6 (u0_dag ~ 0.94 > 0.9:
+    for b = +-b_amp only the branch that b favours exists, so NOD tracks, slowly, passing near
+    a fold). S-NOD uses Ku1 with the Kus, tau_us below. Checked by tests/test_dynamics.py.
+    """
 
     d: float = 1.0
     a: float = 1.0
