@@ -25,16 +25,16 @@ __all__ = [
     "bifurcation_branches",
     "classify_pitchfork",
     "classify_point",
-    "critical_attention",
     "critical_Ku",
+    "critical_attention",
     "lemma1_coefficients",
     "nod_equilibrium_u0",
     "pq_coefficients",
     "saddle_nodes",
     "snod_equilibria",
     "snod_jacobian",
-    "z_nullcline",
     "us_nullcline",
+    "z_nullcline",
 ]
 
 # Half-width of the z grid as a fraction of 1/d: artanh(d z) diverges at |z| = 1/d.
