@@ -1,0 +1,154 @@
+"""Collisions from MuJoCo contacts: onset events per robot, and robot-human surface clearance.
+
+Only robot chassis geoms can touch walls, other chassis and humans (collision bits in
+`scene.py`); each robot carries a MuJoCo `contact` sensor counting contacts on its chassis, so
+on a step where nothing touches a chassis `ContactMonitor.update` reads R numbers and returns.
+When something touches, the contact list is scanned and every (robot, other geom) pair that was
+not in contact at the previous step is an *onset*: one `CollisionEvent`. A pair that stays in
+contact over many steps is one event; separating and touching again is a new one.
+
+A robot-robot contact gives one event for each of the two robots (each with its own `robot` and
+`other`), so per-robot counts are simply the events of that robot.
+
+Timing: `mj_step` detects contacts at the state at the start of the step, so an event's `time`
+is `data.time - timestep`, the time of the geometry that touched. Human geoms use margin=-1,
+gap=1: a robot-human contact exists as soon as the surfaces touch (distance < 0) and carries no
+force, so a scripted human never pushes or launches a robot.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Literal
+
+import mujoco
+import numpy as np
+
+if TYPE_CHECKING:
+    from snod_mujoco.scene import Scene
+
+KINDS = ("human", "robot", "wall")
+_NONE, _HUMAN, _ROBOT, _WALL = -1, 0, 1, 2
+
+
+@dataclass(frozen=True)
+class CollisionEvent:
+    """The onset of contact between a robot's chassis and another geom.
+
+    Attributes:
+        time: time of the touching geometry [s].
+        robot: the robot ("robot0", ...).
+        kind: "human", "robot" or "wall".
+        other: the other body ("human1", "robot2") or, for a wall, the wall geom name.
+        geom1: the robot's geom name; geom2: the other geom name.
+        position: (3,) contact point in the world [m].
+    """
+
+    time: float
+    robot: str
+    kind: Literal["human", "robot", "wall"]
+    other: str
+    geom1: str
+    geom2: str
+    position: np.ndarray
+
+
+class ContactMonitor:
+    """Counts collision onsets and measures robot-human clearance.
+
+    Attributes:
+        events: every CollisionEvent so far, in time order.
+        counts: (R, 3) int array of onsets per robot and kind (columns as `KINDS`).
+    """
+
+    def __init__(self, scene: Scene) -> None:
+        m = scene.model
+        self._model = m
+        self._dt = scene.timestep
+        self._robot_names = list(scene.robot_names)
+        self._touch_idx = scene.robot_touch_adr
+        self._touch_any = self._touch_idx.size > 0
+        self._chassis = scene.chassis_geom_ids
+        self._humans = scene.human_geom_ids
+        # Per-geom lookup tables: which robot owns it, what kind of obstacle it is, its owner.
+        self._geom_robot = np.full(m.ngeom, -1, dtype=np.intp)
+        self._geom_robot[self._chassis] = np.arange(len(self._chassis))
+        self._geom_kind = np.full(m.ngeom, _NONE, dtype=np.intp)
+        self._geom_kind[self._humans] = _HUMAN
+        self._geom_kind[self._chassis] = _ROBOT
+        self._geom_kind[scene.wall_geom_ids] = _WALL
+        self._geom_name = [m.geom(g).name for g in range(m.ngeom)]
+        self._owner = {int(g): n for g, n in zip(self._chassis, scene.robot_names, strict=True)}
+        self._owner.update(
+            {int(g): n for g, n in zip(self._humans, scene.human_names, strict=True)}
+        )
+        self._active: set[tuple[int, int]] = set()
+        self._data: mujoco.MjData | None = None
+        self.events: list[CollisionEvent] = []
+        self.counts = np.zeros((len(self._chassis), len(KINDS)), dtype=int)
+
+    def reset(self) -> None:
+        """Forget contact state, events and counts."""
+        self._active.clear()
+        self.events.clear()
+        self.counts[:] = 0
+
+    def update(self, data: mujoco.MjData) -> list[CollisionEvent]:
+        """Call after each mj_step; returns the collision onsets of that step (usually [])."""
+        if data is not self._data:  # cache the sensordata view of this data
+            self._data = data
+            self._sd = data.sensordata
+        if not (self._touch_any and self._sd[self._touch_idx].any()):
+            if self._active:
+                self._active.clear()
+            return []
+        return self._scan(data)
+
+    def _scan(self, data: mujoco.MjData) -> list[CollisionEvent]:
+        geom = data.contact.geom[: data.ncon]  # (ncon, 2)
+        owner1 = self._geom_robot[geom[:, 0]]
+        owner2 = self._geom_robot[geom[:, 1]]
+        rows = np.flatnonzero((owner1 >= 0) | (owner2 >= 0))
+        current: set[tuple[int, int]] = set()
+        new: list[CollisionEvent] = []
+        for c in rows:
+            g1, g2 = int(geom[c, 0]), int(geom[c, 1])
+            for own, oth, robot in ((g1, g2, owner1[c]), (g2, g1, owner2[c])):
+                if robot < 0:
+                    continue
+                key = (int(robot), oth)
+                if key in current:
+                    continue
+                current.add(key)
+                kind = int(self._geom_kind[oth])
+                if key in self._active or kind == _NONE:
+                    continue
+                event = CollisionEvent(
+                    time=float(data.time) - self._dt,
+                    robot=self._robot_names[robot],
+                    kind=KINDS[kind],  # type: ignore[arg-type]
+                    other=self._owner.get(oth, self._geom_name[oth]),
+                    geom1=self._geom_name[own],
+                    geom2=self._geom_name[oth],
+                    position=data.contact.pos[c].copy(),
+                )
+                new.append(event)
+                self.counts[robot, kind] += 1
+        self._active = current
+        self.events.extend(new)
+        return new
+
+    def human_clearance(self, data: mujoco.MjData, distmax: float = 10.0) -> np.ndarray:
+        """Min surface-to-surface distance [m] from each robot's chassis to any human, (R,).
+
+        From `mj_geomDistance` on the collision geoms (at the geometry of the last step);
+        distances beyond `distmax` [m] are reported as `distmax`, and inf when there are no
+        humans. Negative values are penetration depths. Costs R x M distance queries.
+        """
+        out = np.full(len(self._chassis), np.inf)
+        m = self._model
+        for i, gr in enumerate(self._chassis):
+            for gh in self._humans:
+                dist = mujoco.mj_geomDistance(m, data, int(gr), int(gh), distmax, None)
+                out[i] = min(out[i], dist)
+        return out
