@@ -1,0 +1,265 @@
+"""Tests of snod_mujoco.dynamics: the model, the integrators, spike detection, the paper's
+Fig. 4, 5 and 6 behaviours (DESIGN.md section 2)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from scipy.integrate import solve_ivp
+
+from snod_mujoco.dynamics import (
+    FIG4,
+    FIG5,
+    FIG6,
+    PiecewiseConstant,
+    SpikeDetector,
+    detect_spikes,
+    fig6_adjacency,
+    rk4_step,
+    simulate,
+    snod_rhs,
+    spike_events,
+)
+
+
+# --------------------------------------------------------------------------- the model
+def test_rhs_matches_paper_equations_single_agent():
+    """eq. 5 written out by hand, and NOD eq. 3 as Kus = 0, us = 0."""
+    z, us, u0, a, Ku, Kus, b = 0.3, 0.2, 0.7, 2.0, 2.0, 6.0, 0.1
+    dz, dus = snod_rhs(np.array([z]), np.array([us]), A=a, u=u0, Ku=Ku, Kus=Kus, b=b)
+    assert dz[0] == pytest.approx(-z + np.tanh((u0 - us + Ku * z**2) * a * z + b), rel=1e-15)
+    assert dus[0] == pytest.approx((Kus * z**4 - us) / 10.0, rel=1e-15)
+    dz, dus = snod_rhs(np.array([z]), np.array([0.0]), A=a, u=u0, Ku=Ku, Kus=0.0, tau_z=2.0)
+    assert dz[0] == pytest.approx((-z + np.tanh((u0 + Ku * z**2) * a * z)) / 2.0, rel=1e-15)
+    assert dus[0] == 0.0
+
+
+def test_rhs_multi_agent_coupling_and_h():
+    """eq. 6: agent i sees sum_k a_ik z_k (+ h_i) inside the gain product."""
+    rng = np.random.default_rng(3)
+    A = rng.normal(size=(3, 3))
+    z, us, h, b = rng.normal(size=3), rng.uniform(size=3), rng.normal(size=3), rng.normal(size=3)
+    dz, _ = snod_rhs(z, us, A=A, u=0.9, Ku=2.3, Kus=16.0, b=b, h=h)
+    for i in range(3):
+        s = sum(A[i, k] * z[k] for k in range(3)) + h[i]
+        want = -z[i] + np.tanh((0.9 - us[i] + 2.3 * z[i] ** 2) * s + b[i])
+        assert dz[i] == pytest.approx(want, rel=1e-13)
+
+
+# --------------------------------------------------------------------------- integrators
+def _reference(f, t_end, x0, t_eval):
+    return solve_ivp(f, [0, t_end], x0, t_eval=t_eval, method="DOP853", rtol=1e-11, atol=1e-13)
+
+
+def test_rk4_matches_solve_ivp_and_is_fourth_order():
+    """Fig. 5(d) over 100 s (two spikes): RK4 vs a converged DOP853."""
+    p = FIG5
+    kw = dict(A=p.a, u=0.7, Ku=p.Ku, Kus=p.Kus, b=0.1)
+
+    def f(t, x):
+        dz, dus = snod_rhs(x[:1], x[1:], **kw)
+        return np.r_[dz, dus]
+
+    errs = []
+    for dt in (0.01, 0.02):
+        tr = simulate(100.0, dt, z0=p.z0, us0=p.us0, **kw)
+        ref = _reference(f, 100.0, [p.z0, p.us0], tr.t)
+        errs.append(np.abs(ref.y[0] - tr.z[0, :, 0]).max())
+    # RK4 global error ~ C dt^4; measured 7e-8 at dt = 0.01, 1e-6 leaves room for platforms.
+    assert errs[0] < 1e-6
+    # Halving dt must divide the error by ~2^4 = 16 (10..22 allows the O(dt^5) remainder).
+    assert 10.0 < errs[1] / errs[0] < 22.0
+
+
+def test_rk4_multi_agent_piecewise_input_matches_solve_ivp():
+    """Fig. 6 network with a switching b_1: the switch lies on the step grid, so holding the
+    input over each step is exact, and the reference is integrated segment by segment."""
+    q, A = FIG6, fig6_adjacency(-1.0)
+    b_seg = [(0.0, q.t_on, 0.0), (q.t_on, q.t_off, q.b1), (q.t_off, q.t_end, 0.0)]
+    b = PiecewiseConstant([s[0] for s in b_seg], [[s[2], 0.0, 0.0] for s in b_seg])
+    kw = dict(A=A, u=q.u0, Ku=q.Ku, Kus=q.Kus, tau_us=q.tau_us)
+    tr = simulate(q.t_end, 0.01, z0=np.zeros(3), **kw, b=b)
+    x = np.zeros(6)
+    for t0, t1, b1 in b_seg:
+
+        def f(t, x, b1=b1):
+            dz, dus = snod_rhs(x[:3], x[3:], **kw, b=np.array([b1, 0.0, 0.0]))
+            return np.r_[dz, dus]
+
+        x = solve_ivp(f, [t0, t1], x, method="DOP853", rtol=1e-11, atol=1e-13).y[:, -1]
+    # One spike per agent in 60 s; measured 1e-14 at the end, well inside 1e-7.
+    np.testing.assert_allclose(tr.z[0, -1], x[:3], atol=1e-7)
+    np.testing.assert_allclose(tr.us[0, -1], x[3:], atol=1e-7)
+
+
+def test_rk4_step_equals_simulate_step():
+    z, us = np.array([[0.1, -0.2]]), np.array([[0.0, 0.3]])
+    A = np.array([[1.0, 0.1], [-0.1, 1.0]])
+    z1, us1 = rk4_step(z, us, 0.05, A=A, u=0.9, Ku=2.3, Kus=16.0, tau_us=20.0, b=0.1)
+    tr = simulate(0.05, 0.05, z0=z, us0=us, A=A, u=0.9, Ku=2.3, Kus=16.0, tau_us=20.0, b=0.1)
+    assert np.array_equal(tr.z[:, -1], z1) and np.array_equal(tr.us[:, -1], us1)
+
+
+def test_euler_maruyama_ou_stationary_variance():
+    """With u = Ku = Kus = 0 the z equation is Ornstein-Uhlenbeck,
+    tau_z dz = -d z dt + sigma dW, stationary variance sigma^2 / (2 d tau_z)."""
+    d, tau_z, sigma, dt, n = 2.0, 0.5, 0.3, 0.005, 400
+    tr = simulate(
+        30.0, dt, z0=np.zeros((n, 1)), A=1.0, u=0.0, Ku=0.0, Kus=0.0, d=d, tau_z=tau_z,
+        sigma=sigma, seed=11, record_every=20,
+    )  # fmt: skip
+    theta = d / tau_z  # relaxation rate [1/s]; correlation time 0.25 s
+    samples = tr.z[:, tr.t >= 5.0, 0]  # 20 relaxation times in: stationary
+    var = samples.var()
+    exact = sigma**2 / (2.0 * d * tau_z)
+    # EM's own stationary variance is exact / (1 - theta dt / 2) (1% above; compared to that).
+    # Sampling: 400 paths x 25 s / (2 x 0.25 s) ~ 2e4 independent samples, so the relative
+    # standard error of the variance is sqrt(2 / 2e4) = 1%; 5% is a 5-sigma band.
+    assert var == pytest.approx(exact / (1.0 - theta * dt / 2.0), rel=0.05)
+    assert abs(samples.mean()) < 5 * np.sqrt(exact / 2e4)
+
+
+def test_batched_equals_one_by_one_noiseless_and_noisy():
+    rng = np.random.default_rng(0)
+    u = rng.uniform(0.6, 1.0, size=(4, 1))
+    b = rng.uniform(-0.1, 0.1, size=(4, 3))
+    A = np.stack([fig6_adjacency(s) for s in (1, -1, 1, -1)])
+    for sigma in (0.0, 0.05):
+        seeds = [5, 6, 7, 8]
+        kw = dict(Ku=2.3, Kus=16.0, tau_us=20.0, sigma=sigma)
+        batch = simulate(20.0, 0.01, z0=0.01, A=A, u=u, b=b, seed=seeds, **kw)
+        for i in range(4):
+            one = simulate(20.0, 0.01, z0=0.01, A=A[i], u=u[i], b=b[i], seed=seeds[i], **kw)
+            assert np.array_equal(batch.z[i], one.z[0]), (sigma, i)
+            assert np.array_equal(batch.us[i], one.us[0]), (sigma, i)
+
+
+def test_same_seed_same_noise_and_int_seed_spawns_independent_streams():
+    kw = dict(z0=np.zeros((3, 1)), A=2.0, u=0.5, Ku=2.0, Kus=6.0, sigma=0.05)
+    a = simulate(10.0, 0.01, seed=42, **kw)
+    b = simulate(10.0, 0.01, seed=42, **kw)
+    c = simulate(10.0, 0.01, seed=43, **kw)
+    assert np.array_equal(a.z, b.z)
+    assert not np.array_equal(a.z, c.z)
+    assert not np.array_equal(a.z[0], a.z[1])  # batch elements get different noise
+    child = np.random.SeedSequence(42).spawn(3)[1]
+    one = simulate(10.0, 0.01, seed=child, **{**kw, "z0": 0.0})
+    assert np.array_equal(one.z[0], a.z[1])
+
+
+def test_time_inputs_callable_array_and_constant_agree():
+    """b as a constant, as a PiecewiseConstant array over time and as a callable."""
+    kw = dict(z0=0.01, us0=0.01, A=2.0, u=0.7, Ku=2.0, Kus=6.0)
+    step = simulate(40.0, 0.02, b=PiecewiseConstant([0.0, 20.0], [0.1, -0.1]), **kw)
+    call = simulate(40.0, 0.02, b=lambda t: 0.1 if t < 20.0 else -0.1, **kw)
+    const = simulate(20.0, 0.02, b=0.1, **kw)
+    assert np.array_equal(step.z, call.z)
+    assert np.array_equal(step.z[:, : const.z.shape[1]], const.z)
+    assert not np.allclose(step.z[:, -1], simulate(40.0, 0.02, b=0.1, **kw).z[:, -1])
+
+
+def test_simulate_rejects_bad_shapes():
+    with pytest.raises(ValueError, match="multiple of dt"):
+        simulate(1.0, 0.3, z0=0.0, u=1.0, Ku=1.0, Kus=1.0)
+    with pytest.raises(ValueError, match="broadcast"):
+        simulate(1.0, 0.1, z0=np.zeros(2), A=np.eye(3), u=1.0, Ku=1.0, Kus=1.0)
+
+
+# --------------------------------------------------------------------------- spike detection
+def test_spike_detector_hysteresis():
+    z = np.array([0.0, 0.6, 0.2, 0.6, 0.4, 0.7, 0.1, -0.6, -0.3, -0.55, 0.0, 0.51])
+    det = SpikeDetector(1)
+    ev = [int(det.update(float(k), z[k : k + 1])[0]) for k in range(len(z))]
+    # Up at 1; re-armed at 2 (0.2 < 0.25) so up at 3; 0.4 does not re-arm, so 5 is no spike;
+    # down at 7; -0.3 does not re-arm, so 9 is none; re-armed at 10, up at 11.
+    assert ev == [0, 1, 0, 1, 0, 0, 0, -1, 0, 0, 0, 1]
+    s = detect_spikes(np.arange(len(z)) * 0.5, z)
+    assert (s.up, s.down, s.times, s.directions) == (3, 1, (0.5, 1.5, 3.5, 5.5), (1, 1, -1, 1))
+
+
+@settings(max_examples=60, deadline=None)
+@given(
+    st.lists(st.floats(-1.2, 1.2, allow_nan=False), min_size=1, max_size=80),
+    st.floats(0.3, 0.9),
+    st.floats(0.0, 0.95),
+)
+def test_detect_spikes_equals_streaming_detector(values, z_on, frac):
+    """The run-compressed batch detector and the streaming one give the same events."""
+    z = np.array(values)
+    z_off = frac * z_on
+    ev = spike_events(z[:, None], z_on, z_off)[:, 0]
+    s = detect_spikes(np.arange(len(z), dtype=float), z, z_on, z_off)
+    assert s.up == int((ev == 1).sum()) and s.down == int((ev == -1).sum())
+    assert s.times == tuple(float(k) for k in np.flatnonzero(ev))
+    assert s.directions == tuple(int(e) for e in ev[ev != 0])
+
+
+# --------------------------------------------------------------------------- paper behaviours
+def test_fig5_spiking_regimes():
+    """Fig. 5 (DESIGN.md sec. 2): u0 = 0.1 no spikes; u0 = 0.5 rare spikes either way;
+    u0 = 0.7 repetitive spikes either way; u0 = 0.7, b = 0.1 only up, more often."""
+    p, seeds = FIG5, 4
+    u0 = np.repeat([pp[0] for pp in p.panels], seeds)[:, None]
+    b = np.repeat([pp[1] for pp in p.panels], seeds)[:, None]
+    tr = simulate(
+        600.0, 0.01, z0=p.z0, us0=p.us0, A=p.a, u=u0, b=b, Ku=p.Ku, Kus=p.Kus, d=p.d,
+        tau_z=p.tau_z, tau_us=p.tau_us, sigma=p.sigma, seed=2024, record_every=5,
+    )  # fmt: skip
+    c = tr.spike_counts()[:, 0, :].reshape(4, seeds, 2).sum(axis=1)  # (panel, up/down)
+    low, mid, high, biased = c
+    assert low.sum() == 0
+    assert np.abs(tr.z[:seeds]).max() < 0.25  # never even leaves the re-arm band
+    assert mid.min() >= 1 and high.min() >= 1  # both directions occur
+    assert mid.sum() < high.sum()  # "rare" at the saddle-node, repetitive above it
+    assert biased[1] == 0 and biased[0] > high.sum()  # upward only, and more often
+    # Repetitive: every seed spikes at u0 = 0.7 at least every 100 s on average.
+    per_seed = tr.spike_counts()[:, 0, :].sum(axis=1).reshape(4, seeds)
+    assert per_seed[2].min() >= 6
+
+
+def test_fig4_nod_stuck_or_slow_snod_fast_and_tracks():
+    """Fig. 4: b > 0 for t < 100 then b < 0. Large-Ku NOD is fast but stays at z > 0; small-Ku
+    NOD is slower but tracks; S-NOD is as fast as the first and tracks like the second."""
+    p = FIG4
+    b = PiecewiseConstant([0.0, p.t_switch], [p.b_amp, -p.b_amp])
+    Ku = np.array([[p.Ku_large], [p.Ku_small], [p.Ku_large]])
+    Kus = np.array([[0.0], [0.0], [p.Kus]])
+    tr = simulate(
+        p.t_end, 0.01, z0=p.z0, A=p.a, u=p.u0, Ku=Ku, Kus=Kus, d=p.d, tau_z=p.tau_z,
+        tau_us=p.tau_us, b=b,
+    )  # fmt: skip
+    large, small, snod = tr.spikes()
+    first = [s[0].times[0] for s in (large, small, snod)]
+    assert first[0] < 0.6 * first[1]  # large Ku decides much faster than small Ku
+    assert first[2] < 1.1 * first[0]  # S-NOD as fast as large-Ku NOD
+    z_end = tr.z[:, -1, 0]
+    assert z_end[0] > 0.5 and large[0].down == 0  # stuck on the old option
+    assert z_end[1] < -0.5 and small[0].down == 1  # tracks the new sign
+    # S-NOD: every spike goes the way b points at the time, and it has switched within
+    # 40 s of the input switch.
+    ups = [t for t, s in zip(snod[0].times, snod[0].directions, strict=True) if s > 0]
+    downs = [t for t, s in zip(snod[0].times, snod[0].directions, strict=True) if s < 0]
+    assert ups and downs and max(ups) < p.t_switch < min(downs) < p.t_switch + 40.0
+    # ...and sooner than the small-Ku NOD, which has to creep past the fold.
+    assert min(downs) < small[0].times[1]
+
+
+@pytest.mark.parametrize("sign", [1.0, -1.0])
+@pytest.mark.parametrize("topology", ["all", "star"])
+def test_fig6_agreement_and_disagreement(sign, topology):
+    """Fig. 6: b_1 > 0 on [10, 40] makes agent 1 spike up; with a_ik = +0.1 agents 2 and 3
+    spike the same way, with a_ik = -0.1 the opposite way; nobody spikes before t = 10."""
+    q = FIG6
+    b = PiecewiseConstant([0.0, q.t_on, q.t_off], [[0.0] * 3, [q.b1, 0, 0], [0.0] * 3])
+    tr = simulate(
+        q.t_end, 0.01, z0=np.array(q.z0), A=fig6_adjacency(sign, topology), u=q.u0, Ku=q.Ku,
+        Kus=q.Kus, d=q.d, tau_z=q.tau_z, tau_us=q.tau_us, b=b,
+    )  # fmt: skip
+    s1, s2, s3 = tr.spikes()[0]
+    assert s1.up >= 1 and s1.down == 0 and q.t_on < s1.times[0] < q.t_off
+    for s in (s2, s3):
+        assert s.total >= 1
+        assert set(s.directions) == {int(sign)}
+        assert s.times[0] > s1.times[0]  # triggered by agent 1, not endogenous
