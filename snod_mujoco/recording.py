@@ -23,6 +23,12 @@ Entity layout (the world is Z-up, lengths in [m], timeline `sim_time` in [s]):
     attention/gain/<robot>                effective gain u - u_s + Ku z^2
     events/log                            text: "robot1: spike down at 6.20 s", collisions
 
+Faults: `close()` (idempotent, meant for a `finally`) writes what is buffered and the file's
+footer, so a run that stops on an exception leaves a valid recording of what was simulated. A
+process killed outright loses at most the last two chunks and leaves a file without footer, which
+the viewer still opens and `rerun rrd migrate FILE.rrd` turns into a verified one. Bad input is
+rejected before the file is created (`InputError`), and `discard()` deletes a file already open.
+
 Each robot has one colour, used for its chassis, path, goal, spike markers and plot lines.
 Geoms drawn are the ones MuJoCo's viewer shows by default (groups 0-2, not transparent), so a
 model's collision-only geoms (group 3) do not hide its visual ones; a body with nothing else
@@ -438,7 +444,7 @@ class Recording:
             position: the robot's position (2,) or (3,) [m]; the marker sits on its path.
         """
         self._check_open()
-        xy = np.asarray(position, dtype=float).reshape(-1)[:2]
+        xy = np.array(position, dtype=float).reshape(-1)[:2]  # a copy: data.xpos moves on
         z = self._scalars[self._n - 1, 0, robot] if self._n else self._last_z[robot]
         self._spikes.append((float(t), int(robot), int(np.sign(direction)), xy, float(z)))
 
@@ -451,7 +457,7 @@ class Recording:
             position: where it happened, (2,) or (3,) [m].
         """
         self._check_open()
-        p = np.asarray(position, dtype=float).reshape(-1)
+        p = np.array(position, dtype=float).reshape(-1)
         xyz = np.array([p[0], p[1], p[2] if len(p) > 2 else PATH_HEIGHT])
         self._collisions.append((float(t), int(robot), str(kind), str(other), xyz))
 
@@ -590,7 +596,8 @@ def _chunks(path: str | os.PathLike, entity: str | None = None) -> list[Any]:
 
     want = None if entity is None else "/" + entity.strip("/")
     out = []
-    for chunk in RrdReader(str(path)).store().stream():
+    # stream() also reads a file cut short by a hard kill (no footer), which store() refuses.
+    for chunk in RrdReader(str(path)).stream():
         if want is None or chunk.entity_path == want:
             out.append((chunk.entity_path, chunk.is_static, chunk.to_record_batch()))
     return out
