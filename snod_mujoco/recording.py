@@ -199,7 +199,11 @@ class Recording:
             to robot i, f"{human_names[j]}/..." to human j; fixed bodies are world geometry.
         app_id: Rerun application id.
         scenario, controller: shown as the recording's name and properties.
-        flush_every: control steps buffered before they are written to the file.
+        flush_every: control steps buffered before they are written to the file. Each write
+            costs ~5 ms (one `send_columns` per entity), so larger values are cheaper per step;
+            a hard kill loses at most the unwritten steps.
+        recording_id: fixes the recording's id (default: a random one, so that two runs opened
+            together in the viewer stay apart).
 
     Raises:
         InputError: the path is not a writable `.rrd` file; no file is left behind.
@@ -214,6 +218,7 @@ class Recording:
         scenario: str = "",
         controller: str = "",
         flush_every: int = 500,
+        recording_id: str | None = None,
     ) -> None:
         self.path = Path(path)
         if self.path.suffix != ".rrd":
@@ -246,7 +251,7 @@ class Recording:
             self.path.parent.mkdir(parents=True, exist_ok=True)
         except OSError as err:
             raise InputError(str(path), "--save", f"cannot create the folder: {err}") from None
-        self._rec = rr.RecordingStream(app_id)
+        self._rec = rr.RecordingStream(app_id, recording_id=recording_id)
         self._rec.set_log_time_enabled(False)  # sim_time is the only meaningful clock
         try:
             self._rec.save(self.path, default_blueprint=self._blueprint(center, half))
@@ -254,6 +259,9 @@ class Recording:
             name = " / ".join(s for s in (scenario, controller) if s)
             if name:
                 self._rec.send_recording_name(name)
+                self._rec.send_property(
+                    "run", rr.AnyValues(scenario=scenario, controller=controller)
+                )
             self._log_static(model, kin, goals, half)
         except Exception as err:
             self._closed = False
@@ -303,7 +311,7 @@ class Recording:
     def _scene_box(self, d: mujoco.MjData, goals: np.ndarray) -> tuple[np.ndarray, float]:
         """Centre [m] and half-size [m] of the region where robots, humans and goals are."""
         pts = [d.xpos[self._robot_roots, :2], d.xpos[self._human_roots, :2], goals]
-        xy = np.concatenate([p.reshape(-1, 2) for p in pts]) if self._bodies else goals
+        xy = np.concatenate([p.reshape(-1, 2) for p in pts])
         if len(xy) == 0:
             return np.zeros(3), 5.0
         lo, hi = xy.min(axis=0), xy.max(axis=0)
@@ -420,7 +428,8 @@ class Recording:
 
         Args:
             t: simulated time [s].
-            data: the run's mujoco.MjData; body poses are read from xpos [m] / xquat (wxyz).
+            data: the run's mujoco.MjData; body poses are read from xpos [m] / xquat (wxyz),
+                as mj_step leaves them (computed at the start of its last physics step).
             z, us, u, gain: arrays (R,) of the controller's opinion, slow regulator, attention
                 and effective gain u - u_s + Ku z^2 (dimensionless).
         """
