@@ -25,11 +25,13 @@ Entity layout (the world is Z-up, lengths in [m], timeline `sim_time` in [s]):
 
 Faults: `close()` (idempotent, meant for a `finally`) writes what is buffered and the file's
 footer, so a run that stops on an exception leaves a valid recording of what was simulated. A
-process killed outright loses at most the last two chunks and leaves a file without footer, which
-the viewer still opens and `rerun rrd migrate FILE.rrd` turns into a verified one. Bad input is
+process killed outright loses the steps not yet written (the buffer, perhaps the chunk in
+flight) and leaves a file without footer: `read_*` below still read it, and
+`rerun rrd migrate FILE.rrd` rewrites it into one that `rerun rrd verify` accepts. Bad input is
 rejected before the file is created (`InputError`), and `discard()` deletes a file already open.
 
-Each robot has one colour, used for its chassis, path, goal, spike markers and plot lines.
+Each robot has one colour, used for its chassis (its largest geom), path, goal, spike markers
+and plot lines.
 Geoms drawn are the ones MuJoCo's viewer shows by default (groups 0-2, not transparent), so a
 model's collision-only geoms (group 3) do not hide its visual ones; a body with nothing else
 visible is drawn from its other geoms. Height-field and SDF geoms are not drawn.
@@ -339,11 +341,17 @@ class Recording:
         # Moving bodies: geoms in the body frame; the robot's chassis takes the robot's colour.
         labels = {b: n for b, n in zip(self._robot_roots, self.robot_names, strict=True)}
         labels.update({b: n for b, n in zip(self._human_roots, self.human_names, strict=True)})
-        tint = {b: robot_color(i) for i, b in enumerate(self._robot_roots)}
+        # The chassis is the largest drawn geom of the robot's root body (by bounding radius);
+        # its other geoms (caster, heading marker) keep the model's colours.
+        tint: dict[int, np.ndarray] = {}
+        for i, root in enumerate(self._robot_roots):
+            geoms = _drawn_geoms(model, root)
+            if geoms:
+                tint[max(geoms, key=lambda g: model.geom_rbound[g])] = robot_color(i)
         for b in self._bodies:
             label = labels.get(b)
             for g in _drawn_geoms(model, b):
-                color = tint.get(b, _rgba(model, g))
+                color = tint.get(g, _rgba(model, g))
                 arch = _geom_archetype(
                     model, g, model.geom_pos[g], model.geom_quat[g], color, half, label
                 )

@@ -245,6 +245,9 @@ def test_static_geometry_has_one_entry_per_robot_and_human(run: tuple[Path, dict
     chassis = _static_rows(path, "world/robots/robot1/base/chassis")
     rgba = chassis["Boxes3D:colors"][0][0]
     assert [(rgba >> s) & 0xFF for s in (24, 16, 8)] == list(robot_color(1))
+    # Only the chassis is tinted; the caster keeps the model's default grey-blue.
+    caster = _static_rows(path, "world/robots/robot1/base/caster")["Ellipsoids3D:colors"][0][0]
+    assert [(caster >> s) & 0xFF for s in (24, 16, 8)] != list(robot_color(1))
 
 
 def _static_rows(path: Path, entity: str) -> dict:
