@@ -200,6 +200,30 @@ def test_series_have_one_row_per_control_step_equal_to_the_controller(
             np.testing.assert_array_equal(v, produced[key][:, i])
 
 
+def test_buffers_reach_the_file_in_chunks_of_flush_every(run: tuple[Path, dict]) -> None:
+    path, _ = run
+    rows = [
+        chunk.num_rows
+        for chunk in RrdReader(str(path)).stream()
+        if chunk.entity_path == "/opinion/z/robot0" and not chunk.is_static
+    ]
+    assert rows == [64] * 6 + [16]  # 400 steps: six full chunks, the rest written by close()
+
+
+def test_identical_runs_record_identical_data(tmp_path: Path) -> None:
+    a, b = tmp_path / "a.rrd", tmp_path / "b.rrd"
+    run_loop(a, 80)
+    run_loop(b, 80)
+    for entity in ("opinion/z/robot2", "attention/gain/robot1"):
+        ta, va = read_scalars(a, entity)
+        tb, vb = read_scalars(b, entity)
+        np.testing.assert_array_equal(ta, tb)
+        np.testing.assert_array_equal(va, vb)
+    _, pa = read_column(a, "world/robots/robot1/left_wheel", "Transform3D:quaternion")
+    _, pb = read_column(b, "world/robots/robot1/left_wheel", "Transform3D:quaternion")
+    assert pa == pb
+
+
 def test_spike_events_match_the_spike_counts(run: tuple[Path, dict]) -> None:
     path, produced = run
     spikes = produced["spikes"]
