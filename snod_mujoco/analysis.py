@@ -76,6 +76,12 @@ def classify_pitchfork(*, d: float, a: float, Ku: float, rel_tol: float = 1e-12)
 
 
 # --------------------------------------------------------------------------- NOD branches
+def _z_samples(d: float, n: int) -> np.ndarray:
+    """n points in (0, 1/d), uniform in w = artanh(d z) up to w = 12: dense near |z| = 1/d,
+    where U(z) climbs steeply, and still 3e-3/d apart near z = 0."""
+    return np.tanh(np.linspace(12.0 / n, 12.0, n)) / d
+
+
 def nod_equilibrium_u0(
     z: np.ndarray, *, a: float, d: float, Ku: float, b: float = 0.0
 ) -> np.ndarray:
@@ -134,9 +140,8 @@ def bifurcation_branches(
     """
     lo, hi = u0_range
     branches: list[Branch] = []
-    zmax = _Z_EDGE / d
     for sign in (1.0, -1.0):
-        zs = sign * np.linspace(zmax * 1e-4, zmax, n)
+        zs = sign * _z_samples(d, n)
         us = nod_equilibrium_u0(zs, a=a, d=d, Ku=Ku, b=b)
         stable = _nod_slope(zs, us, a=a, d=d, Ku=Ku, b=b) < 0.0
         inside = (us >= lo) & (us <= hi)
@@ -193,19 +198,18 @@ def z_nullcline(
 
     Each Branch carries us in its `u0` field (us = u0 - U(z)) and a flag for the sign of
     d(dz/dt)/dz. For b = 0 the line z = 0 is part of it (stable for us > u0 - d/a); it is
-    returned over us in [u0 - d/a - 1, u0 - d/a + 1] for plotting.
+    returned over us in [u0 - d/a - 10, u0 - d/a + 10] for plotting.
     """
     out = []
-    zmax = _Z_EDGE / d
     for sign in (1.0, -1.0):
-        zs = sign * np.linspace(zmax * 1e-4, zmax, n)
+        zs = sign * _z_samples(d, n)
         ueff = nod_equilibrium_u0(zs, a=a, d=d, Ku=Ku, b=b)
         stable = _nod_slope(zs, ueff, a=a, d=d, Ku=Ku, b=b) < 0.0
         out += _split(u0 - ueff, zs, stable)
     if b == 0.0:
         us_star = u0 - critical_attention(d, a)
-        out.append(Branch(np.array([us_star, us_star + 1.0]), np.zeros(2), True))
-        out.append(Branch(np.array([us_star - 1.0, us_star]), np.zeros(2), False))
+        out.append(Branch(np.array([us_star, us_star + 10.0]), np.zeros(2), True))
+        out.append(Branch(np.array([us_star - 10.0, us_star]), np.zeros(2), False))
     return out
 
 
