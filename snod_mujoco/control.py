@@ -46,10 +46,10 @@ class ControllerParams:
     a_self: float = param(1.0, gt=0)  # self-reinforcement a_ii; u0* = d / a_self
     u0: float = param(0.8, ge=0)  # basal attention, below u0* so a lone robot never spikes
     Ku: float = param(2.3, ge=0)  # S-NOD positive-feedback gain on z^2
-    Kus: float = param(16.0, ge=0)  # slow-regulator gain
-    tau_z: float = param(0.2, gt=0)  # opinion time constant [s]
-    tau_us: float = param(4.0, gt=0)  # slow regulator time constant [s] (20 tau_z)
-    nod_Ku: float = param(6.0, ge=0)  # the NOD baseline's (large) Ku
+    Kus: float = param(6.0, ge=0)  # slow-regulator gain
+    tau_z: float = param(0.15, gt=0)  # opinion time constant [s]
+    tau_us: float = param(1.5, gt=0)  # slow regulator time constant [s] (20 tau_z)
+    nod_Ku: float = param(2.3, ge=0)  # the NOD baseline's (large) Ku
     noise: float = param(0.0, ge=0)  # additive white noise intensity on z [1/sqrt(s)]
     # Attention u = u0 + att_gain * risk.
     att_gain: float = param(0.6, ge=0)
@@ -61,8 +61,8 @@ class ControllerParams:
     bearing_gain: float = param(0.0, ge=0)  # evidence to pass away from the human's bearing
     # Steering.
     cruise_speed: float = param(0.8, gt=0)  # [m/s]
-    k_theta: float = param(1.5, ge=0)  # heading regulation gain [1/s]
-    k_z: float = param(1.5, ge=0)  # opinion steering gain [rad/s]
+    k_theta: float = param(0.8, ge=0)  # heading regulation gain [1/s]
+    k_z: float = param(2.5, ge=0)  # opinion steering gain [rad/s]
     goal_tolerance: float = param(0.3, gt=0)  # stop when this close to the goal [m]
     # Decision spikes (DESIGN.md section 2).
     z_on: float = param(0.5, gt=0)

@@ -109,16 +109,12 @@ def run(
             obs = sensing.observe(data)
             out = ctrl.step(t, obs)
             actuation.apply(data, out.v, out.omega)
-            events = []
-            for s in range(substeps):
-                humans.apply(data, t + s * scenario.physics.timestep)
-                mujoco.mj_step(model, data)
-                events.extend(contacts.update(data))
+            events = scene.step(substeps, humans, contacts)
             steps += substeps
             t = (k + 1) * dt
             scene.check_finite(t)
             positions = data.xpos[body_ids, :2].copy()
-            metrics.update(t, positions, contacts.clearance(data), out.spikes, out.reached)
+            metrics.update(t, positions, contacts.human_clearance(data), out.spikes, out.reached)
             metrics.add_collisions(events)
             hist_t.append(t)
             hist_pos.append(positions)
