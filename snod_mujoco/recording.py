@@ -225,6 +225,8 @@ class Recording:
         self.path = Path(path)
         if self.path.suffix != ".rrd":
             raise InputError(str(path), "--save", "a recording file must end in .rrd")
+        if self.path.is_dir():
+            raise InputError(str(path), "--save", "is a directory")
         if flush_every < 1:
             raise ValueError(f"flush_every must be >= 1, got {flush_every}")
         self._closed = True  # until the file is open, close() has nothing to do
@@ -249,9 +251,14 @@ class Recording:
         self.steps = 0
         kin = self._initial_kinematics(model, scene)
         center, half = self._scene_box(kin, goals)
+        # Folders this call creates, removed again if the file cannot be written.
+        self._made_dirs = [
+            p for p in (self.path.parent, *self.path.parent.parents) if not p.exists()
+        ]
         try:
             self.path.parent.mkdir(parents=True, exist_ok=True)
         except OSError as err:
+            self._remove_made_dirs()
             raise InputError(str(path), "--save", f"cannot create the folder: {err}") from None
         self._rec = rr.RecordingStream(app_id, recording_id=recording_id)
         self._rec.set_log_time_enabled(False)  # sim_time is the only meaningful clock
@@ -268,9 +275,17 @@ class Recording:
         except Exception as err:
             self._closed = False
             self.discard()
+            self._remove_made_dirs()
             if isinstance(err, OSError):
                 raise InputError(str(path), "--save", f"cannot write: {err}") from None
             raise
+
+    def _remove_made_dirs(self) -> None:
+        for folder in self._made_dirs:  # innermost first; only folders left empty
+            try:
+                folder.rmdir()
+            except OSError:
+                return
 
     # ---------------------------------------------------------------- setup
 
@@ -595,7 +610,8 @@ class Recording:
         try:
             self.close()
         finally:
-            self.path.unlink(missing_ok=True)
+            if self.path.is_file():
+                self.path.unlink()
 
     def __enter__(self) -> Recording:
         return self

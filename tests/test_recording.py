@@ -349,7 +349,15 @@ def test_bad_input_leaves_no_file(tmp_path: Path) -> None:
     blocker.write_text("")
     with pytest.raises(InputError, match="--save"):
         Recording(blocker / "run.rrd", scene)
-    assert sorted(p.name for p in tmp_path.iterdir()) == ["not_a_folder"]
+    (tmp_path / "taken.rrd").mkdir()
+    with pytest.raises(InputError, match="directory"):
+        Recording(tmp_path / "taken.rrd", scene)
+    with pytest.raises(ValueError, match="differ in length"):  # inconsistent scene
+        Recording(
+            tmp_path / "new" / "run.rrd",
+            types.SimpleNamespace(**{**vars(scene), "human_names": []}),
+        )
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["not_a_folder", "taken.rrd"]
     rec = Recording(tmp_path / "late.rrd", scene)  # rejected after it was opened
     rec.discard()
     assert not (tmp_path / "late.rrd").exists()
