@@ -268,11 +268,12 @@ class Trajectory:
 
 def _seeds(seed: object, batch: int) -> list[object]:
     """One seed per batch element, so element i's noise does not depend on the batch size."""
-    if isinstance(seed, int | np.integer | np.random.SeedSequence) or seed is None:
+    if seed is None:
+        # Deterministic by construction: no entropy from the OS behind the caller's back.
+        raise ValueError("simulate: noise needs a seed (an int, or one per batch element)")
+    if isinstance(seed, int | np.integer | np.random.SeedSequence):
         if batch == 1:
             return [seed]
-        if seed is None:
-            raise ValueError("simulate: noise needs a seed (int or one per batch element)")
         ss = seed if isinstance(seed, np.random.SeedSequence) else np.random.SeedSequence(seed)
         return list(ss.spawn(batch))
     seeds = list(seed)  # type: ignore[call-overload]
@@ -356,7 +357,7 @@ def simulate(
         noise_scale = np.broadcast_to(sig / P["tau_z"] * math.sqrt(dt), shape)
         block = np.empty((0, *shape))
     for k in range(n_steps):
-        t = k * dt  # multiply, not accumulate, so t_k is exact for any k
+        t = k * dt  # multiply, not accumulate: no round-off drift over long runs
         if varying or k == 0:
             for key in varying:
                 fixed[key] = np.asarray(timed[key](t), dtype=float)  # type: ignore[operator]

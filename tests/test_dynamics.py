@@ -163,6 +163,8 @@ def test_time_inputs_callable_array_and_constant_agree():
 def test_simulate_rejects_bad_shapes():
     with pytest.raises(ValueError, match="multiple of dt"):
         simulate(1.0, 0.3, z0=0.0, u=1.0, Ku=1.0, Kus=1.0)
+    with pytest.raises(ValueError, match="needs a seed"):
+        simulate(1.0, 0.1, z0=0.0, u=1.0, Ku=1.0, Kus=1.0, sigma=0.1)
     with pytest.raises(ValueError, match="broadcast"):
         simulate(1.0, 0.1, z0=np.zeros(2), A=np.eye(3), u=1.0, Ku=1.0, Kus=1.0)
 
