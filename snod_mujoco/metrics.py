@@ -39,6 +39,7 @@ class RunMetrics:
         self.spike_up = np.zeros(n, dtype=int)
         self.spike_down = np.zeros(n, dtype=int)
         self.spike_times: list[list[float]] = [[] for _ in range(n)]
+        self.spike_directions: list[list[int]] = [[] for _ in range(n)]
         self.events: list[Any] = []
 
     def update(
@@ -64,6 +65,7 @@ class RunMetrics:
             else:
                 self.spike_down[i] += 1
             self.spike_times[i].append(float(t))
+            self.spike_directions[i].append(int(spikes[i]))
         for i in np.flatnonzero(reached):
             if self.time_to_goal[i] is None:
                 self.time_to_goal[i] = float(t)
@@ -94,6 +96,7 @@ class RunMetrics:
                         "up": int(self.spike_up[i]),
                         "down": int(self.spike_down[i]),
                         "times": list(self.spike_times[i]),
+                        "directions": list(self.spike_directions[i]),  # +1 up/left, -1 down
                     },
                 }
             )

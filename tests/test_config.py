@@ -47,7 +47,8 @@ def test_a_minimal_file_loads_with_defaults(tmp_path: Path) -> None:
 
 
 BAD = {
-    "unknown_field": (GOOD + "\nbogus = 1\n", "bogus", "unknown field"),
+    "unknown_field": ("bogus = 1\n" + GOOD, "bogus", "unknown field"),
+    "unknown_robot_field": (GOOD + "\nbogus = 1\n", "robots[0].bogus", "unknown field"),
     "unknown_nested_field": (
         GOOD.replace("timestep = 0.002", "timestep = 0.002\nsubsteps = 3"),
         "physics.substeps",

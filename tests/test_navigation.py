@@ -1,0 +1,149 @@
+"""Closed-loop runs in MuJoCo: the paper's navigation claims, every scenario, determinism."""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from snod_mujoco import cli
+from snod_mujoco.config import load_scenario, scenario_names
+from snod_mujoco.control import CONTROLLERS
+from snod_mujoco.sim import run
+
+_cache: dict[tuple[str, str], dict] = {}
+
+
+def metrics(name: str, controller: str) -> dict:
+    """Metrics of a shipped scenario under a controller (each run once per test session)."""
+    key = (name, controller)
+    if key not in _cache:
+        _cache[key] = run(load_scenario(name), controller=controller).metrics
+    return _cache[key]
+
+
+def human_collisions(m: dict) -> int:
+    return sum(r["collisions"]["human"] for r in m["robots"])
+
+
+def test_sharp_turn_snod_passes_where_nod_and_goal_only_fail() -> None:
+    """Paper Fig. 1: S-NOD reaches the goal untouched; NOD collides or never arrives (its opinion
+    stays locked after the human's turn); driving straight collides."""
+    snod = metrics("sharp_turn", "snod")
+    assert snod["success"]
+    robot = snod["robots"][0]
+    assert robot["collisions"] == {"human": 0, "robot": 0, "wall": 0}
+    assert robot["min_clearance_human"] > 0.2  # a real pass, not a graze [m]
+
+    nod = metrics("sharp_turn", "nod")["robots"][0]
+    assert nod["collisions"]["human"] > 0 or not nod["reached_goal"]
+
+    goal = metrics("sharp_turn", "goal")["robots"][0]
+    assert goal["collisions"]["human"] > 0
+
+
+def _first_directions(m: dict) -> list[int]:
+    return [r["spikes"]["directions"][0] for r in m["robots"] if r["spikes"]["directions"]]
+
+
+@pytest.mark.parametrize("name", ["team_agree", "team_disagree"])
+def test_team_reaches_the_goal_without_collisions(name: str) -> None:
+    m = metrics(name, "snod")
+    assert m["success"], [(r["name"], r["reached_goal"], r["collisions"]) for r in m["robots"]]
+    assert all(r["spikes"]["up"] + r["spikes"]["down"] > 0 for r in m["robots"])
+
+
+def test_team_agree_first_spikes_share_a_sign() -> None:
+    first = _first_directions(metrics("team_agree", "snod"))
+    assert len(first) == 3 and len(set(first)) == 1, first
+
+
+def test_team_disagree_neighbours_take_opposite_signs() -> None:
+    first = _first_directions(metrics("team_disagree", "snod"))
+    assert len(first) == 3
+    assert any(first[i] != first[i + 1] for i in range(2)), first
+
+
+def test_coupling_sign_is_what_changes_the_team_decision() -> None:
+    """team_agree and team_disagree differ only in the network sign."""
+    a, d = load_scenario("team_agree"), load_scenario("team_disagree")
+    assert dataclasses.replace(a, name="", description="", source="", network=d.network) == (
+        dataclasses.replace(d, name="", description="", source="")
+    )
+    assert _first_directions(metrics("team_agree", "snod")) != _first_directions(
+        metrics("team_disagree", "snod")
+    )
+
+
+@pytest.mark.parametrize("controller", CONTROLLERS)
+def test_empty_floor_no_spikes_and_every_goal_reached(controller: str) -> None:
+    m = metrics("empty", controller)
+    assert m["success"]
+    for r in m["robots"]:
+        assert r["spikes"]["up"] == r["spikes"]["down"] == 0
+        assert r["reached_goal"] and r["min_clearance_human"] is None
+
+
+@pytest.mark.parametrize("controller", CONTROLLERS)
+@pytest.mark.parametrize("name", scenario_names())
+def test_every_scenario_runs_under_every_controller(name: str, controller: str) -> None:
+    m = metrics(name, controller)
+    sc = load_scenario(name)
+    assert m["scenario"] == name and m["controller"] == controller
+    assert 0 < m["sim_time"] <= sc.duration + 1e-9
+    assert m["steps"] == round(m["sim_time"] / sc.physics.timestep)
+    assert len(m["robots"]) == len(sc.robots)
+    for r in m["robots"]:
+        assert np.isfinite(r["path_length"]) and r["path_length"] > 0
+        assert set(r["collisions"]) == {"human", "robot", "wall"}
+        assert len(r["spikes"]["times"]) == r["spikes"]["up"] + r["spikes"]["down"]
+
+
+@pytest.mark.parametrize("controller", CONTROLLERS)
+def test_goal_only_never_forms_an_opinion(controller: str) -> None:
+    m = metrics("head_on", controller)
+    spikes = sum(r["spikes"]["up"] + r["spikes"]["down"] for r in m["robots"])
+    assert (spikes == 0) == (controller == "goal")
+
+
+def _strip(m: dict) -> dict:
+    return {k: v for k, v in m.items() if k != "wall_time"}
+
+
+def test_same_scenario_and_seed_give_identical_metrics() -> None:
+    sc = load_scenario("team_disagree")
+    noisy = dataclasses.replace(
+        sc, controller_params=dataclasses.replace(sc.controller_params, noise=0.05)
+    )
+    a, b = run(noisy, seed=3), run(noisy, seed=3)
+    assert json.dumps(_strip(a.metrics)) == json.dumps(_strip(b.metrics))
+    assert np.array_equal(a.z, b.z) and np.array_equal(a.positions, b.positions)
+    c = run(noisy, seed=4)
+    assert not np.array_equal(a.z, c.z)  # the seed really drives the opinion noise
+
+
+def test_snod_run_writes_the_metrics_contract(tmp_path: Path) -> None:
+    out = tmp_path / "m.json"
+    code = cli.main(["run", "head_on", "--no-record", "--metrics", str(out), "--seed", "7"])
+    assert code == 0
+    m = json.loads(out.read_text())
+    assert set(m) >= {"scenario", "controller", "seed", "sim_time", "steps", "wall_time",
+                      "success", "robots"}  # fmt: skip
+    assert m["scenario"] == "head_on" and m["controller"] == "snod" and m["seed"] == 7
+    r = m["robots"][0]
+    assert set(r) >= {"name", "reached_goal", "time_to_goal", "path_length",
+                      "min_clearance_human", "collisions", "spikes"}  # fmt: skip
+    assert set(r["spikes"]) >= {"up", "down", "times"}
+
+
+def test_duration_flag_limits_the_run(tmp_path: Path) -> None:
+    out = tmp_path / "m.json"
+    assert (
+        cli.main(["run", "sharp_turn", "--no-record", "--duration", "2", "--metrics", str(out)])
+        == 0
+    )
+    m = json.loads(out.read_text())
+    assert abs(m["sim_time"] - 2.0) < 1e-9 and not m["success"]
