@@ -31,11 +31,11 @@ class Actuation:
         self.track_width = scene.track_width
         self.limit = scene.wheel_speed_limit.copy()
         self._idx = scene.actuator_ids.ravel()
-        # Contiguous (left, right, left, right, ...) actuators from 0: write one slice.
-        n = len(self._idx)
-        self._slice = slice(0, n) if np.array_equal(self._idx, np.arange(n)) else self._idx
-        self._inv_r = 1.0 / self.wheel_radius
-        self._half_w = 0.5 * self.track_width
+        # wheels = v k_v + omega k_w, with k_v = (1/r, 1/r) and k_w = (-W/2r, +W/2r).
+        self._k_v = np.full(2, 1.0 / self.wheel_radius)
+        self._k_w = np.array([-0.5, 0.5]) * self.track_width / self.wheel_radius
+        self._lim_min = float(self.limit.min())
+        self._data: mujoco.MjData | None = None
 
     def wheel_speeds(self, v: np.ndarray, omega: np.ndarray) -> np.ndarray:
         """Clipped (left, right) wheel speeds [rad/s], shape (R, 2), for v [m/s], omega [rad/s].
@@ -43,21 +43,29 @@ class Actuation:
         Raises:
             ValueError: if a command is not finite (a NaN must never reach the physics).
         """
-        v = np.asarray(v, dtype=float)
-        omega = np.asarray(omega, dtype=float)
-        wheels = np.empty(self.limit.shape)
-        wheels[:, 0] = (v - omega * self._half_w) * self._inv_r
-        wheels[:, 1] = (v + omega * self._half_w) * self._inv_r
-        if not np.isfinite(wheels).all():
-            raise ValueError(f"non-finite wheel command from v={v}, omega={omega}")
-        excess = np.abs(wheels) / self.limit  # > 1 where a wheel saturates
-        scale = np.maximum(excess.max(axis=1, keepdims=True), 1.0)
-        wheels /= scale
+        wheels = np.multiply.outer(v, self._k_v) + np.multiply.outer(omega, self._k_w)
+        if wheels.shape != self.limit.shape:
+            raise ValueError(f"expected v and omega of shape ({len(self.limit)},)")
+        if not float(np.abs(wheels).max(initial=0.0)) <= self._lim_min:
+            # Saturated somewhere, or NaN (which fails every comparison).
+            if not np.isfinite(wheels).all():
+                raise ValueError(f"non-finite wheel command: v={v}, omega={omega}")
+            excess = np.abs(wheels) / self.limit  # > 1 where a wheel saturates
+            wheels /= np.maximum(excess.max(axis=1, keepdims=True), 1.0)
         return wheels
 
     def apply(self, data: mujoco.MjData, v: np.ndarray, omega: np.ndarray) -> np.ndarray:
         """Write the wheel commands for forward speeds v (R,) [m/s] and yaw rates omega (R,)
         [rad/s] into `data.ctrl`; returns the (R, 2) wheel speeds written [rad/s]."""
         wheels = self.wheel_speeds(v, omega)
-        data.ctrl[self._slice] = wheels.ravel()
+        if data is not self._data:  # cache the ctrl view of this data
+            self._data = data
+            # Usual case: the wheel actuators are ctrl[0:2R] as (left, right) pairs.
+            if np.array_equal(self._idx, np.arange(len(self._idx))):
+                self._ctrl = data.ctrl[: len(self._idx)].reshape(self.limit.shape)
+                self._ctrl_idx = ...
+            else:
+                self._ctrl = data.ctrl
+                self._ctrl_idx = self._idx.reshape(self.limit.shape)
+        self._ctrl[self._ctrl_idx] = wheels
         return wheels

@@ -66,8 +66,8 @@ class ContactMonitor:
         self._model = m
         self._dt = scene.timestep
         self._robot_names = list(scene.robot_names)
-        self._touch_idx = scene.robot_touch_adr
-        self._touch_any = self._touch_idx.size > 0
+        # Scalar reads of R contact-count sensors beat a numpy gather for a few robots.
+        self._touch_adr = tuple(int(a) for a in scene.robot_touch_adr)
         self._chassis = scene.chassis_geom_ids
         self._humans = scene.human_geom_ids
         # Per-geom lookup tables: which robot owns it, what kind of obstacle it is, its owner.
@@ -83,6 +83,9 @@ class ContactMonitor:
             {int(g): n for g, n in zip(self._humans, scene.human_names, strict=True)}
         )
         self._active: set[tuple[int, int]] = set()
+        rb = m.geom_rbound
+        self._rbound_sum = rb[self._chassis][:, None] + rb[self._humans][None, :]
+        self._xpos_data: mujoco.MjData | None = None
         self._data: mujoco.MjData | None = None
         self.events: list[CollisionEvent] = []
         self.counts = np.zeros((len(self._chassis), len(KINDS)), dtype=int)
@@ -98,11 +101,13 @@ class ContactMonitor:
         if data is not self._data:  # cache the sensordata view of this data
             self._data = data
             self._sd = data.sensordata
-        if not (self._touch_any and self._sd[self._touch_idx].any()):
-            if self._active:
-                self._active.clear()
-            return []
-        return self._scan(data)
+        sd = self._sd
+        for a in self._touch_adr:
+            if sd[a]:
+                return self._scan(data)
+        if self._active:
+            self._active.clear()
+        return []
 
     def _scan(self, data: mujoco.MjData) -> list[CollisionEvent]:
         geom = data.contact.geom[: data.ncon]  # (ncon, 2)
@@ -138,17 +143,31 @@ class ContactMonitor:
         self.events.extend(new)
         return new
 
-    def human_clearance(self, data: mujoco.MjData, distmax: float = 10.0) -> np.ndarray:
+    def human_clearance(self, data: mujoco.MjData, distmax: float = 3.0) -> np.ndarray:
         """Min surface-to-surface distance [m] from each robot's chassis to any human, (R,).
 
-        From `mj_geomDistance` on the collision geoms (at the geometry of the last step);
-        distances beyond `distmax` [m] are reported as `distmax`, and inf when there are no
-        humans. Negative values are penetration depths. Costs R x M distance queries.
+        From `mj_geomDistance` on the collision geoms, at the geometry of the last step.
+        Distances beyond `distmax` [m] are reported as `distmax` (MuJoCo's convention), and inf
+        when there are no humans; negative values are penetration depths. A pair whose bounding
+        spheres are already more than `distmax` apart is not queried (its distance is surely
+        beyond), so the cost is one cheap numpy test plus a query per nearby pair.
         """
-        out = np.full(len(self._chassis), np.inf)
+        n_r, n_h = len(self._chassis), len(self._humans)
+        out = np.full(n_r, np.inf if n_h == 0 else float(distmax))
+        if n_h == 0 or n_r == 0:
+            return out
+        if data is not self._xpos_data:
+            self._xpos_data = data
+            self._xpos = data.geom_xpos
+        c = self._xpos[self._chassis]
+        hpos = self._xpos[self._humans]
+        centre = np.sqrt(((c[:, None, :] - hpos[None, :, :]) ** 2).sum(axis=-1))
+        near = np.argwhere(centre - self._rbound_sum < distmax)
         m = self._model
-        for i, gr in enumerate(self._chassis):
-            for gh in self._humans:
-                dist = mujoco.mj_geomDistance(m, data, int(gr), int(gh), distmax, None)
-                out[i] = min(out[i], dist)
+        for i, j in near.tolist():
+            dist = mujoco.mj_geomDistance(
+                m, data, int(self._chassis[i]), int(self._humans[j]), distmax, None
+            )
+            if dist < out[i]:
+                out[i] = dist
         return out

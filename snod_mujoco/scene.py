@@ -13,6 +13,7 @@ humans. Human geoms use margin=-1, gap=1 (DESIGN.md section 5): contact at touch
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -30,6 +31,11 @@ MODELS_DIR = Path(__file__).resolve().parent.parent / "models"
 ROBOT_XML = MODELS_DIR / "diffdrive" / "diffdrive.xml"
 HUMAN_XML = MODELS_DIR / "human" / "human.xml"
 WORLDS = ("open", "corridor")
+_DOF_WARNINGS = {
+    int(mujoco.mjtWarning.mjWARN_BADQPOS),
+    int(mujoco.mjtWarning.mjWARN_BADQVEL),
+    int(mujoco.mjtWarning.mjWARN_BADQACC),
+}
 
 
 def world_path(world: str) -> Path:
@@ -78,9 +84,9 @@ class Scene:
         robot_radius (chassis) [m], human_radius [m].
         actuator_ids: (R, 2) ids of the (left, right) wheel velocity actuators (= ctrl index).
         wheel_speed_limit: (R, 2) symmetric ctrl limit of each actuator [rad/s].
-        robot_pos_adr, robot_quat_adr, robot_vel_adr, robot_gyro_adr, robot_touch_adr: (R,)
-            sensordata addresses of the base-site framepos (3), framequat (4), velocimeter (3),
-            gyro (3) and chassis contact count (1).
+        robot_pos_adr, robot_quat_adr, robot_xaxis_adr, robot_vel_adr, robot_gyro_adr,
+        robot_touch_adr: (R,) sensordata addresses of the base-site framepos (3), framequat (4),
+            framexaxis (3), velocimeter (3), gyro (3) and chassis contact count (1).
         human_pos_adr: (M,) sensordata address of each human's base framepos (3).
         robot_qpos_adr, robot_dof_adr: (R,) first qpos / qvel address of each robot's free joint;
             each robot owns 9 qpos (7 free + 2 wheels) and 8 dofs.
@@ -138,6 +144,7 @@ class Scene:
         self.wheel_speed_limit = np.minimum(-ranges[..., 0], ranges[..., 1])
         self.robot_pos_adr = ids([sensor_adr(f"{n}/pos") for n in r])
         self.robot_quat_adr = ids([sensor_adr(f"{n}/quat") for n in r])
+        self.robot_xaxis_adr = ids([sensor_adr(f"{n}/xaxis") for n in r])
         self.robot_vel_adr = ids([sensor_adr(f"{n}/vel") for n in r])
         self.robot_gyro_adr = ids([sensor_adr(f"{n}/gyro") for n in r])
         self.robot_touch_adr = ids([sensor_adr(f"{n}/touch") for n in r])
@@ -159,7 +166,7 @@ class Scene:
         self.human_radius = (
             float(model.geom_size[self.human_geom_ids[0], 0]) if n_h else float("nan")
         )
-        self._warnings0 = 0
+        self._warn_data: mujoco.MjData | None = None
 
     @property
     def n_robots(self) -> int:
@@ -177,26 +184,47 @@ class Scene:
         Args:
             t: simulated time to report [s]; defaults to `data.time`.
 
-        The error names the first robot whose state is not finite (or "" for a warning, which
-        MuJoCo does not tie to a body). Cheap enough for every control period (~2 µs).
+        The error names the robot whose state is not finite, or for a bad-qpos/qvel/qacc
+        warning the robot owning the dof MuJoCo reports ("" when not tied to a robot). MuJoCo
+        itself resets the state after such a warning, so the warning counters are the signal
+        that matters. Cheap enough for every control period (a few µs).
         """
         d = self.data
-        t = float(d.time) if t is None else float(t)
-        if not (np.isfinite(d.qpos).all() and np.isfinite(d.qvel).all()):
+        # One sum per array: NaN or inf anywhere makes it non-finite.
+        if not math.isfinite(float(d.qpos.sum()) + float(d.qvel.sum())):
+            t = float(d.time) if t is None else float(t)
             for name, qa, va in zip(
                 self.robot_names, self.robot_qpos_adr, self.robot_dof_adr, strict=True
             ):
-                if not (
-                    np.isfinite(d.qpos[qa : qa + 9]).all()
-                    and np.isfinite(d.qvel[va : va + 8]).all()
-                ):
+                q_ok = np.isfinite(d.qpos[qa : qa + 9]).all()
+                if not (q_ok and np.isfinite(d.qvel[va : va + 8]).all()):
                     raise SimulationError(t, name, "non-finite state (qpos/qvel)")
             raise SimulationError(t, "", "non-finite state (qpos/qvel)")
-        n_warn = int(d.warning.number.sum())
-        if n_warn > self._warnings0:
-            kinds = [mujoco.mjtWarning(i).name for i, w in enumerate(d.warning.number) if w > 0]
-            self._warnings0 = n_warn
-            raise SimulationError(t, "", f"MuJoCo warning: {', '.join(kinds)}")
+        if d is not self._warn_data:  # cache the warning counters of this data
+            self._warn_data = d
+            self._warn = d.warning.number
+            self._warn_info = d.warning.lastinfo
+            self._warn_seen = self._warn.copy()
+        if (self._warn != self._warn_seen).any():
+            t = float(d.time) if t is None else float(t)
+            new = np.flatnonzero(self._warn != self._warn_seen)
+            self._warn_seen = self._warn.copy()
+            kinds = [mujoco.mjtWarning(int(i)).name for i in new]
+            # For bad qpos/qvel/qacc MuJoCo stores the offending dof in lastinfo (and resets
+            # the state, so the NaN itself is gone): map it back to its robot.
+            robot = ""
+            for i in new:
+                if int(i) in _DOF_WARNINGS:
+                    robot = self._robot_of_dof(int(self._warn_info[i]))
+                    break
+            raise SimulationError(t, robot, f"MuJoCo warning: {', '.join(kinds)}")
+
+    def _robot_of_dof(self, dof: int) -> str:
+        """Name of the robot owning dof index `dof` ("" if none)."""
+        for name, va in zip(self.robot_names, self.robot_dof_adr, strict=True):
+            if va <= dof < va + 8:
+                return name
+        return ""
 
     def step(
         self,

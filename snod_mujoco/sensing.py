@@ -5,7 +5,8 @@ Sensors read (all on sites, defined in the MJCF files): for each robot, `framepo
 `framepos` on its base site (on the floor under its centre). Relative geometry is computed
 from these in numpy, for all robots at once.
 
-Conventions (DESIGN.md section 3): angles counter-clockwise positive, wrapped to [-pi, pi).
+Conventions (DESIGN.md section 3): angles counter-clockwise positive; bearings, headings and
+`eta_h` are in (-pi, pi] (numpy.angle).
 - `eta`: bearing of the human in the robot frame, 0 = straight ahead, + = to the left.
 - `eta_h = wrap(human_heading - atan2(p_robot - p_human))`: the angle from the human->robot
   line to the human's heading; 0 when the human walks straight at the robot, > 0 when it veers
@@ -15,6 +16,10 @@ Conventions (DESIGN.md section 3): angles counter-clockwise positive, wrapped to
   `min_speed` the last heading estimate is kept; before any estimate exists the heading is
   unknown: `human_heading` and `eta_h` are NaN and `human_heading_known` is False.
 
+Two forms of the same data: `Sensing.observe_batch` returns one `Observations` with arrays over
+robots (R, ...), cheapest for a vectorised controller; `Sensing.observe` returns the contract's
+list of per-robot `RobotObservation` (rows of the batch; each costs a few µs more).
+
 Note: MuJoCo computes sensors at the start of `mj_step`, so after a step `sensordata` describes
 the state one physics step before `data.time` (true of every MuJoCo sensor; 2 ms by default).
 """
@@ -22,7 +27,7 @@ the state one physics step before `data.time` (true of every MuJoCo sensor; 2 ms
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, TypeVar
 
 import numpy as np
 
@@ -30,6 +35,9 @@ if TYPE_CHECKING:
     import mujoco
 
     from snod_mujoco.scene import Scene
+
+
+_T = TypeVar("_T")
 
 
 def wrap_angle(a: np.ndarray | float) -> np.ndarray:
@@ -85,95 +93,192 @@ class RobotObservation:
     robot_heading: np.ndarray
 
 
+@dataclass(frozen=True)
+class Observations:
+    """All robots' observations at once: the fields of RobotObservation with a leading robot
+    axis (R) on the per-robot ones. `human_position`, `human_heading`, `human_heading_known`
+    and `human_velocity` are shared, (M, ...); `robot_heading` is `heading`.
+
+    Attributes:
+        time [s]; position (R, 2) [m]; heading, speed, yaw_rate (R,) [rad], [m/s], [rad/s];
+        goal (R, 2) [m]; human_position (M, 2) [m]; human_rel (R, M, 2) [m]; rho, rho_surface,
+        eta, eta_h (R, M) [m], [rad]; human_heading (M,) [rad]; human_heading_known (M,);
+        human_velocity (M, 2) [m/s]; robot_rel (R, R, 2) [m]; robot_dist, robot_bearing
+        (R, R) [m], [rad] (NaN on the diagonal).
+    """
+
+    time: float
+    position: np.ndarray
+    heading: np.ndarray
+    speed: np.ndarray
+    yaw_rate: np.ndarray
+    goal: np.ndarray
+    human_position: np.ndarray
+    human_rel: np.ndarray
+    rho: np.ndarray
+    rho_surface: np.ndarray
+    eta: np.ndarray
+    eta_h: np.ndarray
+    human_heading: np.ndarray
+    human_heading_known: np.ndarray
+    human_velocity: np.ndarray
+    robot_rel: np.ndarray
+    robot_dist: np.ndarray
+    robot_bearing: np.ndarray
+
+    def robot(self, i: int) -> RobotObservation:
+        """The observation of robot i (views of the batch arrays)."""
+        return _fast(
+            RobotObservation,
+            {
+                "time": self.time,
+                "position": self.position[i],
+                "heading": float(self.heading[i]),
+                "speed": float(self.speed[i]),
+                "yaw_rate": float(self.yaw_rate[i]),
+                "goal": self.goal[i],
+                "human_position": self.human_position,
+                "human_rel": self.human_rel[i],
+                "rho": self.rho[i],
+                "rho_surface": self.rho_surface[i],
+                "eta": self.eta[i],
+                "eta_h": self.eta_h[i],
+                "human_heading": self.human_heading,
+                "human_heading_known": self.human_heading_known,
+                "human_velocity": self.human_velocity,
+                "robot_rel": self.robot_rel[i],
+                "robot_dist": self.robot_dist[i],
+                "robot_bearing": self.robot_bearing[i],
+                "robot_heading": self.heading,
+            },
+        )
+
+    def split(self) -> list[RobotObservation]:
+        """One RobotObservation per robot, in robot order."""
+        return [self.robot(i) for i in range(len(self.heading))]
+
+
+def _fast(cls: type[_T], fields: dict) -> _T:
+    """Build a frozen dataclass instance from its complete field dict, bypassing __init__.
+
+    The generated frozen __init__ sets each field through object.__setattr__ (~4 µs for 19
+    fields); observations are built for every robot at the control rate, so they fill __dict__
+    directly (~0.5 µs). The instance is the same: equal to one built normally, still frozen.
+    """
+    obj = object.__new__(cls)
+    obj.__dict__.update(fields)
+    return obj
+
+
 class Sensing:
-    """Turns `data.sensordata` into one RobotObservation per robot; keeps human history.
+    """Turns `data.sensordata` into observations; keeps the human position history.
 
     Args:
         scene: the scene (sensor addresses, radii, goals).
         min_speed: below this sensed human speed [m/s] the heading estimate is not updated.
+
+    Planar geometry is done with complex numbers (x + iy) so that one numpy operation covers
+    all robot-robot and robot-human pairs.
     """
 
     def __init__(self, scene: Scene, min_speed: float = 0.05) -> None:
-        self._n_r = scene.n_robots
-        self._n_h = scene.n_humans
-        two = np.arange(2)
-        self._pos_idx = (scene.robot_pos_adr[:, None] + two).ravel()
-        self._quat_idx = (scene.robot_quat_adr[:, None] + np.arange(4)).ravel()
-        self._speed_idx = scene.robot_vel_adr  # velocimeter x: forward speed
-        self._yaw_idx = scene.robot_gyro_adr + 2  # gyro z
-        self._hpos_idx = (scene.human_pos_adr[:, None] + two).ravel()
+        n_r, n_h = scene.n_robots, scene.n_humans
+        self._n_r, self._n_h = n_r, n_h
+        # One gather from sensordata: [x, y of each robot, then of each human | x, y of each
+        # robot's forward axis | forward speeds | yaw rates]. Interleaved x, y reads as x + iy.
+        pos = np.concatenate((scene.robot_pos_adr, scene.human_pos_adr))
+        ax = scene.robot_xaxis_adr
+        self._idx = np.concatenate(
+            (
+                np.stack((pos, pos + 1), axis=-1).ravel(),
+                np.stack((ax, ax + 1), axis=-1).ravel(),
+                scene.robot_vel_adr,
+                scene.robot_gyro_adr + 2,
+            )
+        ).astype(np.intp)
         self._goals = scene.goals
         self._r_sum = scene.robot_radius + scene.human_radius
         self._min_speed = float(min_speed)
-        self._eye = np.eye(self._n_r, dtype=bool)
+        # NaN on the robot-robot diagonal (self entries), 0 elsewhere and for humans.
+        self._self_nan = np.zeros((n_r, n_r + n_h), dtype=complex)
+        self._self_nan[np.arange(n_r), np.arange(n_r)] = complex(np.nan, np.nan)
+        self._all_known = np.ones(n_h, dtype=bool)
         self.reset()
 
     def reset(self) -> None:
         """Forget the human position history (e.g. after resetting the data)."""
         self._prev_t: float | None = None
-        self._prev_h = np.zeros((self._n_h, 2))
+        self._prev_h = np.zeros(self._n_h, dtype=complex)
+        # Conjugate of the unit heading vector of each human (NaN while unknown).
+        self._h_dir_conj = np.full(self._n_h, np.nan, dtype=complex)
         self._h_heading = np.full(self._n_h, np.nan)
+        self._h_known = np.zeros(self._n_h, dtype=bool)
         self._h_vel = np.zeros((self._n_h, 2))
 
     def observe(self, data: mujoco.MjData) -> list[RobotObservation]:
         """Observations of every robot at `data.time`, in robot order."""
-        s = data.sensordata
+        return self.observe_batch(data).split()
+
+    def observe_batch(self, data: mujoco.MjData) -> Observations:
+        """Observations of all robots at `data.time`, as arrays over robots."""
+        n_r, n_p = self._n_r, self._n_r + self._n_h
         t = float(data.time)
-        p = s[self._pos_idx].reshape(-1, 2)
-        q = s[self._quat_idx].reshape(-1, 4)
-        w, x, y, z = q[:, 0], q[:, 1], q[:, 2], q[:, 3]
-        heading = np.arctan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
-        speed = s[self._speed_idx]
-        yaw_rate = s[self._yaw_idx]
-        c, sn = np.cos(heading)[:, None], np.sin(heading)[:, None]
+        g = data.sensordata[self._idx]
+        xy = g[: 2 * n_p]
+        pts = xy.view(np.complex128)  # (R+M,) robots then humans, world frame
+        e = g[2 * n_p : 2 * (n_p + n_r)].view(np.complex128)  # forward axis, cos h + i sin h
+        h = pts[n_r:]
 
-        # Humans: history-based velocity and heading estimates.
-        h = s[self._hpos_idx].reshape(-1, 2)
-        if self._prev_t is not None and t > self._prev_t:
+        # Human velocity and heading estimates from the previous observation.
+        if self._prev_t is not None and t > self._prev_t and self._n_h:
             vel = (h - self._prev_h) / (t - self._prev_t)
-            moving = np.hypot(vel[:, 0], vel[:, 1]) > self._min_speed
-            self._h_heading = np.where(moving, np.arctan2(vel[:, 1], vel[:, 0]), self._h_heading)
-            self._h_vel = vel
+            sp = np.abs(vel)
+            moving = sp > self._min_speed
+            if moving.all():  # the usual case, without masking
+                self._h_dir_conj = np.conjugate(vel) / sp
+                self._h_heading = np.arctan2(vel.imag, vel.real)
+                self._h_known = self._all_known
+            elif moving.any():
+                new_dir = np.conjugate(vel) / np.where(moving, sp, 1.0)
+                self._h_dir_conj = np.where(moving, new_dir, self._h_dir_conj)
+                self._h_heading = np.where(moving, np.arctan2(vel.imag, vel.real), self._h_heading)
+                self._h_known = ~np.isnan(self._h_heading)
+            self._h_vel = vel.view(np.float64).reshape(-1, 2)
         self._prev_t, self._prev_h = t, h
-        dx = h[None, :, 0] - p[:, None, 0]  # (R, M)
-        dy = h[None, :, 1] - p[:, None, 1]
-        rel = np.stack((c * dx + sn * dy, c * dy - sn * dx), axis=-1)  # (R, M, 2)
-        rho = np.hypot(dx, dy)
-        eta = np.arctan2(rel[..., 1], rel[..., 0])
-        eta_h = wrap_angle(self._h_heading[None, :] - np.arctan2(-dy, -dx))
-        known = ~np.isnan(self._h_heading)
-        rho_surface = rho - self._r_sum
 
-        # Other robots.
-        rx = p[None, :, 0] - p[:, None, 0]  # (R, R): [i, k] = x_k - x_i
-        ry = p[None, :, 1] - p[:, None, 1]
-        rrel = np.stack((c * rx + sn * ry, c * ry - sn * rx), axis=-1)
-        rrel[self._eye] = np.nan
-        rdist = np.hypot(rx, ry)
-        rdist[self._eye] = np.nan
-        rbear = np.arctan2(rrel[..., 1], rrel[..., 0])
-
-        return [
-            RobotObservation(
-                time=t,
-                position=p[i],
-                heading=float(heading[i]),
-                speed=float(speed[i]),
-                yaw_rate=float(yaw_rate[i]),
-                goal=self._goals[i],
-                human_position=h,
-                human_rel=rel[i],
-                rho=rho[i],
-                rho_surface=rho_surface[i],
-                eta=eta[i],
-                eta_h=eta_h[i],
-                human_heading=self._h_heading,
-                human_heading_known=known,
-                human_velocity=self._h_vel,
-                robot_rel=rrel[i],
-                robot_dist=rdist[i],
-                robot_bearing=rbear[i],
-                robot_heading=heading,
-            )
-            for i in range(self._n_r)
-        ]
+        # (R, R+M): other minus self, world frame; NaN on the self entries, which propagates
+        # to every robot-robot quantity derived from d.
+        d = pts - pts[:n_r, None] + self._self_nan
+        dist = np.abs(d)  # rotation-invariant
+        # Rotate into each robot's frame (e normalised: the axis may tilt slightly off the floor).
+        rel = d * (np.conjugate(e) / np.abs(e))[:, None]
+        bearing = np.arctan2(rel.imag, rel.real)
+        rel_xy = rel.view(np.float64).reshape(n_r, n_p, 2)  # (x, y) in the robot frame
+        # eta_h = angle(u_h) - angle(-d), with u_h the human's unit heading vector:
+        # conj(u_h) * d has angle angle(d) - angle(u_h) = pi - eta_h, hence the sign flip on x.
+        q = d[:, n_r:] * self._h_dir_conj
+        rho = dist[:, n_r:]
+        rest = g[2 * (n_p + n_r) :]
+        return _fast(
+            Observations,
+            {
+                "time": t,
+                "position": xy[: 2 * n_r].reshape(n_r, 2),
+                "heading": np.arctan2(e.imag, e.real),
+                "speed": rest[:n_r],
+                "yaw_rate": rest[n_r:],
+                "goal": self._goals,
+                "human_position": xy[2 * n_r :].reshape(-1, 2),
+                "human_rel": rel_xy[:, n_r:],
+                "rho": rho,
+                "rho_surface": rho - self._r_sum,
+                "eta": bearing[:, n_r:],
+                "eta_h": np.arctan2(q.imag, -q.real),
+                "human_heading": self._h_heading,
+                "human_heading_known": self._h_known,
+                "human_velocity": self._h_vel,
+                "robot_rel": rel_xy[:, :n_r],
+                "robot_dist": dist[:, :n_r],
+                "robot_bearing": bearing[:, :n_r],
+            },
+        )

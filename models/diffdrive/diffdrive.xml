@@ -74,6 +74,7 @@
   <sensor>
     <framepos name="pos" objtype="site" objname="base"/>
     <framequat name="quat" objtype="site" objname="base"/>
+    <framexaxis name="xaxis" objtype="site" objname="base"/>
     <velocimeter name="vel" site="base"/>
     <gyro name="gyro" site="base"/>
     <!-- Number of contacts on the chassis (walls, robots, humans): a cheap per-step "anything
