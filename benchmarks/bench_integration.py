@@ -7,7 +7,7 @@ figure code): one `solve_ivp(f, [0, 600], x0, t_eval=np.linspace(0, 600, 600 * 2
 trajectory, default RK45 tolerances, a plain Python right-hand side. Both run in this process,
 side by side; spikes are counted with the same detector on each output.
 
-    python benchmarks/bench_integration.py [--dt 0.1] [--repeats 3]
+    python benchmarks/bench_integration.py [--dt 0.25] [--repeats 3] [--referee-all]
 """
 
 from __future__ import annotations
@@ -73,6 +73,11 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--dt", type=float, default=0.25, help="batched RK4 step [s]")
     ap.add_argument("--repeats", type=int, default=3, help="batched timing repeats (best of)")
+    ap.add_argument(
+        "--referee-all",
+        action="store_true",
+        help="also count spikes of all 256 with a converged solve_ivp (rtol 1e-10; minutes)",
+    )
     args = ap.parse_args()
     u0, b = grid()
 
@@ -95,6 +100,16 @@ def main() -> None:
     print(f"speed-up       : {t_base / t_batch:8.1f} x")
     print(f"spikes total   : solve_ivp {n_base.sum()}, batched {n_batch.sum()}")
     print(f"trajectories with unequal counts: {len(mismatch)}")
+    if args.referee_all:
+        ref = np.array(
+            [
+                detect_spikes(*baseline(float(x), float(y), rtol=1e-10, atol=1e-13)).total
+                for x, y in zip(u0, b, strict=True)
+            ]
+        )
+        print(f"converged solve_ivp: total {ref.sum()}; trajectories unequal to it:")
+        print(f"  solve_ivp (default tolerances) {np.sum(ref != n_base)}, batched RK4 "
+              f"{np.sum(ref != n_batch)}")  # fmt: skip
     for i in mismatch:
         # Referee with a converged solve_ivp (outside the timing): which one is right?
         ref = detect_spikes(*baseline(float(u0[i]), float(b[i]), rtol=1e-10, atol=1e-13)).total
