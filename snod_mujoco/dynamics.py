@@ -196,6 +196,8 @@ class SpikeDetector:
     def update(self, t: float, z: ArrayLike) -> np.ndarray:
         """Feed the opinions z at time t [s]; returns the onset events (int8, shape of z)."""
         z = np.asarray(z, dtype=float)
+        if z.shape != self._armed.shape:
+            raise ValueError(f"SpikeDetector: z has shape {z.shape}, expected {self._armed.shape}")
         up = self._armed & (z > self.z_on)
         down = self._armed & (z < -self.z_on)
         fired = up | down
