@@ -90,7 +90,7 @@ def fig3(path: pathlib.Path) -> pathlib.Path:
         f"(a) NOD bifurcation diagrams, d = {d:g}, a = {a:g} (solid stable, dotted unstable)",
         fontsize=9,
     )
-    ax.legend(fontsize=8, loc="upper left")
+    ax.legend(fontsize=8, loc="lower right", bbox_to_anchor=(1.0, 0.1))
 
     Ku = np.linspace(0.0, 1.4, 200)
     p, q = an.pq_coefficients(Ku, d=d, a=a)
