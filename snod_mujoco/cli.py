@@ -4,6 +4,7 @@
              [--save FILE.rrd] [--metrics FILE.json] [--no-record]
     snod list
     snod figures [--out DIR]
+    snod compare [SCENARIO ...] [--seed N] [--markdown]
 
 Bad input prints one line `error: <file>: <field>: <what is wrong>` and exits with 2.
 """
@@ -36,6 +37,11 @@ def _parser() -> argparse.ArgumentParser:
 
     fig = sub.add_parser("figures", help="write the paper's analysis figures as PNG files")
     fig.add_argument("--out", default="figures", help="output directory")
+
+    cmp = sub.add_parser("compare", help="S-NOD vs NOD vs goal-only on the shipped scenarios")
+    cmp.add_argument("scenarios", nargs="*", help="scenario names or paths (default: all)")
+    cmp.add_argument("--seed", type=int, default=None)
+    cmp.add_argument("--markdown", action="store_true", help="print a Markdown table")
     return p
 
 
@@ -53,6 +59,11 @@ def main(argv: Sequence[str] | None = None) -> int:
 
             for name, description in list_scenarios():
                 print(f"{name:16s} {description}")
+            return 0
+        if args.command == "compare":
+            from snod_mujoco.compare import comparison, format_table
+
+            print(format_table(comparison(args.scenarios, args.seed), markdown=args.markdown))
             return 0
         from snod_mujoco.runner import run_from_cli
 

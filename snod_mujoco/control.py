@@ -25,7 +25,6 @@ goal baseline holds z = 0 and just drives to the goal.
 from __future__ import annotations
 
 import dataclasses
-from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -147,32 +146,42 @@ class OpinionController:
         self.us = np.zeros(self.n)
         self.reached = np.zeros(self.n, dtype=bool)
         self.detector = SpikeDetector(self.n, z_on=params.z_on, z_off=params.z_off)
+        # Constant pieces of the inputs, built once (this runs at the control rate).
+        self._rows = np.arange(self.n)
+        self._u0 = np.full(self.n, params.u0)
+        self._A_self = np.full((1, 1), params.a_self)
+        self._coupling = self.sign * network.strength
+        self._diag = np.eye(self.n, dtype=bool)
 
-    def _inputs(self, obs: Sequence[Any]) -> tuple[np.ndarray, ...]:
+    def _inputs(self, obs: Any) -> tuple[np.ndarray, ...]:
         """Attention u, human proxy h, evidence b (R,) and adjacency A (R, R) from observations."""
         p = self.p
-        u = np.full(self.n, p.u0)
-        h = np.zeros(self.n)
-        b = np.zeros(self.n)
-        A = np.eye(self.n) * p.a_self
-        for i, o in enumerate(obs):
-            if len(o.rho):
-                r = risk(o.rho, o.eta, p)
-                j = int(np.argmax(r))  # the riskiest human gets the robot's attention
-                u[i] += p.att_gain * r[j]
-                eta_h = o.eta_h[j]
-                if np.isfinite(eta_h):  # heading unknown while the human has not moved yet
-                    proxy = np.clip(np.tan(eta_h), -p.proxy_max, p.proxy_max)
-                    h[i] = p.human_gain * r[j] * proxy
-                b[i] = -p.bearing_gain * r[j] * np.sin(o.eta[j])
-            if self.n > 1:
-                dist = np.asarray(o.robot_dist, dtype=float)
-                off = np.arange(self.n) != i
-                A[i, off] = self.sign * self.net.strength * np.exp(-dist[off] / self.net.decay)
+        if obs.rho.shape[1]:
+            r = risk(obs.rho, obs.eta, p)  # (R, M)
+            j = np.argmax(r, axis=1)  # the riskiest human gets each robot's attention
+            rows = self._rows
+            rj = r[rows, j]
+            u = p.u0 + p.att_gain * rj
+            # The heading of a human not yet seen moving is unknown (NaN): no proxy then.
+            proxy = np.nan_to_num(np.tan(obs.eta_h[rows, j]), nan=0.0)
+            h = (p.human_gain * rj) * np.clip(proxy, -p.proxy_max, p.proxy_max)
+            b = (-p.bearing_gain * rj) * np.sin(obs.eta[rows, j])
+        else:
+            u, h, b = self._u0, 0.0, 0.0
+        if self.n == 1:
+            return u, h, b, self._A_self
+        # robot_dist has NaN on the diagonal; the self term is a_self.
+        A = self._coupling * np.exp(obs.robot_dist * (-1.0 / self.net.decay))
+        A[self._diag] = self.p.a_self
         return u, h, b, A
 
-    def step(self, t: float, obs: Sequence[Any]) -> ControlOutput:
-        """Integrate the opinions over one control period and return the commands."""
+    def step(self, t: float, obs: Any) -> ControlOutput:
+        """Integrate the opinions over one control period and return the commands.
+
+        Args:
+            t: time at the start of the period [s].
+            obs: `sensing.Observations` of all robots at time t.
+        """
         p = self.p
         u, h, b, A = self._inputs(obs)
         if self.kind != "goal":
@@ -186,15 +195,13 @@ class OpinionController:
                 self.z = self.z + (p.noise / p.tau_z) * np.sqrt(self.dt) * xi
         spikes = self.detector.update(t + self.dt, self.z)
 
-        pos = np.array([o.position for o in obs])
-        heading = np.array([o.heading for o in obs])
-        to_goal = self.goals - pos
+        to_goal = self.goals - obs.position
         self.reached |= np.hypot(to_goal[:, 0], to_goal[:, 1]) < p.goal_tolerance
         theta_goal = np.arctan2(to_goal[:, 1], to_goal[:, 0])
-        omega = -p.k_theta * wrap(heading - theta_goal) + p.k_z * self.z
-        v = np.full(self.n, p.cruise_speed)
-        v[self.reached] = 0.0
+        omega = p.k_z * self.z - p.k_theta * wrap(obs.heading - theta_goal)
+        v = np.where(self.reached, 0.0, p.cruise_speed)
         omega[self.reached] = 0.0
+        u = np.broadcast_to(u, (self.n,))
         gain = u - self.us + self.Ku * self.z**2
         return ControlOutput(
             v=v, omega=omega, z=self.z.copy(), us=self.us.copy(), u=u, gain=gain,

@@ -106,7 +106,7 @@ def run(
     try:
         for k in range(n_periods):
             t = k * dt
-            obs = sensing.observe(data)
+            obs = sensing.observe_batch(data)
             out = ctrl.step(t, obs)
             actuation.apply(data, out.v, out.omega)
             events = scene.step(substeps, humans, contacts)

@@ -1,0 +1,67 @@
+"""Closed-loop cost of a navigation run against bare physics on the same model, side by side.
+
+    python benchmarks/bench_closed_loop.py [SCENARIO] [--repeats N]
+
+Prints, for `team_agree` under S-NOD by default:
+- the real-time factor of the closed loop (simulated seconds per wall second);
+- closed loop (sensing + S-NOD control + actuation + humans + contacts + metrics, no recording)
+  as a multiple of bare `mj_step` over the same number of steps on the same model (issue 4 target:
+  at most 1.3x);
+- the run with a Rerun recording as a multiple of the same run with `--no-record` (issue 5 target:
+  at most 1.10x).
+Each variant is timed `repeats` times, interleaved, and the fastest is kept: the machines are
+shared, and the minimum is the least disturbed estimate of each cost.
+"""
+
+from __future__ import annotations
+
+import argparse
+import tempfile
+import time
+from pathlib import Path
+
+import mujoco
+
+from snod_mujoco.config import load_scenario
+from snod_mujoco.sim import make_scene, run
+
+
+def bare_physics(scenario, steps: int) -> float:
+    """Wall time [s] of `steps` bare mj_step calls (one C call) on the scenario's model."""
+    scene = make_scene(scenario)
+    t0 = time.perf_counter()
+    mujoco.mj_step(scene.model, scene.data, nstep=steps)
+    return time.perf_counter() - t0
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("scenario", nargs="?", default="team_agree")
+    ap.add_argument("--repeats", type=int, default=5)
+    args = ap.parse_args()
+    sc = load_scenario(args.scenario)
+    steps = run(sc, stop_at_goal=False).metrics["steps"]
+    best = {"bare": float("inf"), "loop": float("inf"), "record": float("inf")}
+    with tempfile.TemporaryDirectory() as tmp:
+        rrd = Path(tmp) / "bench.rrd"
+        for _ in range(args.repeats):
+            best["bare"] = min(best["bare"], bare_physics(sc, steps))
+            t0 = time.perf_counter()
+            run(sc, stop_at_goal=False)
+            best["loop"] = min(best["loop"], time.perf_counter() - t0)
+            t0 = time.perf_counter()
+            run(sc, stop_at_goal=False, save=rrd)
+            best["record"] = min(best["record"], time.perf_counter() - t0)
+        size = rrd.stat().st_size
+    sim_time = steps * sc.physics.timestep
+    print(f"scenario {args.scenario}: {steps} physics steps, {sim_time:.1f} s simulated, "
+          f"{len(sc.robots)} robots, {len(sc.humans)} humans, best of {args.repeats}")  # fmt: skip
+    print(f"bare mj_step          {best['bare']:.3f} s  ({steps / best['bare']:,.0f} steps/s)")
+    print(f"closed loop           {best['loop']:.3f} s  real-time factor {sim_time / best['loop']:.0f}x")
+    print(f"closed loop + record  {best['record']:.3f} s  recording {size / 1e6:.2f} MB")
+    print(f"closed loop / bare physics     = {best['loop'] / best['bare']:.3f}  (target <= 1.30)")
+    print(f"with recording / no recording  = {best['record'] / best['loop']:.3f}  (target <= 1.10)")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,63 @@
+"""S-NOD against NOD against goal-only on the shipped scenarios: one table.
+
+    snod compare [SCENARIO ...] [--seed N] [--markdown]
+
+Each (scenario, controller) pair is one headless run without a recording; the table reports
+success, collisions, the slowest robot's time to goal, the smallest robot-human clearance and the
+spike counts summed over robots. The README's results table is this command's `--markdown` output.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Any
+
+from snod_mujoco.config import load_scenario, scenario_names
+from snod_mujoco.control import CONTROLLERS
+from snod_mujoco.sim import run
+
+COLUMNS = ("scenario", "controller", "success", "collisions h/r/w", "time to goal [s]",
+           "min clearance [m]", "spikes up/down")  # fmt: skip
+
+
+def summarize(m: dict[str, Any]) -> tuple[str, ...]:
+    """One table row from a metrics object."""
+    robots = m["robots"]
+    col = [sum(r["collisions"][k] for r in robots) for k in ("human", "robot", "wall")]
+    times = [r["time_to_goal"] for r in robots]
+    t_goal = "-" if any(t is None for t in times) else f"{max(times):.1f}"
+    clear = [r["min_clearance_human"] for r in robots if r["min_clearance_human"] is not None]
+    up = sum(r["spikes"]["up"] for r in robots)
+    down = sum(r["spikes"]["down"] for r in robots)
+    return (
+        m["scenario"],
+        m["controller"],
+        "yes" if m["success"] else "no",
+        "/".join(str(c) for c in col),
+        t_goal,
+        f"{min(clear):.2f}" if clear else "-",
+        f"{up}/{down}",
+    )
+
+
+def comparison(
+    scenarios: Sequence[str] | None = None, seed: int | None = None
+) -> list[tuple[str, ...]]:
+    """Rows for every scenario (default: all shipped) under every controller."""
+    rows = []
+    for name in scenarios or scenario_names():
+        sc = load_scenario(name)
+        for controller in CONTROLLERS:
+            rows.append(summarize(run(sc, controller=controller, seed=seed).metrics))
+    return rows
+
+
+def format_table(rows: Sequence[tuple[str, ...]], markdown: bool = False) -> str:
+    """Rows as an aligned text table, or as a Markdown table."""
+    if markdown:
+        lines = ["| " + " | ".join(COLUMNS) + " |", "|" + "---|" * len(COLUMNS)]
+        lines += ["| " + " | ".join(r) + " |" for r in rows]
+        return "\n".join(lines)
+    widths = [max(len(c), *(len(r[i]) for r in rows)) for i, c in enumerate(COLUMNS)]
+    fmt = "  ".join(f"{{:{w}s}}" for w in widths)
+    return "\n".join(fmt.format(*r) for r in [COLUMNS, *rows])
