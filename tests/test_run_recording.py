@@ -1,0 +1,91 @@
+"""A real `snod run` recording read back with Rerun's reader: it holds what the run produced."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from snod_mujoco import cli
+from snod_mujoco.config import load_scenario
+from snod_mujoco.recording import entity_paths, read_events, read_scalars
+from snod_mujoco.sim import run
+
+
+@pytest.fixture(scope="module")
+def team_run(tmp_path_factory: pytest.TempPathFactory):
+    path = tmp_path_factory.mktemp("rec") / "team.rrd"
+    result = run(load_scenario("team_disagree"), save=path)
+    return path, result
+
+
+def test_series_equal_the_controller_values_one_row_per_control_step(team_run) -> None:
+    path, result = team_run
+    for i in range(3):
+        for entity, values in ((f"opinion/z/robot{i}", result.z[:, i]),
+                               (f"opinion/u_s/robot{i}", result.us[:, i]),
+                               (f"attention/u/robot{i}", result.u[:, i])):  # fmt: skip
+            t, v = read_scalars(path, entity)
+            assert len(t) == len(result.t)  # one row per control step
+            np.testing.assert_allclose(t, result.t, atol=1e-9)  # stored as integer ns
+            assert np.array_equal(v.ravel(), values), entity
+
+
+def test_spike_events_match_the_metrics(team_run) -> None:
+    path, result = team_run
+    texts = [text for _, _, text in read_events(path)]
+    for r in result.metrics["robots"]:
+        ups = [s for s in texts if s.startswith(f"{r['name']}: spike up")]
+        downs = [s for s in texts if s.startswith(f"{r['name']}: spike down")]
+        assert (len(ups), len(downs)) == (r["spikes"]["up"], r["spikes"]["down"])
+    assert sum(r["spikes"]["up"] + r["spikes"]["down"] for r in result.metrics["robots"]) > 0
+
+
+def test_static_geometry_has_one_entry_per_robot_and_human(team_run) -> None:
+    path, _ = team_run
+    paths = entity_paths(path)
+    robots = {p.split("/")[2] for p in paths if p.startswith("world/robots/")}
+    humans = {p.split("/")[2] for p in paths if p.startswith("world/humans/")}
+    assert robots == {"robot0", "robot1", "robot2"}
+    assert humans == {"human0", "human1"}
+
+
+def test_collisions_are_recorded_as_events(tmp_path: Path) -> None:
+    path = tmp_path / "goal.rrd"
+    result = run(load_scenario("head_on"), controller="goal", save=path)
+    n = sum(r["collisions"]["human"] for r in result.metrics["robots"])
+    assert n > 0
+    collisions = [e for e in read_events(path) if "collision" in e[2]]
+    assert len(collisions) == n
+    assert "world/events/collisions" in entity_paths(path)
+
+
+def test_default_snod_run_writes_a_valid_recording(tmp_path: Path, monkeypatch) -> None:
+    monkeypatch.chdir(tmp_path)
+    assert cli.main(["run", "--metrics", "m.json"]) == 0
+    rrd = tmp_path / "runs" / "sharp_turn_snod_seed0.rrd"
+    assert rrd.is_file()
+    proc = subprocess.run(
+        [sys.executable, "-m", "rerun", "rrd", "verify", str(rrd)],
+        capture_output=True, text=True, check=False,
+    )  # fmt: skip
+    assert proc.returncode == 0, proc.stderr
+    m = json.loads((tmp_path / "m.json").read_text())
+    t, _ = read_scalars(rrd, "opinion/z/robot0")
+    assert len(t) == round(m["sim_time"] / load_scenario("sharp_turn").physics.control_period)
+
+
+def test_a_30_s_three_robot_recording_stays_under_5_mb(tmp_path: Path) -> None:
+    path = tmp_path / "team.rrd"
+    run(load_scenario("team_agree"), duration=30.0, stop_at_goal=False, save=path)
+    assert path.stat().st_size < 5e6
+
+
+def test_no_record_writes_no_file(tmp_path: Path, monkeypatch) -> None:
+    monkeypatch.chdir(tmp_path)
+    assert cli.main(["run", "head_on", "--no-record"]) == 0
+    assert not (tmp_path / "runs").exists()
