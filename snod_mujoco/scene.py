@@ -204,7 +204,7 @@ class Scene:
             self._warn_data = d
             self._warn = d.warning.number
             self._warn_info = d.warning.lastinfo
-            self._warn_seen = self._warn.copy()
+            self._warn_seen = np.zeros_like(self._warn)  # every warning on record counts
         if (self._warn != self._warn_seen).any():
             t = float(d.time) if t is None else float(t)
             new = np.flatnonzero(self._warn != self._warn_seen)
@@ -246,8 +246,8 @@ class Scene:
         step = mujoco.mj_step
         events: list[CollisionEvent] = []
         if humans is None and contacts is None:
-            for _ in range(n):
-                step(m, d)
+            if n > 0:
+                step(m, d, nstep=n)
             return events
         apply = humans.apply if humans is not None else None
         update = contacts.update if contacts is not None else None

@@ -22,8 +22,7 @@
         </default>
         <!-- Ball caster: frictionless sphere; priority makes its condim win over the floor's. -->
         <default class="caster">
-          <geom type="sphere" size="0.02" contype="0" conaffinity="1" condim="1" priority="1"
-            mass="0.05"/>
+          <geom type="sphere" size="0.02" contype="0" conaffinity="1" condim="1" priority="1"/>
         </default>
       </default>
       <default class="wheel_joint">
@@ -39,7 +38,8 @@
     <!-- Body frame at the wheel-axle midpoint, 0.05 m (the wheel radius) above the floor. -->
     <body name="chassis" pos="0 0 0.05" childclass="diffdrive">
       <freejoint name="root"/>
-      <!-- Centre of mass 4 cm behind the axle keeps weight on the caster when braking. -->
+      <!-- Explicit inertial (chassis, caster and electronics; geom masses are not added):
+           centre of mass 4 cm behind the axle keeps weight on the caster when braking. -->
       <inertial pos="-0.04 0 0.03" mass="6" diaginertia="0.065 0.065 0.12"/>
       <geom name="chassis" class="chassis" size="0.2 0.05" pos="0 0 0.03"/>
       <geom name="caster" class="caster" pos="-0.15 0 -0.03"/>

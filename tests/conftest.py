@@ -1,0 +1,30 @@
+"""Shared helpers for the MuJoCo world tests (scene, humans, sensing, actuation, contacts)."""
+
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+
+
+def yaw_of(quat: np.ndarray) -> float:
+    """Yaw [rad] of a (w, x, y, z) unit quaternion."""
+    w, x, y, z = quat
+    return float(np.arctan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z)))
+
+
+def warning_count(data: mujoco.MjData) -> int:
+    """Total number of MuJoCo warnings raised so far on `data`."""
+    return int(np.sum(data.warning.number))
+
+
+def step_random_wheels(
+    model: mujoco.MjModel, data: mujoco.MjData, seconds: float, seed: int = 0
+) -> None:
+    """Step `seconds` of uniformly random wheel commands within ctrlrange, new every 20 ms."""
+    rng = np.random.default_rng(seed)
+    lo, hi = model.actuator_ctrlrange.T
+    per_cmd = max(1, round(0.02 / model.opt.timestep))
+    for k in range(round(seconds / model.opt.timestep)):
+        if k % per_cmd == 0:
+            data.ctrl[:] = rng.uniform(lo, hi)
+        mujoco.mj_step(model, data)

@@ -1,0 +1,148 @@
+"""Sensing: own state, rho / eta / eta_h against hand-computed geometry, estimates, sources."""
+
+from __future__ import annotations
+
+import math
+
+import mujoco
+import numpy as np
+import pytest
+
+from snod_mujoco.humans import ConstantVelocityWalker, HumanDriver, WaypointWalker
+from snod_mujoco.scene import RobotPlacement, build_scene
+from snod_mujoco.sensing import Observations, RobotObservation, Sensing
+
+# Robot at (1, 2) facing +y: its left is -x.
+ROBOT = RobotPlacement(start=(1.0, 2.0), heading=math.pi / 2, goal=(1.0, 8.0))
+
+
+def standing(*points):
+    return [ConstantVelocityWalker(start=p, speed=0.0) for p in points]
+
+
+def advance(scene, driver, n):
+    """n physics steps, then a forward pass so the sensors describe `data.time` itself."""
+    d = scene.data
+    for _ in range(n):
+        driver.apply(d, d.time)
+        mujoco.mj_step(scene.model, d)
+    driver.apply(d, d.time)
+    mujoco.mj_forward(scene.model, d)
+
+
+def test_rho_and_eta_match_hand_geometry():
+    # Ahead 2 m; 1 m to the left; behind-right at world offset (2, -2).
+    scene = build_scene("open", [ROBOT], standing((1.0, 4.0), (0.0, 2.0), (3.0, 0.0)))
+    obs = Sensing(scene).observe(scene.data)[0]
+    # Robot frame of a robot facing +y: x_r = world dy, y_r = -world dx.
+    np.testing.assert_allclose(obs.human_rel, [[2, 0], [0, 1], [-2, -2]], atol=1e-9)
+    np.testing.assert_allclose(obs.rho, [2.0, 1.0, 2 * math.sqrt(2)], atol=1e-9)
+    np.testing.assert_allclose(obs.eta, [0.0, math.pi / 2, -3 * math.pi / 4], atol=1e-9)
+    # Surface distance of two vertical cylinders: centre distance - 0.2 m - 0.25 m.
+    np.testing.assert_allclose(obs.rho_surface, obs.rho - 0.45, atol=1e-12)
+    assert obs.position == pytest.approx((1.0, 2.0), abs=1e-9)
+    assert obs.heading == pytest.approx(math.pi / 2, abs=1e-9)
+    assert obs.speed == pytest.approx(0.0, abs=1e-6) and obs.yaw_rate == pytest.approx(0, abs=1e-6)
+    # Standing humans: no heading yet.
+    assert not obs.human_heading_known.any()
+    assert np.isnan(obs.eta_h).all() and np.isnan(obs.human_heading).all()
+
+
+def test_eta_h_sign_convention_by_hand():
+    humans = [
+        # Walks straight at the robot: eta_h = 0.
+        ConstantVelocityWalker(start=(1.0, 4.0), heading=-math.pi / 2, speed=1.0),
+        # Robot is at bearing 0 from it (line angle 0); heading +0.5: veers left, eta_h = +0.5.
+        ConstantVelocityWalker(start=(0.0, 2.0), heading=0.5, speed=1.0),
+        # Line human->robot (-2, 2) has angle 3 pi / 4; heading pi: eta_h = +pi / 4.
+        ConstantVelocityWalker(start=(3.0, 0.0), heading=math.pi, speed=1.0),
+        # Mirror image of the second: veers right, eta_h = -0.5.
+        ConstantVelocityWalker(start=(0.0, 2.0), heading=-0.5, speed=1.0),
+    ]
+    scene = build_scene("open", [ROBOT], humans)
+    driver, sensing = HumanDriver(scene), Sensing(scene)
+    advance(scene, driver, 0)
+    sensing.observe(scene.data)
+    advance(scene, driver, 10)
+    obs = sensing.observe(scene.data)[0]
+    t = scene.data.time
+    rx, ry = obs.position  # (1, 2) up to ~1e-5 m of settling on the soft contacts
+    expected = []
+    for s in humans:
+        x, y, h = s.pose_at(t)
+        expected.append(math.remainder(h - math.atan2(ry - y, rx - x), 2 * math.pi))
+    np.testing.assert_allclose(obs.eta_h, expected, atol=1e-9)
+    np.testing.assert_allclose(obs.eta_h[:2], [0.0, 0.5], atol=0.02)  # 2 cm walked: ~unchanged
+    assert obs.eta_h[2] == pytest.approx(math.pi / 4, abs=0.02)
+    assert obs.eta_h[3] == pytest.approx(-0.5, abs=0.02)
+    np.testing.assert_allclose(obs.human_heading, [-math.pi / 2, 0.5, math.pi, -0.5], atol=1e-9)
+    assert obs.human_heading_known.all()
+    # Velocity from successive sensed positions: exactly the scripted 1 m/s on a straight walk.
+    np.testing.assert_allclose(np.hypot(*obs.human_velocity.T), 1.0, atol=1e-9)
+
+
+def test_heading_estimate_is_kept_when_the_human_stops():
+    stop = WaypointWalker(start=(1.0, 4.0), waypoints=((1.6, 4.6),), speeds=(1.0,))
+    scene = build_scene("open", [ROBOT], [stop])
+    driver, sensing = HumanDriver(scene), Sensing(scene)
+    advance(scene, driver, 0)
+    sensing.observe(scene.data)
+    advance(scene, driver, 10)
+    walking = sensing.observe(scene.data)[0]
+    assert walking.human_heading[0] == pytest.approx(math.pi / 4, abs=1e-9)
+    advance(scene, driver, 1000)  # long stopped at the waypoint
+    sensing.observe(scene.data)
+    advance(scene, driver, 10)
+    stopped = sensing.observe(scene.data)[0]
+    np.testing.assert_allclose(stopped.human_velocity, 0.0, atol=1e-12)
+    assert stopped.human_heading_known[0]
+    assert stopped.human_heading[0] == pytest.approx(math.pi / 4, abs=1e-9)
+
+
+def test_other_robots_relative_geometry_and_self_entries():
+    robots = [
+        RobotPlacement(start=(0.0, 0.0), heading=0.0, goal=(1, 0)),
+        RobotPlacement(start=(3.0, 4.0), heading=math.pi, goal=(1, 0)),
+    ]
+    scene = build_scene("open", robots, [])
+    o0, o1 = Sensing(scene).observe(scene.data)
+    np.testing.assert_allclose(o0.robot_rel[1], [3.0, 4.0], atol=1e-9)
+    np.testing.assert_allclose(o1.robot_rel[0], [3.0, 4.0], atol=1e-9)  # rotated by pi
+    assert o0.robot_dist[1] == pytest.approx(5.0) and o1.robot_dist[0] == pytest.approx(5.0)
+    assert o0.robot_bearing[1] == pytest.approx(math.atan2(4, 3))
+    assert np.isnan(o0.robot_rel[0]).all() and np.isnan(o0.robot_dist[0])
+    assert np.isnan(o1.robot_bearing[1])
+    assert o0.human_rel.shape == (0, 2) and o0.rho.shape == (0,)
+
+
+def test_observations_come_from_sensors_not_from_the_state():
+    scene = build_scene("open", [ROBOT], standing((1.0, 4.0)))
+    sensing = Sensing(scene)
+    before = sensing.observe(scene.data)[0]
+    scene.data.qpos[0] += 0.5  # move the robot in the state only
+    scene.data.mocap_pos[0, 0] += 0.5
+    same = sensing.observe(scene.data)[0]
+    np.testing.assert_array_equal(same.human_rel, before.human_rel)
+    np.testing.assert_array_equal(same.position, before.position)
+    mujoco.mj_forward(scene.model, scene.data)  # sensors recomputed: now it sees the move
+    moved = sensing.observe(scene.data)[0]
+    assert moved.position[0] == pytest.approx(1.5)
+
+
+def test_list_and_batch_forms_agree():
+    scene = build_scene(
+        "open",
+        [ROBOT, RobotPlacement(start=(-1.0, 0.0), heading=0.4, goal=(0, 0))],
+        standing((1.0, 4.0), (2.0, -1.0)),
+    )
+    batch = Sensing(scene).observe_batch(scene.data)
+    listed = Sensing(scene).observe(scene.data)
+    assert isinstance(batch, Observations) and len(listed) == 2
+    for i, obs in enumerate(listed):
+        assert isinstance(obs, RobotObservation)
+        ref = batch.robot(i)
+        for name in ("position", "human_rel", "rho", "eta", "robot_rel", "robot_dist"):
+            np.testing.assert_array_equal(getattr(obs, name), getattr(ref, name))
+        assert obs.heading == batch.heading[i]
+    with pytest.raises(AttributeError):
+        listed[0].heading = 1.0  # frozen
