@@ -30,7 +30,7 @@ from typing import Any
 
 import numpy as np
 
-from snod_mujoco.dynamics import SpikeDetector, rk4_step
+from snod_mujoco.dynamics import SpikeDetector, rk4_step, rk4_step_small
 from snod_mujoco.params import check_ranges, param
 
 CONTROLLERS = ("snod", "nod", "goal")
@@ -104,6 +104,10 @@ def wrap(angle: np.ndarray) -> np.ndarray:
     return (np.asarray(angle) + np.pi) % (2 * np.pi) - np.pi
 
 
+def _as_list(x: np.ndarray) -> list:
+    return x.tolist()
+
+
 def risk(rho: np.ndarray, eta: np.ndarray, p: ControllerParams) -> np.ndarray:
     """Collision risk of each human in [0, 1]: near (Hill in rho) and ahead (cos eta > 0)."""
     hill = 1.0 / (1.0 + (np.asarray(rho) / p.att_range) ** p.att_power)
@@ -149,6 +153,7 @@ class OpinionController:
         # Constant pieces of the inputs, built once (this runs at the control rate).
         self._rows = np.arange(self.n)
         self._u0 = np.full(self.n, params.u0)
+        self._zeros = np.zeros(self.n)
         self._A_self = np.full((1, 1), params.a_self)
         self._coupling = self.sign * network.strength
         self._diag = np.eye(self.n, dtype=bool)
@@ -163,11 +168,12 @@ class OpinionController:
             rj = r[rows, j]
             u = p.u0 + p.att_gain * rj
             # The heading of a human not yet seen moving is unknown (NaN): no proxy then.
-            proxy = np.nan_to_num(np.tan(obs.eta_h[rows, j]), nan=0.0)
-            h = (p.human_gain * rj) * np.clip(proxy, -p.proxy_max, p.proxy_max)
+            tan = np.tan(obs.eta_h[rows, j])
+            proxy = np.where(np.isnan(tan), 0.0, np.clip(tan, -p.proxy_max, p.proxy_max))
+            h = (p.human_gain * rj) * proxy
             b = (-p.bearing_gain * rj) * np.sin(obs.eta[rows, j])
         else:
-            u, h, b = self._u0, 0.0, 0.0
+            u, h, b = self._u0, self._zeros, self._zeros
         if self.n == 1:
             return u, h, b, self._A_self
         # robot_dist has NaN on the diagonal; the self term is a_self.
@@ -185,11 +191,14 @@ class OpinionController:
         p = self.p
         u, h, b, A = self._inputs(obs)
         if self.kind != "goal":
-            self.z, self.us = rk4_step(
-                self.z, self.us, self.dt,
-                A=A, u=u, Ku=self.Ku, Kus=self.Kus, d=p.d,
-                tau_z=p.tau_z, tau_us=p.tau_us, b=b, h=h,
+            # A few robots: plain-float RK4 (numpy's per-call overhead would dominate).
+            step, conv = (rk4_step_small, _as_list) if self.n <= 8 else (rk4_step, np.asarray)
+            z, us = step(
+                conv(self.z), conv(self.us), self.dt,
+                A=conv(A), u=conv(u), Ku=self.Ku, Kus=self.Kus,
+                d=p.d, tau_z=p.tau_z, tau_us=p.tau_us, b=conv(b), h=conv(h),
             )  # fmt: skip
+            self.z, self.us = np.asarray(z), np.asarray(us)
             if p.noise > 0:  # Euler-Maruyama increment, drawn outside the RK stages
                 xi = self.rng.standard_normal(self.n)
                 self.z = self.z + (p.noise / p.tau_z) * np.sqrt(self.dt) * xi
@@ -201,7 +210,6 @@ class OpinionController:
         omega = p.k_z * self.z - p.k_theta * wrap(obs.heading - theta_goal)
         v = np.where(self.reached, 0.0, p.cruise_speed)
         omega[self.reached] = 0.0
-        u = np.broadcast_to(u, (self.n,))
         gain = u - self.us + self.Ku * self.z**2
         return ControlOutput(
             v=v, omega=omega, z=self.z.copy(), us=self.us.copy(), u=u, gain=gain,

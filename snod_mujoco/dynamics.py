@@ -40,6 +40,7 @@ __all__ = [
     "detect_spikes",
     "fig6_adjacency",
     "rk4_step",
+    "rk4_step_small",
     "simulate",
     "snod_rhs",
     "spike_events",
@@ -132,6 +133,63 @@ def _rk4(z: np.ndarray, us: np.ndarray, dt: float, args: tuple) -> tuple[np.ndar
     z_new = z + sixth * (k1z + 2.0 * (k2z + k3z) + k4z)
     us_new = us + sixth * (k1u + 2.0 * (k2u + k3u) + k4u)
     return z_new, us_new
+
+
+def rk4_step_small(
+    z: Sequence[float],
+    us: Sequence[float],
+    dt: float,
+    *,
+    A: Sequence[Sequence[float]],
+    u: Sequence[float],
+    Ku: float,
+    Kus: float,
+    d: float = 1.0,
+    tau_z: float = 1.0,
+    tau_us: float = 10.0,
+    b: Sequence[float],
+    h: Sequence[float],
+) -> tuple[list[float], list[float]]:
+    """`rk4_step` for one small network (N agents, no batch) in plain Python floats.
+
+    The robot controller integrates a handful of agents once per control period; for N of a
+    few, numpy's per-call overhead is most of the cost, and this scalar loop is ~4x faster.
+    Same equations and stage order as `rk4_step`; results agree to rounding (tested), not bit
+    for bit (math.tanh and numpy's tanh may differ in the last bit).
+
+    z, us, u, b, h: sequences of N floats; A: N rows of N floats; dt, tau_z, tau_us [s].
+    """
+    n = len(z)
+    rows = [list(map(float, row)) for row in A]
+    inv_tz, inv_tus, tanh = 1.0 / tau_z, 1.0 / tau_us, math.tanh
+
+    def rhs(zs: list[float], ss: list[float]) -> tuple[list[float], list[float]]:
+        dz, ds = [0.0] * n, [0.0] * n
+        for i in range(n):
+            row, zi = rows[i], zs[i]
+            coupling = h[i]
+            for k in range(n):
+                coupling += row[k] * zs[k]
+            zz = zi * zi
+            dz[i] = (tanh((u[i] - ss[i] + Ku * zz) * coupling + b[i]) - d * zi) * inv_tz
+            ds[i] = (Kus * (zz * zz) - ss[i]) * inv_tus
+        return dz, ds
+
+    z0, s0 = [float(x) for x in z], [float(x) for x in us]
+    half = 0.5 * dt
+    k1z, k1s = rhs(z0, s0)
+    k2z, k2s = rhs([a + half * k for a, k in zip(z0, k1z, strict=True)],
+                   [a + half * k for a, k in zip(s0, k1s, strict=True)])  # fmt: skip
+    k3z, k3s = rhs([a + half * k for a, k in zip(z0, k2z, strict=True)],
+                   [a + half * k for a, k in zip(s0, k2s, strict=True)])  # fmt: skip
+    k4z, k4s = rhs([a + dt * k for a, k in zip(z0, k3z, strict=True)],
+                   [a + dt * k for a, k in zip(s0, k3s, strict=True)])  # fmt: skip
+    sixth = dt / 6.0
+    z_new = [a + sixth * (p + 2.0 * (q + r) + w)
+             for a, p, q, r, w in zip(z0, k1z, k2z, k3z, k4z, strict=True)]  # fmt: skip
+    s_new = [a + sixth * (p + 2.0 * (q + r) + w)
+             for a, p, q, r, w in zip(s0, k1s, k2s, k3s, k4s, strict=True)]  # fmt: skip
+    return z_new, s_new
 
 
 # --------------------------------------------------------------------------- inputs over time

@@ -265,3 +265,23 @@ def test_fig6_agreement_and_disagreement(sign, topology):
         assert s.total >= 1
         assert set(s.directions) == {int(sign)}
         assert s.times[0] > s1.times[0]  # triggered by agent 1, not endogenous
+
+
+def test_small_network_rk4_agrees_with_the_batched_rk4() -> None:
+    """The controller's plain-float RK4 is the same scheme as rk4_step, to rounding."""
+    from snod_mujoco.dynamics import rk4_step_small
+
+    rng = np.random.default_rng(7)
+    for n in (1, 2, 3, 5):
+        for _ in range(50):
+            z, us = rng.normal(size=n), rng.uniform(0, 2, size=n)
+            p = dict(A=rng.normal(size=(n, n)), u=rng.uniform(0, 2, n), Ku=2.3, Kus=6.0, d=1.0,
+                     tau_z=0.15, tau_us=1.5, b=0.1 * rng.normal(size=n),
+                     h=0.3 * rng.normal(size=n))  # fmt: skip
+            z1, s1 = rk4_step(z, us, 0.05, **p)
+            z2, s2 = rk4_step_small(
+                z.tolist(), us.tolist(), 0.05, **{k: np.asarray(v).tolist() for k, v in p.items()}
+            )
+            # a few ulps of |z| <= ~3: math.tanh and np.tanh may differ in the last bit
+            np.testing.assert_allclose(z2, z1, rtol=0, atol=1e-13)
+            np.testing.assert_allclose(s2, s1, rtol=0, atol=1e-13)
