@@ -83,8 +83,10 @@ class ContactMonitor:
             {int(g): n for g, n in zip(self._humans, scene.human_names, strict=True)}
         )
         self._active: set[tuple[int, int]] = set()
-        rb = m.geom_rbound
-        self._rbound_sum = rb[self._chassis][:, None] + rb[self._humans][None, :]
+        size = m.geom_size
+        both = np.concatenate((self._chassis, self._humans))
+        self._xy_idx = np.stack((3 * both, 3 * both + 1), axis=-1).ravel()
+        self._r_sum = size[self._chassis, 0][:, None] + size[self._humans, 0][None, :]
         self._xpos_data: mujoco.MjData | None = None
         self._data: mujoco.MjData | None = None
         self.events: list[CollisionEvent] = []
@@ -143,31 +145,29 @@ class ContactMonitor:
         self.events.extend(new)
         return new
 
-    def human_clearance(self, data: mujoco.MjData, distmax: float = 3.0) -> np.ndarray:
+    def human_clearance(self, data: mujoco.MjData, exact_within: float = 1.0) -> np.ndarray:
         """Min surface-to-surface distance [m] from each robot's chassis to any human, (R,).
 
-        From `mj_geomDistance` on the collision geoms, at the geometry of the last step.
-        Distances beyond `distmax` [m] are reported as `distmax` (MuJoCo's convention), and inf
-        when there are no humans; negative values are penetration depths. A pair whose bounding
-        spheres are already more than `distmax` apart is not queried (its distance is surely
-        beyond), so the cost is one cheap numpy test plus a query per nearby pair.
+        Pairs closer than `exact_within` [m] are measured by `mj_geomDistance` on the two
+        collision geoms (negative = penetration depth). Farther pairs, whose exact value no
+        metric needs, use MuJoCo's geom positions and the closed form for two upright
+        cylinders whose heights overlap: horizontal centre distance - r_robot - r_human (exact
+        while the robot is upright; a tilt of a few mrad changes it by well under 1 mm). This
+        keeps the cost at a few µs when nobody is near. inf when there are no humans.
         """
         n_r, n_h = len(self._chassis), len(self._humans)
-        out = np.full(n_r, np.inf if n_h == 0 else float(distmax))
         if n_h == 0 or n_r == 0:
-            return out
+            return np.full(n_r, np.inf)
         if data is not self._xpos_data:
             self._xpos_data = data
-            self._xpos = data.geom_xpos
-        c = self._xpos[self._chassis]
-        hpos = self._xpos[self._humans]
-        centre = np.sqrt(((c[:, None, :] - hpos[None, :, :]) ** 2).sum(axis=-1))
-        near = np.argwhere(centre - self._rbound_sum < distmax)
-        m = self._model
-        for i, j in near.tolist():
-            dist = mujoco.mj_geomDistance(
-                m, data, int(self._chassis[i]), int(self._humans[j]), distmax, None
-            )
-            if dist < out[i]:
-                out[i] = dist
-        return out
+            self._xpos_flat = data.geom_xpos.reshape(-1)  # a view: (ngeom, 3) is contiguous
+        z = self._xpos_flat[self._xy_idx].view(np.complex128)  # chassis then humans, x + iy
+        gap = np.abs(z[:n_r, None] - z[n_r:]) - self._r_sum
+        near = gap < exact_within
+        if near.any():
+            m = self._model
+            for i, j in np.argwhere(near).tolist():
+                gap[i, j] = mujoco.mj_geomDistance(
+                    m, data, int(self._chassis[i]), int(self._humans[j]), exact_within + 0.5, None
+                )
+        return gap.min(axis=1)

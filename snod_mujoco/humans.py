@@ -296,6 +296,8 @@ class HumanDriver:
         self._k0 = 0
         self._pos = np.zeros((0, n, 3))
         self._quat = np.zeros((0, n, 4))
+        self._pos_rows: list[np.ndarray] = []
+        self._quat_rows: list[np.ndarray | None] = []
         self._data: mujoco.MjData | None = None
 
     def poses(self, t: np.ndarray | float) -> np.ndarray:
@@ -305,16 +307,43 @@ class HumanDriver:
             return np.zeros((*t.shape, 0, 3))
         return np.stack([s.poses(t) for s in self.scripts], axis=-2)
 
-    def _fill(self, k0: int) -> None:
-        t = (k0 + np.arange(self._chunk)) * self._dt
+    def _fill(self, k0: int, n: int) -> None:
+        """Precompute the poses of steps k0 .. k0 + max(n, chunk) - 1."""
+        size = max(self._chunk, n)
+        t = (k0 + np.arange(size)) * self._dt
         p = self.poses(t)  # (K, M, 3)
-        self._pos = np.zeros((self._chunk, len(self.scripts), 3))
+        self._pos = np.zeros((size, len(self.scripts), 3))
         self._pos[..., :2] = p[..., :2]
         half = 0.5 * p[..., 2]
-        self._quat = np.zeros((self._chunk, len(self.scripts), 4))
+        self._quat = np.zeros((size, len(self.scripts), 4))
         self._quat[..., 0] = np.cos(half)
         self._quat[..., 3] = np.sin(half)
         self._k0 = k0
+        # Per-step row views, built once per chunk; quaternion rows are None where the heading
+        # did not change since the previous step (walking straight), so the loop skips them.
+        self._pos_rows = list(self._pos)
+        same = np.all(self._quat[1:] == self._quat[:-1], axis=(1, 2))
+        self._quat_rows = [self._quat[0]] + [
+            None if s else q for s, q in zip(same.tolist(), self._quat[1:], strict=True)
+        ]
+
+    def rows(self, k: int, n: int) -> tuple[list, list, slice | np.ndarray]:
+        """Mocap poses of physics steps k .. k+n-1 (t = step * timestep) for a stepping loop.
+
+        Returns:
+            (pos, quat, index): lists of n rows, (M, 3) and (M, 4); write pos[i] into
+            `mocap_pos[index]` and, unless quat[i] is None (heading unchanged since the
+            previous step), quat[i] into `mocap_quat[index]` before step k + i. quat[0] is
+            never None, so a loop may start at any step.
+        """
+        i = k - self._k0
+        if i < 0 or i + n > len(self._pos):
+            self._fill(max(k, 0), n)
+            i = k - self._k0
+        quat = self._quat_rows[i : i + n]
+        if n and quat[0] is None:
+            quat[0] = self._quat[i]
+        return self._pos_rows[i : i + n], quat, self._slice
 
     def apply(self, data: mujoco.MjData, t: float) -> None:
         """Set each human's mocap pose to its scripted pose at time t [s] (nearest step)."""
@@ -324,8 +353,7 @@ class HumanDriver:
             self._mquat = data.mocap_quat
         k = int(t * self._inv_dt + 0.5) - self._k0
         if not 0 <= k < len(self._pos):
-            self._fill(max(k + self._k0, 0))
+            self._fill(max(k + self._k0, 0), 1)
             k = int(t * self._inv_dt + 0.5) - self._k0
-            k = min(max(k, 0), len(self._pos) - 1)
         self._mpos[self._slice] = self._pos[k]
         self._mquat[self._slice] = self._quat[k]

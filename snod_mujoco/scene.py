@@ -190,8 +190,14 @@ class Scene:
         that matters. Cheap enough for every control period (a few µs).
         """
         d = self.data
+        if d is not self._warn_data:  # cache the arrays of this data
+            self._warn_data = d
+            self._qpos, self._qvel = d.qpos, d.qvel
+            self._warn = d.warning.number
+            self._warn_info = d.warning.lastinfo
+            self._warn_seen = np.zeros_like(self._warn)  # every warning on record counts
         # One sum per array: NaN or inf anywhere makes it non-finite.
-        if not math.isfinite(float(d.qpos.sum()) + float(d.qvel.sum())):
+        if not math.isfinite(float(self._qpos.sum()) + float(self._qvel.sum())):
             t = float(d.time) if t is None else float(t)
             for name, qa, va in zip(
                 self.robot_names, self.robot_qpos_adr, self.robot_dof_adr, strict=True
@@ -200,11 +206,6 @@ class Scene:
                 if not (q_ok and np.isfinite(d.qvel[va : va + 8]).all()):
                     raise SimulationError(t, name, "non-finite state (qpos/qvel)")
             raise SimulationError(t, "", "non-finite state (qpos/qvel)")
-        if d is not self._warn_data:  # cache the warning counters of this data
-            self._warn_data = d
-            self._warn = d.warning.number
-            self._warn_info = d.warning.lastinfo
-            self._warn_seen = np.zeros_like(self._warn)  # every warning on record counts
         if (self._warn != self._warn_seen).any():
             t = float(d.time) if t is None else float(t)
             new = np.flatnonzero(self._warn != self._warn_seen)
@@ -245,20 +246,31 @@ class Scene:
         m, d = self.model, self.data
         step = mujoco.mj_step
         events: list[CollisionEvent] = []
-        if humans is None and contacts is None:
-            if n > 0:
-                step(m, d, nstep=n)
-            return events
-        apply = humans.apply if humans is not None else None
         update = contacts.update if contacts is not None else None
-        for _ in range(n):
-            if apply is not None:
-                apply(d, d.time)
-            step(m, d)
-            if update is not None:
+        if humans is not None and self.n_humans:
+            # Poses for these n steps as precomputed rows: one or two small copies per step.
+            k0 = int(d.time / self.timestep + 0.5)
+            pos, quat, idx = humans.rows(k0, n)
+            if isinstance(idx, slice) and idx == slice(0, self.model.nmocap):
+                idx = ...  # the humans are all the mocap bodies: whole-array copies
+            mpos, mquat = d.mocap_pos, d.mocap_quat
+            for p, q in zip(pos, quat, strict=True):
+                mpos[idx] = p
+                if q is not None:
+                    mquat[idx] = q
+                step(m, d)
+                if update is not None:
+                    new = update(d)
+                    if new:
+                        events.extend(new)
+        elif update is not None:
+            for _ in range(n):
+                step(m, d)
                 new = update(d)
                 if new:
                     events.extend(new)
+        elif n > 0:
+            step(m, d, nstep=n)  # nothing to do between steps: one call into MuJoCo
         return events
 
 

@@ -209,7 +209,7 @@ class Sensing:
         """Forget the human position history (e.g. after resetting the data)."""
         self._prev_t: float | None = None
         self._prev_h = np.zeros(self._n_h, dtype=complex)
-        # Conjugate of the unit heading vector of each human (NaN while unknown).
+        # Conjugate of each human's last velocity while moving (NaN while unknown).
         self._h_dir_conj = np.full(self._n_h, np.nan, dtype=complex)
         self._h_heading = np.full(self._n_h, np.nan)
         self._h_known = np.zeros(self._n_h, dtype=bool)
@@ -233,16 +233,18 @@ class Sensing:
         if self._prev_t is not None and t > self._prev_t and self._n_h:
             vel = (h - self._prev_h) / (t - self._prev_t)
             sp = np.abs(vel)
-            moving = sp > self._min_speed
-            if moving.all():  # the usual case, without masking
-                self._h_dir_conj = np.conjugate(vel) / sp
+            # Only the direction of conj(vel) matters (eta_h is an angle): no normalisation.
+            if float(sp.min()) > self._min_speed:  # the usual case: everybody walking
+                self._h_dir_conj = np.conjugate(vel)
                 self._h_heading = np.arctan2(vel.imag, vel.real)
                 self._h_known = self._all_known
-            elif moving.any():
-                new_dir = np.conjugate(vel) / np.where(moving, sp, 1.0)
-                self._h_dir_conj = np.where(moving, new_dir, self._h_dir_conj)
-                self._h_heading = np.where(moving, np.arctan2(vel.imag, vel.real), self._h_heading)
-                self._h_known = ~np.isnan(self._h_heading)
+            else:
+                moving = sp > self._min_speed
+                if moving.any():
+                    self._h_dir_conj = np.where(moving, np.conjugate(vel), self._h_dir_conj)
+                    heading = np.arctan2(vel.imag, vel.real)
+                    self._h_heading = np.where(moving, heading, self._h_heading)
+                    self._h_known = ~np.isnan(self._h_heading)
             self._h_vel = vel.view(np.float64).reshape(-1, 2)
         self._prev_t, self._prev_h = t, h
 

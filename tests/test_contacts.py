@@ -64,9 +64,18 @@ def test_human_passing_at_0_3_m_is_no_event_and_its_clearance_is_measured():
     assert clearance.min() >= 0.3 - 1e-3  # never below the true clearance (up to 1 mm)
 
 
-def test_clearance_beyond_distmax_and_without_humans():
-    far = build_scene("open", [STANDING_ROBOT], [ConstantVelocityWalker(start=(9, 0), speed=0)])
-    assert ContactMonitor(far).human_clearance(far.data, distmax=3.0).tolist() == [3.0]
+def test_clearance_far_and_near_agree_with_mujoco_and_without_humans():
+    walker = ConstantVelocityWalker(start=(6.0, 0.3), heading=math.pi, speed=1.0)
+    scene = build_scene("open", [STANDING_ROBOT], [walker])
+    humans, contacts = HumanDriver(scene), ContactMonitor(scene)
+    m, d = scene.model, scene.data
+    g1, g2 = int(scene.chassis_geom_ids[0]), int(scene.human_geom_ids[0])
+    for _ in range(250):  # 5 s: from 5.5 m to 0.5 m of clearance, across exact_within
+        scene.step(10, humans, contacts)
+        reported = contacts.human_clearance(d, exact_within=1.0)[0]
+        exact = mujoco.mj_geomDistance(m, d, g1, g2, 10.0, None)
+        # Far pairs use the upright-cylinder closed form: equal to MuJoCo's to 1 mm.
+        assert reported == pytest.approx(exact, abs=1e-3)
     none = build_scene("open", [STANDING_ROBOT], [])
     assert ContactMonitor(none).human_clearance(none.data).tolist() == [math.inf]
 
