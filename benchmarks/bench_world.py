@@ -8,12 +8,15 @@ best time of each is kept (the machine is shared and noisy) and reported as a ra
 
     python benchmarks/bench_world.py [--seconds 10] [--repeats 5] [--substeps 10]
 
-Variants:
-  bare        mj_step only (constant wheel commands).
-  batch+act   mj_step, and every `substeps` steps Sensing.observe_batch + Actuation.apply.
-  sense+act   the same with Sensing.observe (the per-robot list of RobotObservation).
-  world       + humans (mocap every step) + ContactMonitor every step + check_finite and
-              human_clearance at the control rate: everything the loop uses except the controller.
+Variants (constant wheel commands; no controller):
+  bare              Python loop of mj_step (humans frozen where they start).
+  bare-nstep        one mj_step(nstep=...) call: the loop in C.
+  humans            Scene.step with HumanDriver: the mocap poses written before every step.
+  humans+batch+act  + every `substeps` steps Sensing.observe_batch and Actuation.apply.
+  humans+sense+act  the same with Sensing.observe (the per-robot list of RobotObservation).
+  world             humans+batch+act + ContactMonitor after every step + human_clearance and
+                    check_finite at the control rate: all the loop needs but the controller.
+The sensing + actuation share is (humans+...+act - humans) / bare.
 """
 
 from __future__ import annotations
@@ -43,6 +46,7 @@ def make_scene():
 
 
 def run(variant: str, n_steps: int, substeps: int) -> float:
+    """Wall time [s] of `n_steps` physics steps of one variant on a fresh scene."""
     scene = make_scene()
     m, d = scene.model, scene.data
     v = np.full(scene.n_robots, 0.6)
@@ -51,38 +55,41 @@ def run(variant: str, n_steps: int, substeps: int) -> float:
     act.apply(d, v, omega)
     n_ctrl = n_steps // substeps
     step = mujoco.mj_step
-    if variant == "bare":
-        t0 = time.perf_counter()
-        for _ in range(n_ctrl * substeps):
-            step(m, d)
-        return time.perf_counter() - t0
     sensing = Sensing(scene)
-    if variant == "batch+act":
-        t0 = time.perf_counter()
-        for _ in range(n_ctrl):
-            obs = sensing.observe_batch(d)
-            act.apply(d, v + 0.0 * obs.speed, omega)
-            for _ in range(substeps):
-                step(m, d)
-        return time.perf_counter() - t0
-    if variant == "sense+act":
-        t0 = time.perf_counter()
-        for _ in range(n_ctrl):
-            obs = sensing.observe(d)
-            act.apply(d, v + 0.0 * obs[0].speed, omega)
-            for _ in range(substeps):
-                step(m, d)
-        return time.perf_counter() - t0
     humans = HumanDriver(scene)
     contacts = ContactMonitor(scene)
     t0 = time.perf_counter()
-    for _ in range(n_ctrl):
-        obs = sensing.observe(d)
-        contacts.human_clearance(d)
-        act.apply(d, v + 0.0 * obs[0].speed, omega)
-        scene.step(substeps, humans, contacts)
-        scene.check_finite()
+    if variant == "bare":
+        for _ in range(n_ctrl * substeps):
+            step(m, d)
+    elif variant == "bare-nstep":
+        step(m, d, nstep=n_ctrl * substeps)
+    elif variant == "humans":
+        for _ in range(n_ctrl):
+            scene.step(substeps, humans)
+    elif variant == "humans+batch+act":
+        for _ in range(n_ctrl):
+            obs = sensing.observe_batch(d)
+            act.apply(d, v + 0.0 * obs.speed, omega)
+            scene.step(substeps, humans)
+    elif variant == "humans+sense+act":
+        for _ in range(n_ctrl):
+            obs = sensing.observe(d)
+            act.apply(d, v + 0.0 * obs[0].speed, omega)
+            scene.step(substeps, humans)
+    elif variant == "world":
+        for _ in range(n_ctrl):
+            obs = sensing.observe_batch(d)
+            act.apply(d, v + 0.0 * obs.speed, omega)
+            scene.step(substeps, humans, contacts)
+            contacts.human_clearance(d)
+            scene.check_finite()
+    else:
+        raise ValueError(variant)
     return time.perf_counter() - t0
+
+
+VARIANTS = ("bare", "bare-nstep", "humans", "humans+batch+act", "humans+sense+act", "world")
 
 
 def main() -> None:
@@ -92,19 +99,21 @@ def main() -> None:
     ap.add_argument("--substeps", type=int, default=10, help="physics steps per control step")
     args = ap.parse_args()
     n_steps = round(args.seconds / 0.002)
-    variants = ("bare", "batch+act", "sense+act", "world")
-    best = dict.fromkeys(variants, np.inf)
+    best = dict.fromkeys(VARIANTS, np.inf)
     for _ in range(args.repeats):
-        for name in variants:
+        for name in VARIANTS:
             best[name] = min(best[name], run(name, n_steps, args.substeps))
     print(
         f"3 robots, 2 humans, {n_steps} physics steps of 2 ms, control every {args.substeps} "
-        f"steps, best of {args.repeats}"
+        f"steps, best of {args.repeats}; ratios to bare (Python loop of mj_step)"
     )
-    for name in variants:
+    for name in VARIANTS:
         rate = n_steps / best[name]
         ratio = best[name] / best["bare"]
-        print(f"  {name:10s} {rate:9.0f} steps/s  {1e6 / rate:6.1f} us/step  x{ratio:.3f} bare")
+        print(f"  {name:17s} {rate:8.0f} steps/s {1e6 / rate:6.1f} us/step  x{ratio:.3f}")
+    for name in ("humans+batch+act", "humans+sense+act"):
+        extra = (best[name] - best["humans"]) / best["bare"]
+        print(f"  sensing + actuation added by {name}: {100 * extra:.1f} % of bare physics")
 
 
 if __name__ == "__main__":

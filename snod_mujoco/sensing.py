@@ -203,6 +203,7 @@ class Sensing:
         self._self_nan = np.zeros((n_r, n_r + n_h), dtype=complex)
         self._self_nan[np.arange(n_r), np.arange(n_r)] = complex(np.nan, np.nan)
         self._all_known = np.ones(n_h, dtype=bool)
+        self._data: mujoco.MjData | None = None
         self.reset()
 
     def reset(self) -> None:
@@ -223,7 +224,9 @@ class Sensing:
         """Observations of all robots at `data.time`, as arrays over robots."""
         n_r, n_p = self._n_r, self._n_r + self._n_h
         t = float(data.time)
-        g = data.sensordata[self._idx]
+        if data is not self._data:  # cache the sensordata view of this data
+            self._data, self._sd = data, data.sensordata
+        g = self._sd[self._idx]
         xy = g[: 2 * n_p]
         pts = xy.view(np.complex128)  # (R+M,) robots then humans, world frame
         e = g[2 * n_p : 2 * (n_p + n_r)].view(np.complex128)  # forward axis, cos h + i sin h
