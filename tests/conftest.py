@@ -28,3 +28,28 @@ def step_random_wheels(
         if k % per_cmd == 0:
             data.ctrl[:] = rng.uniform(lo, hi)
         mujoco.mj_step(model, data)
+
+
+# (object type, count attribute) for every kind of element that must carry a name.
+NAMED = [
+    (mujoco.mjtObj.mjOBJ_BODY, "nbody"),
+    (mujoco.mjtObj.mjOBJ_JOINT, "njnt"),
+    (mujoco.mjtObj.mjOBJ_GEOM, "ngeom"),
+    (mujoco.mjtObj.mjOBJ_SITE, "nsite"),
+    (mujoco.mjtObj.mjOBJ_ACTUATOR, "nu"),
+    (mujoco.mjtObj.mjOBJ_SENSOR, "nsensor"),
+    (mujoco.mjtObj.mjOBJ_LIGHT, "nlight"),
+    (mujoco.mjtObj.mjOBJ_CAMERA, "ncam"),
+    (mujoco.mjtObj.mjOBJ_MATERIAL, "nmat"),
+    (mujoco.mjtObj.mjOBJ_TEXTURE, "ntex"),
+]
+
+
+def unnamed(model: mujoco.MjModel) -> list[str]:
+    """Elements without a name (the world body is named 'world' by MuJoCo)."""
+    missing = []
+    for obj, count in NAMED:
+        for i in range(getattr(model, count)):
+            if not mujoco.mj_id2name(model, obj, i):
+                missing.append(f"{obj.name}[{i}]")
+    return missing

@@ -5,7 +5,7 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 import pytest
-from conftest import warning_count, yaw_of
+from conftest import unnamed, warning_count, yaw_of
 
 from snod_mujoco.actuation import Actuation
 from snod_mujoco.contacts import ContactMonitor
@@ -62,8 +62,7 @@ def test_names_are_prefixed_and_ids_point_at_them():
     for j, name in enumerate(scene.human_names):
         assert m.body(int(scene.human_body_ids[j])).name == f"{name}/human"
         assert m.body_mocapid[scene.human_body_ids[j]] == scene.human_mocap_ids[j]
-    every_name = [m.geom(g).name for g in range(m.ngeom)] + [m.body(b).name for b in range(m.nbody)]
-    assert all(every_name)
+    assert unnamed(m) == []  # every element of the assembled scene is named
     assert scene.wheel_radius == pytest.approx(0.05)
     assert scene.track_width == pytest.approx(0.34)
     assert scene.robot_radius == pytest.approx(0.2) and scene.human_radius == pytest.approx(0.25)
