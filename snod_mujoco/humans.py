@@ -43,13 +43,13 @@ def _wrap(a: np.ndarray | float) -> np.ndarray | float:
 def _finite(name: str, value: float) -> float:
     value = float(value)
     if not math.isfinite(value):
-        raise ValueError(f"{name} must be finite, got {value}")
+        raise ValueError(f"{name}: must be finite, got {value}")
     return value
 
 
 def _point(name: str, p: tuple[float, float] | list[float]) -> tuple[float, float]:
     if len(p) != 2:
-        raise ValueError(f"{name} must be (x, y), got {p!r}")
+        raise ValueError(f"{name}: must be (x, y), got {p!r}")
     return (_finite(name, p[0]), _finite(name, p[1]))
 
 
@@ -136,18 +136,18 @@ class WaypointWalker(_Script):
 
     def __post_init__(self) -> None:
         start = _point("start", self.start)
-        wps = tuple(_point(f"waypoints[{k}]", p) for k, p in enumerate(self.waypoints))
-        speeds = tuple(_finite(f"speeds[{k}]", s) for k, s in enumerate(self.speeds))
+        wps = tuple(_point("waypoints", p) for p in self.waypoints)
+        speeds = tuple(_finite("speeds", s) for s in self.speeds)
         if len(speeds) != len(wps):
-            raise ValueError(f"speeds has {len(speeds)} entries, waypoints has {len(wps)}")
+            raise ValueError(f"speeds: {len(speeds)} entries for {len(wps)} waypoints")
         if any(s <= 0 for s in speeds):
-            raise ValueError(f"speeds must be > 0, got {speeds}")
+            raise ValueError(f"speeds: must be > 0, got {speeds}")
         delay = _finite("delay", self.delay)
         if delay < 0:
-            raise ValueError(f"delay must be >= 0, got {delay}")
+            raise ValueError(f"delay: must be >= 0, got {delay}")
         rate = _finite("turn_rate", self.turn_rate)
         if rate <= 0:
-            raise ValueError(f"turn_rate must be > 0, got {rate}")
+            raise ValueError(f"turn_rate: must be > 0, got {rate}")
         heading = None if self.heading is None else _finite("heading", self.heading)
         for name, value in (
             ("start", start),
@@ -215,17 +215,17 @@ class ConstantVelocityWalker(_Script):
         heading = _finite("heading", self.heading)
         speed = _finite("speed", self.speed)
         if speed < 0:
-            raise ValueError(f"speed must be >= 0, got {speed}")
+            raise ValueError(f"speed: must be >= 0, got {speed}")
         delay = _finite("delay", self.delay)
         if delay < 0:
-            raise ValueError(f"delay must be >= 0, got {delay}")
+            raise ValueError(f"delay: must be >= 0, got {delay}")
         rate = _finite("turn_rate", self.turn_rate)
         if rate <= 0:
-            raise ValueError(f"turn_rate must be > 0, got {rate}")
-        turns = tuple(_point(f"turns[{k}]", tr) for k, tr in enumerate(self.turns))
+            raise ValueError(f"turn_rate: must be > 0, got {rate}")
+        turns = tuple(_point("turns", tr) for tr in self.turns)
         times = [tr[0] for tr in turns]
         if any(t < 0 for t in times) or any(b <= a for a, b in itertools.pairwise(times)):
-            raise ValueError(f"turn times must be >= 0 and increasing, got {times}")
+            raise ValueError(f"turns: times must be >= 0 and increasing, got {times}")
         for name, value in (
             ("start", start),
             ("heading", heading),

@@ -59,6 +59,16 @@ class RobotPlacement:
     heading: float
     goal: tuple[float, float]
 
+    def __post_init__(self) -> None:
+        for name in ("start", "goal"):
+            value = tuple(float(c) for c in getattr(self, name))
+            if len(value) != 2 or not all(math.isfinite(c) for c in value):
+                raise ValueError(f"{name}: must be two finite numbers (x, y), got {value}")
+            object.__setattr__(self, name, value)
+        if not math.isfinite(float(self.heading)):
+            raise ValueError(f"heading: must be finite, got {self.heading}")
+        object.__setattr__(self, "heading", float(self.heading))
+
 
 def _yaw_quat(yaw: float) -> list[float]:
     """Unit quaternion (w, x, y, z) of a rotation by `yaw` [rad] about +z."""

@@ -98,6 +98,17 @@ def test_unknown_world_and_bad_timestep_are_rejected():
         build_scene("open", PLACEMENTS, [], timestep=0.0)
 
 
+def test_placements_are_validated_and_normalised():
+    p = RobotPlacement(start=[1, 2], heading=0, goal=[3, 4])
+    assert p.start == (1.0, 2.0) and p.goal == (3.0, 4.0) and p.heading == 0.0
+    with pytest.raises(ValueError, match="start"):
+        RobotPlacement(start=(0.0, np.nan), heading=0.0, goal=(1.0, 1.0))
+    with pytest.raises(ValueError, match="goal"):
+        RobotPlacement(start=(0.0, 0.0), heading=0.0, goal=(1.0, 1.0, 1.0))
+    with pytest.raises(ValueError, match="heading"):
+        RobotPlacement(start=(0.0, 0.0), heading=np.inf, goal=(1.0, 1.0))
+
+
 def test_timestep_is_applied_and_empty_scene_steps():
     scene = build_scene("open", [], [], timestep=0.005)
     assert scene.model.opt.timestep == 0.005
