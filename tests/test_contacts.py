@@ -53,6 +53,17 @@ def test_human_walking_into_a_standing_robot_is_one_event_at_touching():
     assert warning_count(d) == 0
 
 
+def test_robot_driving_through_a_standing_human_is_one_event_and_unimpeded():
+    robot = RobotPlacement(start=(-2.0, 0.0), heading=0.0, goal=(5.0, 0.0))
+    scene = build_scene("open", [robot], [ConstantVelocityWalker(start=(0.0, 0.0), speed=0.0)])
+    contacts, _ = run(scene, 5.0, v=[0.6], omega=[0.0])
+    assert [(e.kind, e.other) for e in contacts.events] == [("human", "human0")]
+    d = scene.data
+    # Contact without force: the robot keeps its commanded speed and course through the human.
+    assert d.qvel[0] == pytest.approx(0.6, rel=0.02) and abs(d.qpos[1]) < 1e-3
+    assert warning_count(d) == 0
+
+
 def test_human_passing_at_0_3_m_is_no_event_and_its_clearance_is_measured():
     y = TOUCH + 0.3  # lateral offset for 0.3 m surface clearance
     walker = ConstantVelocityWalker(start=(3.0, y), heading=math.pi, speed=1.0)
