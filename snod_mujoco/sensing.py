@@ -163,7 +163,7 @@ def _fast(cls: type[_T], fields: dict) -> _T:
 
     The generated frozen __init__ sets each field through object.__setattr__ (~4 µs for 19
     fields); observations are built for every robot at the control rate, so they fill __dict__
-    directly (~0.5 µs). The instance is the same: equal to one built normally, still frozen.
+    directly (~0.5 µs). The result has the same fields as one built normally and is frozen.
     """
     obj = object.__new__(cls)
     obj.__dict__.update(fields)
