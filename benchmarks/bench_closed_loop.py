@@ -5,8 +5,8 @@
 Prints, for `team_agree` under S-NOD by default:
 - the real-time factor of the closed loop (simulated seconds per wall second);
 - closed loop (sensing + S-NOD control + actuation + humans + contacts + metrics, no recording)
-  as a multiple of bare `mj_step` over the same number of steps on the same model (issue 4 target:
-  at most 1.3x);
+  as a multiple of bare physics on the same model: the same run's wheel commands replayed open
+  loop through `mj_step` alone, so both move the robots the same way (issue 4 target: 1.3x);
 - the run with a Rerun recording as a multiple of the same run with `--no-record` (issue 5 target:
   at most 1.10x).
 Each variant is timed `repeats` times, interleaved, and the fastest is kept: the machines are
@@ -21,16 +21,37 @@ import time
 from pathlib import Path
 
 import mujoco
+import numpy as np
 
+from snod_mujoco.actuation import Actuation
 from snod_mujoco.config import load_scenario
 from snod_mujoco.sim import make_scene, run
 
 
-def bare_physics(scenario, steps: int) -> float:
-    """Wall time [s] of `steps` bare mj_step calls (one C call) on the scenario's model."""
+def replay_commands(scenario) -> tuple[int, list[np.ndarray]]:
+    """Run the closed loop once and return its steps and the wheel commands of every period."""
     scene = make_scene(scenario)
+    actuation = Actuation(scene)
+    commands: list[np.ndarray] = []
+    result = run(
+        scenario,
+        stop_at_goal=False,
+        on_step=lambda t, out: commands.append(actuation.wheel_speeds(out.v, out.omega).ravel()),
+    )
+    return result.metrics["steps"], commands
+
+
+def bare_physics(scenario, commands: list[np.ndarray]) -> float:
+    """Wall time [s] of the same motion as bare physics: the closed loop's wheel commands
+    replayed open loop, one `mj_step(nstep=substeps)` call per control period."""
+    scene = make_scene(scenario)
+    m, d = scene.model, scene.data
+    n = scenario.physics.substeps
+    ctrl = d.ctrl[: len(commands[0])]
     t0 = time.perf_counter()
-    mujoco.mj_step(scene.model, scene.data, nstep=steps)
+    for c in commands:
+        ctrl[:] = c
+        mujoco.mj_step(m, d, nstep=n)
     return time.perf_counter() - t0
 
 
@@ -40,12 +61,12 @@ def main() -> None:
     ap.add_argument("--repeats", type=int, default=5)
     args = ap.parse_args()
     sc = load_scenario(args.scenario)
-    steps = run(sc, stop_at_goal=False).metrics["steps"]
+    steps, commands = replay_commands(sc)
     best = {"bare": float("inf"), "loop": float("inf"), "record": float("inf")}
     with tempfile.TemporaryDirectory() as tmp:
         rrd = Path(tmp) / "bench.rrd"
         for _ in range(args.repeats):
-            best["bare"] = min(best["bare"], bare_physics(sc, steps))
+            best["bare"] = min(best["bare"], bare_physics(sc, commands))
             t0 = time.perf_counter()
             run(sc, stop_at_goal=False)
             best["loop"] = min(best["loop"], time.perf_counter() - t0)
@@ -56,8 +77,9 @@ def main() -> None:
     sim_time = steps * sc.physics.timestep
     print(f"scenario {args.scenario}: {steps} physics steps, {sim_time:.1f} s simulated, "
           f"{len(sc.robots)} robots, {len(sc.humans)} humans, best of {args.repeats}")  # fmt: skip
-    print(f"bare mj_step          {best['bare']:.3f} s  ({steps / best['bare']:,.0f} steps/s)")
-    print(f"closed loop           {best['loop']:.3f} s  real-time factor {sim_time / best['loop']:.0f}x")
+    print(f"bare physics          {best['bare']:.3f} s  ({steps / best['bare']:,.0f} steps/s)")
+    rtf = sim_time / best["loop"]
+    print(f"closed loop           {best['loop']:.3f} s  real-time factor {rtf:.0f}x")
     print(f"closed loop + record  {best['record']:.3f} s  recording {size / 1e6:.2f} MB")
     print(f"closed loop / bare physics     = {best['loop'] / best['bare']:.3f}  (target <= 1.30)")
     print(f"with recording / no recording  = {best['record'] / best['loop']:.3f}  (target <= 1.10)")

@@ -18,6 +18,7 @@ force, so a scripted human never pushes or launches a robot.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Literal
 
@@ -84,10 +85,11 @@ class ContactMonitor:
         )
         self._active: set[tuple[int, int]] = set()
         size = m.geom_size
-        both = np.concatenate((self._chassis, self._humans))
-        self._xy_idx = np.stack((3 * both, 3 * both + 1), axis=-1).ravel()
         self._r_sum = size[self._chassis, 0][:, None] + size[self._humans, 0][None, :]
-        self._xpos_data: mujoco.MjData | None = None
+        self._walls = scene.wall_geom_ids
+        self._chassis_radius = float(size[self._chassis, 0].max()) if len(self._chassis) else 0.0
+        # The largest radii give the smallest (conservative) gaps for mixed sizes.
+        self._r_robot_human = float(self._r_sum.max()) if self._r_sum.size else 0.0
         self._data: mujoco.MjData | None = None
         self.events: list[CollisionEvent] = []
         self.counts = np.zeros((len(self._chassis), len(KINDS)), dtype=int)
@@ -110,6 +112,11 @@ class ContactMonitor:
         if self._active:
             self._active.clear()
         return []
+
+    def touching(self, data: mujoco.MjData) -> bool:
+        """Is any chassis in contact with anything right now (by the contact-count sensors)?"""
+        sd = data.sensordata
+        return any(sd[a] for a in self._touch_adr)
 
     def _scan(self, data: mujoco.MjData) -> list[CollisionEvent]:
         geom = data.contact.geom[: data.ncon]  # (ncon, 2)
@@ -145,6 +152,44 @@ class ContactMonitor:
         self.events.extend(new)
         return new
 
+    def _planar_gaps(self, data: mujoco.MjData) -> tuple[list[list[float]], float]:
+        """Surface gaps of upright cylinders from MuJoCo's geom positions [m]: chassis i to
+        human j (R x M), and the smallest chassis-chassis gap. Plain floats: a few pairs."""
+        xpos = data.geom_xpos
+        chassis = [(x, y) for x, y, _ in xpos[self._chassis].tolist()]
+        humans = [(x, y) for x, y, _ in xpos[self._humans].tolist()]
+        hypot, r_rh, r_rr = math.hypot, self._r_robot_human, 2.0 * self._chassis_radius
+        pair = [[hypot(hx - cx, hy - cy) - r_rh for hx, hy in humans] for cx, cy in chassis]
+        robot = min(
+            (
+                hypot(bx - ax, by - ay) - r_rr
+                for i, (ax, ay) in enumerate(chassis)
+                for bx, by in chassis[i + 1 :]
+            ),
+            default=math.inf,
+        )
+        return pair, robot
+
+    def nearest_gaps(self, data: mujoco.MjData, wall_within: float) -> tuple[float, float, float]:
+        """Smallest surface gaps [m] from any chassis to (a human, another chassis, a wall).
+
+        Humans and chassis are upright cylinders: horizontal centre distance minus radii, from
+        MuJoCo's geom positions (exact while the robots stand upright). Walls use
+        `mj_geomDistance` up to `wall_within` [m] (reported as `wall_within` beyond it). inf
+        where there is nothing of that kind.
+        """
+        pair, robot = self._planar_gaps(data)
+        human = min((g for row in pair for g in row), default=math.inf)
+        wall = math.inf
+        if len(self._walls):
+            m = self._model
+            wall = min(
+                mujoco.mj_geomDistance(m, data, int(gc), int(gw), wall_within, None)
+                for gc in self._chassis
+                for gw in self._walls
+            )
+        return human, robot, wall
+
     def human_clearance(self, data: mujoco.MjData, exact_within: float = 1.0) -> np.ndarray:
         """Min surface-to-surface distance [m] from each robot's chassis to any human, (R,).
 
@@ -155,19 +200,15 @@ class ContactMonitor:
         while the robot is upright; a tilt of a few mrad changes it by well under 1 mm). This
         keeps the cost at a few µs when nobody is near. inf when there are no humans.
         """
-        n_r, n_h = len(self._chassis), len(self._humans)
-        if n_h == 0 or n_r == 0:
-            return np.full(n_r, np.inf)
-        if data is not self._xpos_data:
-            self._xpos_data = data
-            self._xpos_flat = data.geom_xpos.reshape(-1)  # a view: (ngeom, 3) is contiguous
-        z = self._xpos_flat[self._xy_idx].view(np.complex128)  # chassis then humans, x + iy
-        gap = np.abs(z[:n_r, None] - z[n_r:]) - self._r_sum
-        near = gap < exact_within
-        if near.any():
-            m = self._model
-            for i, j in np.argwhere(near).tolist():
-                gap[i, j] = mujoco.mj_geomDistance(
-                    m, data, int(self._chassis[i]), int(self._humans[j]), exact_within + 0.5, None
-                )
-        return gap.min(axis=1)
+        pair, _ = self._planar_gaps(data)
+        m, distmax = self._model, exact_within + 0.5
+        out = []
+        for i, row in enumerate(pair):
+            best = math.inf
+            for j, gap in enumerate(row):
+                if gap < exact_within:
+                    gc, gh = int(self._chassis[i]), int(self._humans[j])
+                    gap = mujoco.mj_geomDistance(m, data, gc, gh, distmax, None)
+                best = min(best, gap)
+            out.append(best)
+        return np.array(out, dtype=float).reshape(len(self._chassis))

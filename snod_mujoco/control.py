@@ -25,6 +25,7 @@ goal baseline holds z = 0 and just drives to the goal.
 from __future__ import annotations
 
 import dataclasses
+import math
 from dataclasses import dataclass
 from typing import Any
 
@@ -99,23 +100,24 @@ class ControlOutput:
     reached: np.ndarray  # goal reached (R,) bool
 
 
-def wrap(angle: np.ndarray) -> np.ndarray:
-    """Wrap angles to [-pi, pi) [rad]."""
-    return (np.asarray(angle) + np.pi) % (2 * np.pi) - np.pi
+def wrap(angle: float) -> float:
+    """Wrap an angle to [-pi, pi) [rad]."""
+    return (angle + math.pi) % (2.0 * math.pi) - math.pi
 
 
-def _as_list(x: np.ndarray) -> list:
-    return x.tolist()
-
-
-def risk(rho: np.ndarray, eta: np.ndarray, p: ControllerParams) -> np.ndarray:
-    """Collision risk of each human in [0, 1]: near (Hill in rho) and ahead (cos eta > 0)."""
-    hill = 1.0 / (1.0 + (np.asarray(rho) / p.att_range) ** p.att_power)
-    return hill * np.maximum(np.cos(eta), 0.0)
+def risk(rho: float, eta: float, p: ControllerParams) -> float:
+    """Collision risk of a human in [0, 1]: near (Hill in rho [m]) and ahead (cos eta > 0)."""
+    ahead = math.cos(eta)
+    if ahead <= 0.0:
+        return 0.0
+    return ahead / (1.0 + (rho / p.att_range) ** p.att_power)
 
 
 class OpinionController:
     """S-NOD (`kind="snod"`), NOD (`"nod"`) or goal-only (`"goal"`) steering for R robots.
+
+    The per-robot arithmetic is plain Python floats: with a few robots and humans, numpy's
+    per-call overhead would cost more than the arithmetic (this runs at the control rate).
 
     Args:
         kind: one of CONTROLLERS.
@@ -146,39 +148,36 @@ class OpinionController:
         self.Ku = params.nod_Ku if kind == "nod" else params.Ku
         self.Kus = params.Kus if kind == "snod" else 0.0
         self.sign = 1.0 if network.sign == "agree" else -1.0
-        self.z = np.zeros(self.n)
-        self.us = np.zeros(self.n)
-        self.reached = np.zeros(self.n, dtype=bool)
+        self.z = [0.0] * self.n
+        self.us = [0.0] * self.n
+        self.reached = [False] * self.n
         self.detector = SpikeDetector(self.n, z_on=params.z_on, z_off=params.z_off)
-        # Constant pieces of the inputs, built once (this runs at the control rate).
-        self._rows = np.arange(self.n)
-        self._u0 = np.full(self.n, params.u0)
-        self._zeros = np.zeros(self.n)
-        self._A_self = np.full((1, 1), params.a_self)
-        self._coupling = self.sign * network.strength
-        self._diag = np.eye(self.n, dtype=bool)
+        self._goals = self.goals.tolist()
 
-    def _inputs(self, obs: Any) -> tuple[np.ndarray, ...]:
-        """Attention u, human proxy h, evidence b (R,) and adjacency A (R, R) from observations."""
-        p = self.p
+    def _inputs(self, obs: Any) -> tuple[list[float], ...]:
+        """Attention u, human proxy h, evidence b (R,) and adjacency A (R x R) from observations."""
+        p, n = self.p, self.n
+        u, h, b = [p.u0] * n, [0.0] * n, [0.0] * n
         if obs.rho.shape[1]:
-            r = risk(obs.rho, obs.eta, p)  # (R, M)
-            j = np.argmax(r, axis=1)  # the riskiest human gets each robot's attention
-            rows = self._rows
-            rj = r[rows, j]
-            u = p.u0 + p.att_gain * rj
-            # The heading of a human not yet seen moving is unknown (NaN): no proxy then.
-            tan = np.tan(obs.eta_h[rows, j])
-            proxy = np.where(np.isnan(tan), 0.0, np.clip(tan, -p.proxy_max, p.proxy_max))
-            h = (p.human_gain * rj) * proxy
-            b = (-p.bearing_gain * rj) * np.sin(obs.eta[rows, j])
-        else:
-            u, h, b = self._u0, self._zeros, self._zeros
-        if self.n == 1:
-            return u, h, b, self._A_self
-        # robot_dist has NaN on the diagonal; the self term is a_self.
-        A = self._coupling * np.exp(obs.robot_dist * (-1.0 / self.net.decay))
-        A[self._diag] = self.p.a_self
+            rho, eta, eta_h = obs.rho.tolist(), obs.eta.tolist(), obs.eta_h.tolist()
+            for i in range(n):
+                # The riskiest human gets the robot's attention.
+                risks = [risk(x, e, p) for x, e in zip(rho[i], eta[i], strict=True)]
+                j = max(range(len(risks)), key=risks.__getitem__)  # first of equals
+                r = risks[j]
+                u[i] += p.att_gain * r
+                # The heading of a human not yet seen moving is unknown (NaN): no proxy then.
+                if r > 0.0 and not math.isnan(eta_h[i][j]):
+                    proxy = min(max(math.tan(eta_h[i][j]), -p.proxy_max), p.proxy_max)
+                    h[i] = p.human_gain * r * proxy
+                b[i] = -p.bearing_gain * r * math.sin(eta[i][j])
+        if n == 1:
+            return u, h, b, [[p.a_self]]
+        # a_ik = sign * strength * exp(-dist_ik / decay); robot_dist is NaN on the diagonal.
+        c, k = self.sign * self.net.strength, -1.0 / self.net.decay
+        A = [[c * math.exp(k * x) for x in row] for row in obs.robot_dist.tolist()]
+        for i in range(n):
+            A[i][i] = p.a_self
         return u, h, b, A
 
     def step(self, t: float, obs: Any) -> ControlOutput:
@@ -188,32 +187,36 @@ class OpinionController:
             t: time at the start of the period [s].
             obs: `sensing.Observations` of all robots at time t.
         """
-        p = self.p
+        p, n = self.p, self.n
         u, h, b, A = self._inputs(obs)
         if self.kind != "goal":
-            # A few robots: plain-float RK4 (numpy's per-call overhead would dominate).
-            step, conv = (rk4_step_small, _as_list) if self.n <= 8 else (rk4_step, np.asarray)
-            z, us = step(
-                conv(self.z), conv(self.us), self.dt,
-                A=conv(A), u=conv(u), Ku=self.Ku, Kus=self.Kus,
-                d=p.d, tau_z=p.tau_z, tau_us=p.tau_us, b=conv(b), h=conv(h),
-            )  # fmt: skip
-            self.z, self.us = np.asarray(z), np.asarray(us)
+            args = dict(A=A, u=u, Ku=self.Ku, Kus=self.Kus, d=p.d, tau_z=p.tau_z,
+                        tau_us=p.tau_us, b=b, h=h)  # fmt: skip
+            if n <= 8:  # plain-float RK4; numpy's pays off only for bigger teams
+                self.z, self.us = rk4_step_small(self.z, self.us, self.dt, **args)
+            else:
+                z, us = rk4_step(np.array(self.z), np.array(self.us), self.dt, **args)
+                self.z, self.us = z.tolist(), us.tolist()
             if p.noise > 0:  # Euler-Maruyama increment, drawn outside the RK stages
-                xi = self.rng.standard_normal(self.n)
-                self.z = self.z + (p.noise / p.tau_z) * np.sqrt(self.dt) * xi
-        spikes = self.detector.update(t + self.dt, self.z)
+                kick = (p.noise / p.tau_z) * math.sqrt(self.dt)
+                xi = self.rng.standard_normal(n).tolist()
+                self.z = [z + kick * x for z, x in zip(self.z, xi, strict=True)]
+        z_arr = np.array(self.z)
+        spikes = self.detector.update(t + self.dt, z_arr)
 
-        to_goal = self.goals - obs.position
-        self.reached |= np.hypot(to_goal[:, 0], to_goal[:, 1]) < p.goal_tolerance
-        theta_goal = np.arctan2(to_goal[:, 1], to_goal[:, 0])
-        omega = p.k_z * self.z - p.k_theta * wrap(obs.heading - theta_goal)
-        v = np.where(self.reached, 0.0, p.cruise_speed)
-        omega[self.reached] = 0.0
-        gain = u - self.us + self.Ku * self.z**2
+        v, omega, gain = [0.0] * n, [0.0] * n, [0.0] * n
+        pos, heading = obs.position.tolist(), obs.heading.tolist()
+        for i in range(n):
+            dx, dy = self._goals[i][0] - pos[i][0], self._goals[i][1] - pos[i][1]
+            self.reached[i] = self.reached[i] or math.hypot(dx, dy) < p.goal_tolerance
+            if not self.reached[i]:  # stop at the goal, and stay stopped
+                v[i] = p.cruise_speed
+                theta_goal = math.atan2(dy, dx)
+                omega[i] = p.k_z * self.z[i] - p.k_theta * wrap(heading[i] - theta_goal)
+            gain[i] = u[i] - self.us[i] + self.Ku * self.z[i] ** 2
         return ControlOutput(
-            v=v, omega=omega, z=self.z.copy(), us=self.us.copy(), u=u, gain=gain,
-            spikes=spikes, reached=self.reached.copy(),
+            v=np.array(v), omega=np.array(omega), z=z_arr, us=np.array(self.us),
+            u=np.array(u), gain=np.array(gain), spikes=spikes, reached=np.array(self.reached),
         )  # fmt: skip
 
 

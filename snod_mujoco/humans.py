@@ -174,6 +174,11 @@ class WaypointWalker(_Script):
         psi0 = heading if heading is not None else (psi_cmd[0] if psi_cmd else 0.0)
         object.__setattr__(self, "_head", _heading_table(psi0, t_cmd, psi_cmd, rate, []))
 
+    @property
+    def max_speed(self) -> float:
+        """The fastest this walker ever moves [m/s]."""
+        return max(self.speeds, default=0.0)
+
     def _poses(self, t: np.ndarray) -> np.ndarray:
         t_seg, pts, vel = self._seg
         out = np.empty((*t.shape, 3))
@@ -254,6 +259,11 @@ class ConstantVelocityWalker(_Script):
         dx = np.where(straight, v * tau * np.cos(p), v / w_safe * (np.sin(p + w * tau) - np.sin(p)))
         dy = np.where(straight, v * tau * np.sin(p), v / w_safe * (np.cos(p) - np.cos(p + w * tau)))
         return np.stack((dx, dy), axis=-1)
+
+    @property
+    def max_speed(self) -> float:
+        """The fastest this walker ever moves [m/s]."""
+        return float(self.speed)
 
     def _poses(self, t: np.ndarray) -> np.ndarray:
         T, P, W, V, X = self._table

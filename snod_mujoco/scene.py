@@ -31,6 +31,9 @@ MODELS_DIR = Path(__file__).resolve().parent.parent / "models"
 ROBOT_XML = MODELS_DIR / "diffdrive" / "diffdrive.xml"
 HUMAN_XML = MODELS_DIR / "human" / "human.xml"
 WORLDS = ("open", "corridor")
+# State saved before a coarse stretch of steps, enough to redo it exactly (includes mocap).
+_STATE = mujoco.mjtState.mjSTATE_INTEGRATION
+_GAP_MARGIN = 0.02  # [m] extra room when deciding that no contact can begin
 _DOF_WARNINGS = {
     int(mujoco.mjtWarning.mjWARN_BADQPOS),
     int(mujoco.mjtWarning.mjWARN_BADQVEL),
@@ -177,6 +180,14 @@ class Scene:
             float(model.geom_size[self.human_geom_ids[0], 0]) if n_h else float("nan")
         )
         self._warn_data: mujoco.MjData | None = None
+        # Speed bounds for coarse stepping: a chassis centre moves no faster than its wheel
+        # rims (the chassis is coaxial with the axle midpoint, so spinning moves no surface
+        # toward anything); 1.5x covers transients such as a bump.
+        self.robot_max_speed = (
+            1.5 * float(self.wheel_speed_limit.max()) * self.wheel_radius if n_r else 0.0
+        )
+        self.human_max_speed = max((s.max_speed for s in self.human_scripts), default=0.0)
+        self._state = np.empty(mujoco.mj_stateSize(model, _STATE))
 
     @property
     def n_robots(self) -> int:
@@ -242,8 +253,14 @@ class Scene:
         n: int,
         humans: HumanDriver | None = None,
         contacts: ContactMonitor | None = None,
+        coarse: bool = True,
     ) -> list[CollisionEvent]:
         """Advance n physics steps: human mocap poses, mj_step, contact onsets.
+
+        While no chassis is near anything it could touch (see `_contact_possible`), the n steps
+        are one call into MuJoCo (`coarse`, bit-identical to stepping one by one: tested);
+        otherwise they go one by one with the mocap poses written and contacts checked after
+        each step. `coarse=False` always steps one by one.
 
         Args:
             n: number of physics steps.
@@ -253,6 +270,66 @@ class Scene:
         Returns:
             The collision onsets of these n steps, in time order ([] without `contacts`).
         """
+        if (
+            coarse
+            and contacts is not None
+            and n > 1
+            and not self._contact_possible(n, humans, contacts)
+        ):
+            return self._step_coarse(n, humans, contacts)
+        return self._step_fine(n, humans, contacts)
+
+    def _contact_possible(
+        self, n: int, humans: HumanDriver | None, contacts: ContactMonitor
+    ) -> bool:
+        """Could any chassis touch anything during the next n steps? Conservative.
+
+        Each chassis centre moves at most `robot_max_speed`, each human at its script's
+        maximum speed; a gap larger than what both can close in n steps (plus a margin for
+        one step of sensor lag and rounding) cannot close.
+        """
+        horizon = (n + 2) * self.timestep
+        v_robot = self.robot_max_speed
+        v_human = self.human_max_speed if humans is not None else 0.0
+        reach_wall = v_robot * horizon + _GAP_MARGIN
+        human, robot, wall = contacts.nearest_gaps(self.data, reach_wall + 0.1)
+        return (
+            human <= (v_robot + v_human) * horizon + _GAP_MARGIN
+            or robot <= 2.0 * v_robot * horizon + _GAP_MARGIN
+            or wall <= reach_wall
+        )
+
+    def _step_coarse(
+        self, n: int, humans: HumanDriver | None, contacts: ContactMonitor
+    ) -> list[CollisionEvent]:
+        """n steps in one call into MuJoCo, when nothing can touch meanwhile.
+
+        Bit-identical to `_step_fine`: the humans' mocap poses act on nothing but contacts, so
+        only their pose before the last step matters (it is what sensors and `xpos` show
+        afterwards). If a contact shows up anyway, the n steps are redone one by one from the
+        saved state, so an onset is never timed coarsely.
+        """
+        m, d = self.model, self.data
+        mujoco.mj_getState(m, d, self._state, _STATE)
+        if humans is not None and self.n_humans:
+            k0 = int(d.time / self.timestep + 0.5)
+            pos, quat, idx = humans.rows(k0 + n - 1, 1)
+            d.mocap_pos[idx] = pos[0]
+            d.mocap_quat[idx] = quat[0]
+        mujoco.mj_step(m, d, nstep=n)
+        if contacts.touching(d):
+            mujoco.mj_setState(m, d, self._state, _STATE)
+            return self._step_fine(n, humans, contacts)
+        contacts.update(d)
+        return []
+
+    def _step_fine(
+        self,
+        n: int,
+        humans: HumanDriver | None,
+        contacts: ContactMonitor | None,
+    ) -> list[CollisionEvent]:
+        """n steps one by one: mocap poses before each, contact onsets after each."""
         m, d = self.model, self.data
         step = mujoco.mj_step
         events: list[CollisionEvent] = []
