@@ -1,6 +1,6 @@
 """Closed-loop cost of a navigation run against bare physics on the same model, side by side.
 
-    python benchmarks/bench_closed_loop.py [SCENARIO] [--repeats N]
+    python benchmarks/bench_closed_loop.py [SCENARIO] [--repeats N] [--control-period S]
 
 Prints, for `team_agree` under S-NOD by default:
 - the real-time factor of the closed loop (simulated seconds per wall second);
@@ -16,6 +16,7 @@ shared, and the minimum is the least disturbed estimate of each cost.
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import tempfile
 import time
 from pathlib import Path
@@ -59,8 +60,13 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("scenario", nargs="?", default="team_agree")
     ap.add_argument("--repeats", type=int, default=5)
+    ap.add_argument("--control-period", type=float, default=None, help="override [s]")
     args = ap.parse_args()
     sc = load_scenario(args.scenario)
+    if args.control_period is not None:
+        sc = dataclasses.replace(
+            sc, physics=dataclasses.replace(sc.physics, control_period=args.control_period)
+        )
     steps, commands = replay_commands(sc)
     best = {"bare": float("inf"), "loop": float("inf"), "record": float("inf")}
     with tempfile.TemporaryDirectory() as tmp:
@@ -75,7 +81,8 @@ def main() -> None:
             best["record"] = min(best["record"], time.perf_counter() - t0)
         size = rrd.stat().st_size
     sim_time = steps * sc.physics.timestep
-    print(f"scenario {args.scenario}: {steps} physics steps, {sim_time:.1f} s simulated, "
+    print(f"scenario {args.scenario}: {steps} physics steps of {sc.physics.timestep} s, "
+          f"control every {sc.physics.control_period} s, {sim_time:.1f} s simulated, "
           f"{len(sc.robots)} robots, {len(sc.humans)} humans, best of {args.repeats}")  # fmt: skip
     print(f"bare physics          {best['bare']:.3f} s  ({steps / best['bare']:,.0f} steps/s)")
     rtf = sim_time / best["loop"]

@@ -42,7 +42,7 @@ class Physics:
     """Physics step and control period; the control period is a whole number of steps."""
 
     timestep: float = param(0.002, gt=0, le=0.01)  # [s]
-    control_period: float = param(0.05, gt=0, le=0.5)  # [s]
+    control_period: float = param(0.1, gt=0, le=0.5)  # [s]
 
     def __post_init__(self) -> None:
         check_ranges(self)

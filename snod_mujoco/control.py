@@ -51,6 +51,7 @@ class ControllerParams:
     tau_us: float = param(1.5, gt=0)  # slow regulator time constant [s] (20 tau_z)
     nod_Ku: float = param(2.3, ge=0)  # the NOD baseline's (large) Ku
     noise: float = param(0.0, ge=0)  # additive white noise intensity on z [1/sqrt(s)]
+    ode_dt: float = param(0.05, gt=0)  # largest RK4 step of the opinions [s]
     # Attention u = u0 + att_gain * risk.
     att_gain: float = param(0.6, ge=0)
     att_range: float = param(3.0, gt=0)  # distance at which the Hill factor is 1/2 [m]
@@ -153,6 +154,9 @@ class OpinionController:
         self.reached = [False] * self.n
         self.detector = SpikeDetector(self.n, z_on=params.z_on, z_off=params.z_off)
         self._goals = self.goals.tolist()
+        # The opinions integrate in RK4 steps of at most ode_dt, inputs held over the period.
+        self._ode_steps = max(1, math.ceil(self.dt / params.ode_dt - 1e-9))
+        self._ode_dt = self.dt / self._ode_steps
 
     def _inputs(self, obs: Any) -> tuple[list[float], ...]:
         """Attention u, human proxy h, evidence b (R,) and adjacency A (R x R) from observations."""
@@ -192,11 +196,12 @@ class OpinionController:
         if self.kind != "goal":
             args = dict(A=A, u=u, Ku=self.Ku, Kus=self.Kus, d=p.d, tau_z=p.tau_z,
                         tau_us=p.tau_us, b=b, h=h)  # fmt: skip
-            if n <= 8:  # plain-float RK4; numpy's pays off only for bigger teams
-                self.z, self.us = rk4_step_small(self.z, self.us, self.dt, **args)
-            else:
-                z, us = rk4_step(np.array(self.z), np.array(self.us), self.dt, **args)
-                self.z, self.us = z.tolist(), us.tolist()
+            for _ in range(self._ode_steps):
+                if n <= 8:  # plain-float RK4; numpy's pays off only for bigger teams
+                    self.z, self.us = rk4_step_small(self.z, self.us, self._ode_dt, **args)
+                else:
+                    z, us = rk4_step(np.array(self.z), np.array(self.us), self._ode_dt, **args)
+                    self.z, self.us = z.tolist(), us.tolist()
             if p.noise > 0:  # Euler-Maruyama increment, drawn outside the RK stages
                 kick = (p.noise / p.tau_z) * math.sqrt(self.dt)
                 xi = self.rng.standard_normal(n).tolist()

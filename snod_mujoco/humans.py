@@ -306,8 +306,7 @@ class HumanDriver:
         self._k0 = 0
         self._pos = np.zeros((0, n, 3))
         self._quat = np.zeros((0, n, 4))
-        self._pos_rows: list[np.ndarray] = []
-        self._quat_rows: list[np.ndarray | None] = []
+        self._same_quat: list[bool] = []
         self._data: mujoco.MjData | None = None
 
     def poses(self, t: np.ndarray | float) -> np.ndarray:
@@ -329,13 +328,9 @@ class HumanDriver:
         self._quat[..., 0] = np.cos(half)
         self._quat[..., 3] = np.sin(half)
         self._k0 = k0
-        # Per-step row views, built once per chunk; quaternion rows are None where the heading
-        # did not change since the previous step (walking straight), so the loop skips them.
-        self._pos_rows = list(self._pos)
-        same = np.all(self._quat[1:] == self._quat[:-1], axis=(1, 2))
-        self._quat_rows = [self._quat[0]] + [
-            None if s else q for s, q in zip(same.tolist(), self._quat[1:], strict=True)
-        ]
+        # Where the heading did not change since the previous step (walking straight) the
+        # quaternion needs no copy: `rows` hands None there, so the stepping loop skips it.
+        self._same_quat = [False, *np.all(self._quat[1:] == self._quat[:-1], axis=(1, 2)).tolist()]
 
     def rows(self, k: int, n: int) -> tuple[list, list, slice | np.ndarray]:
         """Mocap poses of physics steps k .. k+n-1 (t = step * timestep) for a stepping loop.
@@ -350,10 +345,16 @@ class HumanDriver:
         if i < 0 or i + n > len(self._pos):
             self._fill(max(k, 0), n)
             i = k - self._k0
-        quat = self._quat_rows[i : i + n]
-        if n and quat[0] is None:
-            quat[0] = self._quat[i]
-        return self._pos_rows[i : i + n], quat, self._slice
+        # Row lists are built per call, not per chunk: coarse stepping asks for one row per
+        # control period, and most rows of a chunk are never used.
+        pos = list(self._pos[i : i + n])
+        quat = [
+            None if same and r > 0 else q
+            for r, (same, q) in enumerate(
+                zip(self._same_quat[i : i + n], self._quat[i : i + n], strict=True)
+            )
+        ]
+        return pos, quat, self._slice
 
     def apply(self, data: mujoco.MjData, t: float) -> None:
         """Set each human's mocap pose to its scripted pose at time t [s] (nearest step)."""

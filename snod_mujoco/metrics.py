@@ -59,16 +59,18 @@ class RunMetrics:
         self.path_length += np.hypot(step[:, 0], step[:, 1])
         self._last = positions.copy()
         np.minimum(self.min_clearance, clearance, out=self.min_clearance)
-        for i in np.flatnonzero(spikes):
-            if spikes[i] > 0:
-                self.spike_up[i] += 1
-            else:
-                self.spike_down[i] += 1
-            self.spike_times[i].append(float(t))
-            self.spike_directions[i].append(int(spikes[i]))
-        for i in np.flatnonzero(reached):
-            if self.time_to_goal[i] is None:
-                self.time_to_goal[i] = float(t)
+        if spikes.any():  # rare: skip the per-robot loop on most steps
+            for i in np.flatnonzero(spikes):
+                if spikes[i] > 0:
+                    self.spike_up[i] += 1
+                else:
+                    self.spike_down[i] += 1
+                self.spike_times[i].append(float(t))
+                self.spike_directions[i].append(int(spikes[i]))
+        if None in self.time_to_goal:
+            for i, done in enumerate(reached.tolist()):
+                if done and self.time_to_goal[i] is None:
+                    self.time_to_goal[i] = float(t)
 
     def add_collisions(self, events: Iterable[Any]) -> None:
         """Count contact onsets (objects with `.robot` and `.kind`)."""

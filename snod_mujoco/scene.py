@@ -182,9 +182,9 @@ class Scene:
         self._warn_data: mujoco.MjData | None = None
         # Speed bounds for coarse stepping: a chassis centre moves no faster than its wheel
         # rims (the chassis is coaxial with the axle midpoint, so spinning moves no surface
-        # toward anything); 1.5x covers transients such as a bump.
+        # toward anything) unless something pushes it, which is a contact; 1.1x for slip.
         self.robot_max_speed = (
-            1.5 * float(self.wheel_speed_limit.max()) * self.wheel_radius if n_r else 0.0
+            1.1 * float(self.wheel_speed_limit.max()) * self.wheel_radius if n_r else 0.0
         )
         self.human_max_speed = max((s.max_speed for s in self.human_scripts), default=0.0)
         self._state = np.empty(mujoco.mj_stateSize(model, _STATE))
