@@ -6,7 +6,10 @@ the same number of physics steps on a fresh copy of the scene, interleaved and r
 best time of each is kept (the machine is shared and noisy) and reported as a ratio to bare
 `mj_step` measured in the same process.
 
-    python benchmarks/bench_world.py [--seconds 10] [--repeats 5] [--substeps 10]
+    python benchmarks/bench_world.py [--seconds 10] [--repeats 5] [--substeps N]
+
+(--substeps defaults to the scenarios' control period over their physics step: 50, i.e. 10 Hz
+control over 500 Hz physics.)
 
 Variants (constant wheel commands; no controller):
   bare              Python loop of mj_step (humans frozen where they start).
@@ -28,6 +31,7 @@ import mujoco
 import numpy as np
 
 from snod_mujoco.actuation import Actuation
+from snod_mujoco.config import Physics
 from snod_mujoco.contacts import ContactMonitor
 from snod_mujoco.humans import ConstantVelocityWalker, HumanDriver, WaypointWalker
 from snod_mujoco.scene import RobotPlacement, build_scene
@@ -96,7 +100,8 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--seconds", type=float, default=10.0, help="simulated time per run [s]")
     ap.add_argument("--repeats", type=int, default=5)
-    ap.add_argument("--substeps", type=int, default=10, help="physics steps per control step")
+    default = Physics().substeps  # the scenarios' default control rate
+    ap.add_argument("--substeps", type=int, default=default, help="physics steps per control step")
     args = ap.parse_args()
     n_steps = round(args.seconds / 0.002)
     best = dict.fromkeys(VARIANTS, np.inf)
