@@ -147,3 +147,19 @@ def test_duration_flag_limits_the_run(tmp_path: Path) -> None:
     )
     m = json.loads(out.read_text())
     assert abs(m["sim_time"] - 2.0) < 1e-9 and not m["success"]
+
+
+def test_nod_stays_locked_after_the_encounter_while_snod_returns_to_neutral() -> None:
+    """Paper sec. II-C: a large-Ku NOD opinion gets stuck; S-NOD's slow u_s brings it back.
+
+    With Ku = 2.3 > d^3 / (3 a) the committed NOD branch survives down to u0_dag = -0.23 < the
+    basal attention 0.8, so nothing can release it; S-NOD's z and u_s decay back to 0.
+    """
+    sc = load_scenario("sharp_turn")
+    nod = run(sc, controller="nod", stop_at_goal=False)
+    snod = run(sc, controller="snod", stop_at_goal=False)
+    late = nod.t > sc.duration - 5.0  # long after the human has gone
+    assert np.all(np.abs(nod.z[late]) > 0.9)
+    p = sc.controller_params
+    assert np.all(nod.u[late] < p.d / p.a_self)  # attention below critical: z = 0 is stable
+    assert np.all(np.abs(snod.z[late]) < 0.05) and np.all(snod.us[late] < 0.05)
