@@ -27,6 +27,8 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from snod_mujoco.params import check_ranges, param
+
 if TYPE_CHECKING:
     import mujoco
 
@@ -127,10 +129,10 @@ class WaypointWalker(_Script):
 
     start: tuple[float, float]
     waypoints: tuple[tuple[float, float], ...] = ()
-    speeds: tuple[float, ...] = ()
-    delay: float = 0.0
+    speeds: tuple[float, ...] = param((), gt=0)
+    delay: float = param(0.0, ge=0)
     heading: float | None = None
-    turn_rate: float = DEFAULT_TURN_RATE
+    turn_rate: float = param(DEFAULT_TURN_RATE, gt=0)
     _seg: tuple[np.ndarray, ...] = field(init=False, repr=False, compare=False)
     _head: tuple[np.ndarray, ...] = field(init=False, repr=False, compare=False)
 
@@ -140,14 +142,8 @@ class WaypointWalker(_Script):
         speeds = tuple(_finite("speeds", s) for s in self.speeds)
         if len(speeds) != len(wps):
             raise ValueError(f"speeds: {len(speeds)} entries for {len(wps)} waypoints")
-        if any(s <= 0 for s in speeds):
-            raise ValueError(f"speeds: must be > 0, got {speeds}")
         delay = _finite("delay", self.delay)
-        if delay < 0:
-            raise ValueError(f"delay: must be >= 0, got {delay}")
         rate = _finite("turn_rate", self.turn_rate)
-        if rate <= 0:
-            raise ValueError(f"turn_rate: must be > 0, got {rate}")
         heading = None if self.heading is None else _finite("heading", self.heading)
         for name, value in (
             ("start", start),
@@ -158,6 +154,7 @@ class WaypointWalker(_Script):
             ("turn_rate", rate),
         ):
             object.__setattr__(self, name, value)
+        check_ranges(self)
 
         pts = np.array((start, *wps), dtype=float)  # (K+1, 2)
         d = np.diff(pts, axis=0)
@@ -209,24 +206,18 @@ class ConstantVelocityWalker(_Script):
 
     start: tuple[float, float]
     heading: float = 0.0
-    speed: float = 1.0
-    delay: float = 0.0
+    speed: float = param(1.0, ge=0)
+    delay: float = param(0.0, ge=0)
     turns: tuple[tuple[float, float], ...] = ()
-    turn_rate: float = DEFAULT_TURN_RATE
+    turn_rate: float = param(DEFAULT_TURN_RATE, gt=0)
     _table: tuple[np.ndarray, ...] = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         start = _point("start", self.start)
         heading = _finite("heading", self.heading)
         speed = _finite("speed", self.speed)
-        if speed < 0:
-            raise ValueError(f"speed: must be >= 0, got {speed}")
         delay = _finite("delay", self.delay)
-        if delay < 0:
-            raise ValueError(f"delay: must be >= 0, got {delay}")
         rate = _finite("turn_rate", self.turn_rate)
-        if rate <= 0:
-            raise ValueError(f"turn_rate: must be > 0, got {rate}")
         turns = tuple(_point("turns", tr) for tr in self.turns)
         times = [tr[0] for tr in turns]
         if any(t < 0 for t in times) or any(b <= a for a, b in itertools.pairwise(times)):
@@ -240,6 +231,7 @@ class ConstantVelocityWalker(_Script):
             ("turn_rate", rate),
         ):
             object.__setattr__(self, name, value)
+        check_ranges(self)
 
         T, P, W = _heading_table(heading, times, [tr[1] for tr in turns], rate, [delay])
         V = np.where(delay <= T, speed, 0.0)  # standing until the delay

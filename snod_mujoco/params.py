@@ -53,6 +53,8 @@ def range_problem(value: Any, metadata: Any) -> str | None:
 def check_ranges(obj: Any) -> None:
     """Raise ValueError naming the first field of a parameter dataclass that is out of range."""
     for f in dataclasses.fields(obj):
+        if not f.init:  # derived state, set after the check
+            continue
         problem = range_problem(getattr(obj, f.name), f.metadata)
         if problem is not None:
             raise ValueError(f"{f.name}: {problem}")

@@ -117,3 +117,27 @@ def test_cli_bad_input_has_no_traceback_in_a_real_process(tmp_path: Path) -> Non
     )
     assert proc.returncode == 2
     assert proc.stderr.count("\n") == 1 and "Traceback" not in proc.stderr
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["run", "--controller", "bogus"],
+        ["run", "--seed", "x"],
+        ["run", "--duration", "-1", "--no-record"],
+        ["run", "no_such_scenario"],
+        ["run", "head_on", "--save", "out.txt"],
+        ["run", "head_on", "--metrics", "out.csv", "--no-record"],
+        [],
+    ],
+)
+def test_bad_command_line_is_one_line_and_exit_2(
+    argv: list[str], tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys
+) -> None:
+    monkeypatch.chdir(tmp_path)
+    with pytest.raises(SystemExit) as info:
+        raise SystemExit(cli.main(argv))
+    assert info.value.code == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("error: ")
+    assert list(tmp_path.iterdir()) == []  # nothing written
