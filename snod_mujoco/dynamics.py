@@ -21,6 +21,7 @@ exact for piecewise-constant inputs that switch on the step grid.
 from __future__ import annotations
 
 import math
+import operator
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
@@ -159,31 +160,28 @@ def rk4_step_small(
 
     z, us, u, b, h: sequences of N floats; A: N rows of N floats; dt, tau_z, tau_us [s].
     """
-    n = len(z)
     rows = [list(map(float, row)) for row in A]
-    inv_tz, inv_tus, tanh = 1.0 / tau_z, 1.0 / tau_us, math.tanh
+    inv_tz, inv_tus, tanh, mul = 1.0 / tau_z, 1.0 / tau_us, math.tanh, operator.mul
+    terms = list(zip(rows, u, b, h, strict=True))
 
     def rhs(zs: list[float], ss: list[float]) -> tuple[list[float], list[float]]:
-        dz, ds = [0.0] * n, [0.0] * n
-        for i in range(n):
-            row, zi = rows[i], zs[i]
-            coupling = h[i]
-            for k in range(n):
-                coupling += row[k] * zs[k]
+        dz, ds = [], []
+        for (row, ui, bi, hi), zi, si in zip(terms, zs, ss, strict=True):
+            coupling = hi + sum(map(mul, row, zs))
             zz = zi * zi
-            dz[i] = (tanh((u[i] - ss[i] + Ku * zz) * coupling + b[i]) - d * zi) * inv_tz
-            ds[i] = (Kus * (zz * zz) - ss[i]) * inv_tus
+            dz.append((tanh((ui - si + Ku * zz) * coupling + bi) - d * zi) * inv_tz)
+            ds.append((Kus * (zz * zz) - si) * inv_tus)
         return dz, ds
+
+    def shift(x: list[float], k: list[float], c: float) -> list[float]:
+        return [a + c * b for a, b in zip(x, k, strict=True)]
 
     z0, s0 = [float(x) for x in z], [float(x) for x in us]
     half = 0.5 * dt
     k1z, k1s = rhs(z0, s0)
-    k2z, k2s = rhs([a + half * k for a, k in zip(z0, k1z, strict=True)],
-                   [a + half * k for a, k in zip(s0, k1s, strict=True)])  # fmt: skip
-    k3z, k3s = rhs([a + half * k for a, k in zip(z0, k2z, strict=True)],
-                   [a + half * k for a, k in zip(s0, k2s, strict=True)])  # fmt: skip
-    k4z, k4s = rhs([a + dt * k for a, k in zip(z0, k3z, strict=True)],
-                   [a + dt * k for a, k in zip(s0, k3s, strict=True)])  # fmt: skip
+    k2z, k2s = rhs(shift(z0, k1z, half), shift(s0, k1s, half))
+    k3z, k3s = rhs(shift(z0, k2z, half), shift(s0, k2s, half))
+    k4z, k4s = rhs(shift(z0, k3z, dt), shift(s0, k3s, dt))
     sixth = dt / 6.0
     z_new = [a + sixth * (p + 2.0 * (q + r) + w)
              for a, p, q, r, w in zip(z0, k1z, k2z, k3z, k4z, strict=True)]  # fmt: skip

@@ -299,6 +299,10 @@ class HumanDriver:
         self._pos = np.zeros((0, n, 3))
         self._quat = np.zeros((0, n, 4))
         self._same_quat: list[bool] = []
+        # The strided table of `row_at`.
+        self._sk0, self._stride = 0, 0
+        self._spos = np.zeros((0, n, 3))
+        self._squat = np.zeros((0, n, 4))
         self._data: mujoco.MjData | None = None
 
     def poses(self, t: np.ndarray | float) -> np.ndarray:
@@ -347,6 +351,26 @@ class HumanDriver:
             )
         ]
         return pos, quat, self._slice
+
+    def row_at(self, k: int, stride: int) -> tuple[np.ndarray, np.ndarray, slice | np.ndarray]:
+        """Mocap pose of physics step k alone: (pos (M, 3), quat (M, 4), index).
+
+        For coarse stepping, which needs one pose every `stride` steps: poses are precomputed
+        for steps k, k + stride, k + 2 stride, ... (the same times, hence the same values, as
+        `rows`), instead of for every step.
+        """
+        i, rem = divmod(k - self._sk0, stride) if stride == self._stride else (-1, 0)
+        if rem or not 0 <= i < len(self._spos):
+            count = max(self._chunk // stride, 16)
+            p = self.poses((k + stride * np.arange(count)) * self._dt)  # (count, M, 3)
+            self._spos = np.zeros((count, len(self.scripts), 3))
+            self._spos[..., :2] = p[..., :2]
+            half = 0.5 * p[..., 2]
+            self._squat = np.zeros((count, len(self.scripts), 4))
+            self._squat[..., 0] = np.cos(half)
+            self._squat[..., 3] = np.sin(half)
+            self._sk0, self._stride, i = k, stride, 0
+        return self._spos[i], self._squat[i], self._slice
 
     def apply(self, data: mujoco.MjData, t: float) -> None:
         """Set each human's mocap pose to its scripted pose at time t [s] (nearest step)."""

@@ -602,8 +602,7 @@ class Recording:
         try:
             self._flush()
         finally:
-            self._rec.flush()
-            self._rec.disconnect()
+            self._rec.disconnect()  # flushes everything to the file, then closes it
 
     def discard(self) -> None:
         """Close and delete the file: for a run rejected as bad input after it was opened."""

@@ -313,9 +313,9 @@ class Scene:
         mujoco.mj_getState(m, d, self._state, _STATE)
         if humans is not None and self.n_humans:
             k0 = int(d.time / self.timestep + 0.5)
-            pos, quat, idx = humans.rows(k0 + n - 1, 1)
-            d.mocap_pos[idx] = pos[0]
-            d.mocap_quat[idx] = quat[0]
+            pos, quat, idx = humans.row_at(k0 + n - 1, stride=n)
+            d.mocap_pos[idx] = pos
+            d.mocap_quat[idx] = quat
         mujoco.mj_step(m, d, nstep=n)
         if contacts.touching(d):
             mujoco.mj_setState(m, d, self._state, _STATE)

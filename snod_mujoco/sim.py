@@ -13,7 +13,6 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 
-import mujoco
 import numpy as np
 
 from snod_mujoco.actuation import Actuation
@@ -81,7 +80,7 @@ def run(
 
     wall0 = time.perf_counter()
     scene = make_scene(scenario)
-    model, data = scene.model, scene.data
+    data = scene.data
     humans = HumanDriver(scene)
     sensing = Sensing(scene)
     actuation = Actuation(scene)
@@ -89,8 +88,7 @@ def run(
     ctrl = OpinionController(
         kind, scenario.controller_params, scenario.network, scene.goals, dt, seed=seed
     )
-    humans.apply(data, 0.0)
-    mujoco.mj_forward(model, data)
+    # build_scene placed every human at its t = 0 pose and ran mj_forward: sensors are valid.
     recording = None
     if save is not None:
         from snod_mujoco.recording import Recording  # rerun is imported only when recording

@@ -36,7 +36,8 @@ def robots_head_on(tmp_path_factory: pytest.TempPathFactory) -> str:
 
 
 def closed_loop(name: str, controller: str, coarse: bool) -> tuple[np.ndarray, list, int]:
-    """qpos after every control period, the collision events, and how many periods touched."""
+    """qpos, sensor readings and mocap poses after every control period, the collision events,
+    and how many there were."""
     sc = load_scenario(name)
     scene = make_scene(sc)
     d = scene.data
@@ -50,7 +51,9 @@ def closed_loop(name: str, controller: str, coarse: bool) -> tuple[np.ndarray, l
         out = ctrl.step(k * sc.physics.control_period, sensing.observe_batch(d))
         actuation.apply(d, out.v, out.omega)
         events += scene.step(sc.physics.substeps, humans, contacts, coarse=coarse)
-        qpos.append(d.qpos.copy())
+        qpos.append(
+            np.concatenate([d.qpos, d.sensordata, d.mocap_pos.ravel(), d.mocap_quat.ravel()])
+        )
     return np.array(qpos), events, len(events)
 
 
