@@ -51,7 +51,9 @@ class ControllerParams:
     tau_us: float = param(1.5, gt=0)  # slow regulator time constant [s] (20 tau_z)
     nod_Ku: float = param(2.3, ge=0)  # the NOD baseline's (large) Ku
     noise: float = param(0.0, ge=0)  # additive white noise intensity on z [1/sqrt(s)]
-    ode_dt: float = param(0.05, gt=0)  # largest RK4 step of the opinions [s]
+    # Largest RK4 step of the opinions [s]. One step per 0.1 s control period stays within
+    # 0.01 of z (5 mm of path) from a 0.01 s reference on the shipped scenarios.
+    ode_dt: float = param(0.1, gt=0)
     # Attention u = u0 + att_gain * risk.
     att_gain: float = param(0.6, ge=0)
     att_range: float = param(3.0, gt=0)  # distance at which the Hill factor is 1/2 [m]

@@ -21,7 +21,6 @@ exact for piecewise-constant inputs that switch on the step grid.
 from __future__ import annotations
 
 import math
-import operator
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
@@ -160,33 +159,31 @@ def rk4_step_small(
 
     z, us, u, b, h: sequences of N floats; A: N rows of N floats; dt, tau_z, tau_us [s].
     """
-    rows = [list(map(float, row)) for row in A]
-    inv_tz, inv_tus, tanh, mul = 1.0 / tau_z, 1.0 / tau_us, math.tanh, operator.mul
-    terms = list(zip(rows, u, b, h, strict=True))
+    # Plain index loops over Python floats: the fastest form in CPython for a few agents.
+    inv_tz, inv_tus, tanh = 1.0 / tau_z, 1.0 / tau_us, math.tanh
+    n = len(z)
+    agents = range(n)
 
-    def rhs(zs: list[float], ss: list[float]) -> tuple[list[float], list[float]]:
-        dz, ds = [], []
-        for (row, ui, bi, hi), zi, si in zip(terms, zs, ss, strict=True):
-            coupling = hi + sum(map(mul, row, zs))
+    def rhs(zs: Sequence[float], ss: Sequence[float]) -> tuple[list[float], list[float]]:
+        dz, ds = [0.0] * n, [0.0] * n
+        for i in agents:
+            row, zi = A[i], zs[i]
+            coupling = h[i]
+            for k in agents:
+                coupling += row[k] * zs[k]
             zz = zi * zi
-            dz.append((tanh((ui - si + Ku * zz) * coupling + bi) - d * zi) * inv_tz)
-            ds.append((Kus * (zz * zz) - si) * inv_tus)
+            dz[i] = (tanh((u[i] - ss[i] + Ku * zz) * coupling + b[i]) - d * zi) * inv_tz
+            ds[i] = (Kus * (zz * zz) - ss[i]) * inv_tus
         return dz, ds
 
-    def shift(x: list[float], k: list[float], c: float) -> list[float]:
-        return [a + c * b for a, b in zip(x, k, strict=True)]
-
-    z0, s0 = [float(x) for x in z], [float(x) for x in us]
     half = 0.5 * dt
-    k1z, k1s = rhs(z0, s0)
-    k2z, k2s = rhs(shift(z0, k1z, half), shift(s0, k1s, half))
-    k3z, k3s = rhs(shift(z0, k2z, half), shift(s0, k2s, half))
-    k4z, k4s = rhs(shift(z0, k3z, dt), shift(s0, k3s, dt))
+    k1z, k1s = rhs(z, us)
+    k2z, k2s = rhs([z[i] + half * k1z[i] for i in agents], [us[i] + half * k1s[i] for i in agents])
+    k3z, k3s = rhs([z[i] + half * k2z[i] for i in agents], [us[i] + half * k2s[i] for i in agents])
+    k4z, k4s = rhs([z[i] + dt * k3z[i] for i in agents], [us[i] + dt * k3s[i] for i in agents])
     sixth = dt / 6.0
-    z_new = [a + sixth * (p + 2.0 * (q + r) + w)
-             for a, p, q, r, w in zip(z0, k1z, k2z, k3z, k4z, strict=True)]  # fmt: skip
-    s_new = [a + sixth * (p + 2.0 * (q + r) + w)
-             for a, p, q, r, w in zip(s0, k1s, k2s, k3s, k4s, strict=True)]  # fmt: skip
+    z_new = [z[i] + sixth * (k1z[i] + 2.0 * (k2z[i] + k3z[i]) + k4z[i]) for i in agents]
+    s_new = [us[i] + sixth * (k1s[i] + 2.0 * (k2s[i] + k3s[i]) + k4s[i]) for i in agents]
     return z_new, s_new
 
 

@@ -13,6 +13,7 @@ humans. Human geoms use margin=-1, gap=1 (DESIGN.md section 5): contact at touch
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 from pathlib import Path
@@ -361,6 +362,12 @@ class Scene:
         return events
 
 
+@functools.cache
+def _parsed(path: Path) -> mujoco.MjSpec:
+    """The parsed MJCF file (parsed once per process; callers modify copies only)."""
+    return mujoco.MjSpec.from_file(str(path))
+
+
 def build_scene(
     world: str = "open",
     robots: list[RobotPlacement] | tuple[RobotPlacement, ...] = (),
@@ -380,12 +387,12 @@ def build_scene(
     """
     if not timestep > 0:
         raise ValueError(f"timestep must be > 0, got {timestep}")
-    spec = mujoco.MjSpec.from_file(str(world_path(world)))
+    spec = _parsed(world_path(world)).copy()
     spec.copy_during_attach = True  # the robot and human specs are attached several times
     spec.option.timestep = timestep
     spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
-    robot_spec = mujoco.MjSpec.from_file(str(ROBOT_XML))
-    human_spec = mujoco.MjSpec.from_file(str(HUMAN_XML))
+    robot_spec = _parsed(ROBOT_XML).copy()
+    human_spec = _parsed(HUMAN_XML).copy()
     # The frame is on the floor; the chassis body inside the robot MJCF sits at wheel-axle
     # height, so the wheels start just touching the floor.
     for i, p in enumerate(robots):
