@@ -38,6 +38,8 @@ __all__ = [
     "Spikes",
     "Trajectory",
     "detect_spikes",
+    "fig4_input",
+    "fig4_trajectories",
     "fig6_adjacency",
     "rk4_step",
     "rk4_step_small",
@@ -509,6 +511,23 @@ class Fig6Params:
 FIG4 = Fig4Params()
 FIG5 = Fig5Params()
 FIG6 = Fig6Params()
+
+
+def fig4_input(p: Fig4Params = FIG4) -> PiecewiseConstant:
+    """Fig. 4's input: b = +b_amp until t_switch [s], -b_amp after."""
+    return PiecewiseConstant([0.0, p.t_switch], [p.b_amp, -p.b_amp])
+
+
+def fig4_trajectories(p: Fig4Params = FIG4, record_every: int = 1) -> Trajectory:
+    """The Fig. 4 experiment: batch of three single agents under the switching input, in the
+    order (NOD with Ku_large, NOD with Ku_small, S-NOD with Ku_large); dt = 0.01 [s]."""
+    b = fig4_input(p)
+    Ku = np.array([[p.Ku_large], [p.Ku_small], [p.Ku_large]])
+    Kus = np.array([[0.0], [0.0], [p.Kus]])
+    return simulate(
+        p.t_end, 0.01, z0=p.z0, A=p.a, u=p.u0, Ku=Ku, Kus=Kus, d=p.d, tau_z=p.tau_z,
+        tau_us=p.tau_us, b=b, record_every=record_every,
+    )  # fmt: skip
 
 
 def fig6_adjacency(sign: float, topology: str = "all", p: Fig6Params = FIG6) -> np.ndarray:

@@ -19,6 +19,8 @@ from snod_mujoco.dynamics import (
     FIG5,
     FIG6,
     PiecewiseConstant,
+    fig4_input,
+    fig4_trajectories,
     fig6_adjacency,
     simulate,
     snod_rhs,
@@ -116,13 +118,8 @@ def fig4(path: pathlib.Path) -> pathlib.Path:
     bifurcation diagrams for the two Ku with the input's sign unfolding them (B)."""
     plt = _plt()
     p = FIG4
-    b = PiecewiseConstant([0.0, p.t_switch], [p.b_amp, -p.b_amp])
-    Ku = np.array([[p.Ku_large], [p.Ku_small], [p.Ku_large]])
-    Kus = np.array([[0.0], [0.0], [p.Kus]])
-    tr = simulate(
-        p.t_end, 0.01, z0=p.z0, A=p.a, u=p.u0, Ku=Ku, Kus=Kus, d=p.d, tau_z=p.tau_z,
-        tau_us=p.tau_us, b=b, record_every=10,
-    )  # fmt: skip
+    b = fig4_input(p)
+    tr = fig4_trajectories(p, record_every=10)
     fig = plt.figure(figsize=(12, 6.5))
     gs = fig.add_gridspec(3, 2, height_ratios=[3, 1, 0.01], width_ratios=[1.5, 1])
     ax = fig.add_subplot(gs[0, 0])

@@ -270,6 +270,18 @@ class ConstantVelocityWalker(_Script):
 HumanScript = WaypointWalker | ConstantVelocityWalker
 
 
+def _mocap_table(poses: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Mocap positions (..., 3) on the floor and quaternions (..., 4) (wxyz, about +z) from
+    planar poses (..., 3) of (x [m], y [m], heading [rad])."""
+    pos = np.zeros((*poses.shape[:-1], 3))
+    pos[..., :2] = poses[..., :2]
+    half = 0.5 * poses[..., 2]
+    quat = np.zeros((*poses.shape[:-1], 4))
+    quat[..., 0] = np.cos(half)
+    quat[..., 3] = np.sin(half)
+    return pos, quat
+
+
 class HumanDriver:
     """Writes every human's scripted pose into the mocap arrays before each physics step.
 
@@ -316,13 +328,7 @@ class HumanDriver:
         """Precompute the poses of steps k0 .. k0 + max(n, chunk) - 1."""
         size = max(self._chunk, n)
         t = (k0 + np.arange(size)) * self._dt
-        p = self.poses(t)  # (K, M, 3)
-        self._pos = np.zeros((size, len(self.scripts), 3))
-        self._pos[..., :2] = p[..., :2]
-        half = 0.5 * p[..., 2]
-        self._quat = np.zeros((size, len(self.scripts), 4))
-        self._quat[..., 0] = np.cos(half)
-        self._quat[..., 3] = np.sin(half)
+        self._pos, self._quat = _mocap_table(self.poses(t))
         self._k0 = k0
         # Where the heading did not change since the previous step (walking straight) the
         # quaternion needs no copy: `rows` hands None there, so the stepping loop skips it.
@@ -362,13 +368,8 @@ class HumanDriver:
         i, rem = divmod(k - self._sk0, stride) if stride == self._stride else (-1, 0)
         if rem or not 0 <= i < len(self._spos):
             count = max(self._chunk // stride, 16)
-            p = self.poses((k + stride * np.arange(count)) * self._dt)  # (count, M, 3)
-            self._spos = np.zeros((count, len(self.scripts), 3))
-            self._spos[..., :2] = p[..., :2]
-            half = 0.5 * p[..., 2]
-            self._squat = np.zeros((count, len(self.scripts), 4))
-            self._squat[..., 0] = np.cos(half)
-            self._squat[..., 3] = np.sin(half)
+            times = (k + stride * np.arange(count)) * self._dt
+            self._spos, self._squat = _mocap_table(self.poses(times))
             self._sk0, self._stride, i = k, stride, 0
         return self._spos[i], self._squat[i], self._slice
 

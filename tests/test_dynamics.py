@@ -16,6 +16,7 @@ from snod_mujoco.dynamics import (
     PiecewiseConstant,
     SpikeDetector,
     detect_spikes,
+    fig4_trajectories,
     fig6_adjacency,
     rk4_step,
     simulate,
@@ -225,13 +226,7 @@ def test_fig4_nod_stuck_or_slow_snod_fast_and_tracks():
     """Fig. 4: b > 0 for t < 100 then b < 0. Large-Ku NOD is fast but stays at z > 0; small-Ku
     NOD is slower but tracks; S-NOD is as fast as the first and tracks like the second."""
     p = FIG4
-    b = PiecewiseConstant([0.0, p.t_switch], [p.b_amp, -p.b_amp])
-    Ku = np.array([[p.Ku_large], [p.Ku_small], [p.Ku_large]])
-    Kus = np.array([[0.0], [0.0], [p.Kus]])
-    tr = simulate(
-        p.t_end, 0.01, z0=p.z0, A=p.a, u=p.u0, Ku=Ku, Kus=Kus, d=p.d, tau_z=p.tau_z,
-        tau_us=p.tau_us, b=b,
-    )  # fmt: skip
+    tr = fig4_trajectories(p)
     large, small, snod = tr.spikes()
     first = [s[0].times[0] for s in (large, small, snod)]
     assert first[0] < 0.6 * first[1]  # large Ku decides much faster than small Ku
