@@ -1,6 +1,7 @@
 """Closed-loop cost of a navigation run against bare physics on the same model, side by side.
 
     python benchmarks/bench_closed_loop.py [SCENARIO] [--repeats N] [--control-period S]
+                                           [--stop-at-goal]
 
 Prints, for `team_agree` under S-NOD by default:
 - the real-time factor of the closed loop (simulated seconds per wall second);
@@ -71,14 +72,18 @@ def main() -> None:
     ap.add_argument("scenario", nargs="?", default="team_agree")
     ap.add_argument("--repeats", type=int, default=15)
     ap.add_argument("--control-period", type=float, default=None, help="override [s]")
+    ap.add_argument(
+        "--stop-at-goal", action="store_true", help="also time runs that end at the goals"
+    )
     args = ap.parse_args()
     sc = load_scenario(args.scenario)
     if args.control_period is not None:
         sc = dataclasses.replace(
             sc, physics=dataclasses.replace(sc.physics, control_period=args.control_period)
         )
-    for stop in (True, False):
-        measure(args.scenario, sc, stop, args.repeats)
+    measure(args.scenario, sc, False, args.repeats)  # as `snod run`: the whole duration
+    if args.stop_at_goal:
+        measure(args.scenario, sc, True, args.repeats)
 
 
 def measure(name: str, sc, stop: bool, repeats: int) -> None:
@@ -101,7 +106,7 @@ def measure(name: str, sc, stop: bool, repeats: int) -> None:
     gc.enable()
     bare, loop, record = (np.array(times[k]) for k in ("bare", "loop", "record"))  # (n, 2)
     sim_time = steps * sc.physics.timestep
-    how = "until every goal is reached (as snod run)" if stop else "the scenario's full duration"
+    how = "ending when every goal is reached" if stop else "the scenario's duration (as snod run)"
     print(f"\n{name}, {how}: {steps} physics steps of {sc.physics.timestep} s, control every "
           f"{sc.physics.control_period} s, {sim_time:.1f} s simulated, {len(sc.robots)} robots, "
           f"{len(sc.humans)} humans, {repeats} repeats (medians; wall / CPU)")  # fmt: skip

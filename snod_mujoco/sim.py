@@ -57,7 +57,7 @@ def run(
     duration: float | None = None,
     save: str | os.PathLike | None = None,
     on_step: Callable[[float, ControlOutput], None] | None = None,
-    stop_at_goal: bool = True,
+    stop_at_goal: bool = False,
 ) -> RunResult:
     """Simulate a scenario headless.
 
@@ -68,7 +68,9 @@ def run(
         duration: simulated time limit [s] (default: the scenario's).
         save: write a Rerun recording of the run to this .rrd path (None: no recording).
         on_step: called after every control step with (t [s], ControlOutput).
-        stop_at_goal: end the run as soon as every robot has reached its goal.
+        stop_at_goal: end the run as soon as every robot has reached its goal (default: run
+            the scenario's whole duration, so that a human walking into a parked robot, or a
+            robot that leaves its goal, still counts).
     """
     kind = controller or scenario.controller
     if kind not in CONTROLLERS:
