@@ -16,11 +16,11 @@ Entity layout (the world is Z-up, lengths in [m], timeline `sim_time` in [s]):
     world/trajectories/<name>             path: one line segment per control step
     world/events/spikes/<robot>           marker where the robot's opinion spiked (decided)
     world/events/collisions               marker where a contact began (red, larger)
-    opinion/z/<robot>                     opinion z (left > 0, right < 0)
+    opinion/z                             opinion z (left > 0, right < 0): one series per robot
     opinion/spikes/<robot>                spike onsets as points on the z plot
-    opinion/u_s/<robot>                   slow regulator u_s
-    attention/u/<robot>                   attention u
-    attention/gain/<robot>                effective gain u - u_s + Ku z^2
+    opinion/u_s                           slow regulator u_s, one series per robot
+    attention/u                           attention u, one series per robot
+    attention/gain                        effective gain u - u_s + Ku z^2, one series per robot
     events/log                            text: "robot1: spike down at 6.20 s", collisions
 
 Faults: `close()` (idempotent, meant for a `finally`) writes what is buffered and the file's
@@ -55,6 +55,7 @@ import rerun.blueprint as rrb
 from snod_mujoco.errors import InputError
 
 TIMELINE = "sim_time"
+SERIES = ("opinion/z", "opinion/u_s", "attention/u", "attention/gain")  # rows of _scalars
 # Okabe-Ito colour-blind-safe palette: distinct for up to 7 robots, then it repeats.
 ROBOT_COLORS = np.array(
     [
@@ -394,14 +395,18 @@ class Recording:
         for i, n in enumerate(self.robot_names):
             style = rr.LineStrips3D.from_fields(colors=[robot_color(i)], radii=0.02)
             rec.log(f"world/trajectories/{_part(n)}", style, static=True)
-            line = rr.SeriesLines(colors=[robot_color(i)], names=[n])
-            for root in ("opinion/z", "opinion/u_s", "attention/u", "attention/gain"):
-                rec.log(f"{root}/{_part(n)}", line, static=True)
             rec.log(
                 f"opinion/spikes/{_part(n)}",
                 rr.SeriesPoints(colors=[robot_color(i)], names=[f"{n} spike"], marker_sizes=5.0),
                 static=True,
             )
+        # One entity per quantity holds every robot's series (a row has R scalars): a quarter
+        # of the entities, and the file's fixed cost is mostly per entity.
+        line = rr.SeriesLines(
+            colors=[robot_color(i) for i in range(len(self.robot_names))], names=self.robot_names
+        )
+        for root in SERIES:
+            rec.log(root, line, static=True)
         for n in self.human_names:
             style = rr.LineStrips3D.from_fields(colors=[HUMAN_PATH_COLOR], radii=0.015)
             rec.log(f"world/trajectories/{_part(n)}", style, static=True)
@@ -430,7 +435,7 @@ class Recording:
             rrb.TimeSeriesView(
                 name="Opinion z (left > 0, right < 0), dots: spikes",
                 origin="opinion",
-                contents=["opinion/z/**", "opinion/spikes/**"],
+                contents=["opinion/z", "opinion/spikes/**"],
             ),
             rrb.TimeSeriesView(name="Slow regulator u_s", origin="opinion/u_s"),
             rrb.TimeSeriesView(name="Attention u", origin="attention/u"),
@@ -530,13 +535,8 @@ class Recording:
                     f"world/trajectories/{_part(name)}", times, rr.LineStrips3D.columns(strips=segs)
                 )
             self._last_pos = pos[-1].copy()
-            for q, root in enumerate(("opinion/z", "opinion/u_s", "attention/u", "attention/gain")):
-                for i, name in enumerate(self.robot_names):
-                    rec.send_columns(
-                        f"{root}/{_part(name)}",
-                        times,
-                        rr.Scalars.columns(scalars=self._scalars[:n, q, i]),
-                    )
+            for q, root in enumerate(SERIES):
+                rec.send_columns(root, times, rr.Scalars.columns(scalars=self._scalars[:n, q]))
             self._last_z[:] = self._scalars[n - 1, 0]
             self._n = 0
         self._flush_events()
@@ -667,9 +667,10 @@ def read_column(
 
 
 def read_scalars(path: str | os.PathLike, entity: str) -> tuple[np.ndarray, np.ndarray]:
-    """A scalar series, e.g. `read_scalars(f, "opinion/z/robot0")` -> (times [s], values)."""
+    """The scalar series of an entity: (times [s] (n,), values (n, k)), one column per series,
+    e.g. `t, z = read_scalars(f, "opinion/z")`; `z[:, i]` is robot i's opinion."""
     t, rows = read_column(path, entity, "Scalars:scalars")
-    return t, np.array([r[0] for r in rows], dtype=float)
+    return t, np.array(rows, dtype=float).reshape(len(t), -1)
 
 
 def read_events(path: str | os.PathLike) -> list[tuple[float, str, str]]:

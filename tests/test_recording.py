@@ -169,11 +169,9 @@ def test_entity_paths_exist(run: tuple[Path, dict]) -> None:
             f"world/robots/{r}/base",
             f"world/robots/{r}/left_wheel",
             f"world/trajectories/{r}",
-            f"opinion/z/{r}",
-            f"opinion/u_s/{r}",
-            f"attention/u/{r}",
-            f"attention/gain/{r}",
+            f"opinion/spikes/{r}",
         }
+    expected |= {"opinion/z", "opinion/u_s", "attention/u", "attention/gain"}
     for h in ("human0", "human1"):
         expected |= {f"world/humans/{h}/body", f"world/trajectories/{h}"}
     assert expected <= paths, expected - paths
@@ -191,13 +189,13 @@ def test_series_have_one_row_per_control_step_equal_to_the_controller(
         ("attention/u", "u"),
         ("attention/gain", "gain"),
     ):
-        for i in range(3):
-            t, v = read_scalars(path, f"{entity}/robot{i}")
-            assert len(t) == len(produced["t"]) == 400
-            # sim_time is stored in integer nanoseconds: 0.5 ns rounding at most.
-            np.testing.assert_allclose(t, produced["t"], rtol=0, atol=1e-9)
-            # Scalars are float64 in the file: the values must come back bit-identical.
-            np.testing.assert_array_equal(v, produced[key][:, i])
+        t, v = read_scalars(path, entity)
+        assert len(t) == len(produced["t"]) == 400
+        assert v.shape == (400, 3)  # one series per robot
+        # sim_time is stored in integer nanoseconds: 0.5 ns rounding at most.
+        np.testing.assert_allclose(t, produced["t"], rtol=0, atol=1e-9)
+        # Scalars are float64 in the file: the values must come back bit-identical.
+        np.testing.assert_array_equal(v, produced[key])
 
 
 def test_buffers_reach_the_file_in_chunks_of_flush_every(run: tuple[Path, dict]) -> None:
@@ -205,7 +203,7 @@ def test_buffers_reach_the_file_in_chunks_of_flush_every(run: tuple[Path, dict])
     rows = [
         chunk.num_rows
         for chunk in RrdReader(str(path)).stream()
-        if chunk.entity_path == "/opinion/z/robot0" and not chunk.is_static
+        if chunk.entity_path == "/opinion/z" and not chunk.is_static
     ]
     assert rows == [64] * 6 + [16]  # 400 steps: six full chunks, the rest written by close()
 
@@ -214,7 +212,7 @@ def test_identical_runs_record_identical_data(tmp_path: Path) -> None:
     a, b = tmp_path / "a.rrd", tmp_path / "b.rrd"
     run_loop(a, 80)
     run_loop(b, 80)
-    for entity in ("opinion/z/robot2", "attention/gain/robot1"):
+    for entity in ("opinion/z", "attention/gain"):
         ta, va = read_scalars(a, entity)
         tb, vb = read_scalars(b, entity)
         np.testing.assert_array_equal(ta, tb)
@@ -246,7 +244,7 @@ def test_spike_events_match_the_spike_counts(run: tuple[Path, dict]) -> None:
             np.testing.assert_allclose(p[0][:2], s[3], atol=1e-6)  # float32 positions
         tz, zval = read_scalars(path, f"opinion/spikes/robot{i}")
         assert len(tz) == len(mine)
-        assert all(abs(zv) > 0.5 for zv in zval)  # dots lie on z beyond the onset threshold
+        assert all(abs(zv) > 0.5 for zv in zval[:, 0])  # dots on z beyond the onset threshold
 
 
 def test_static_geometry_has_one_entry_per_robot_and_human(run: tuple[Path, dict]) -> None:
@@ -330,7 +328,7 @@ def test_error_midway_leaves_a_valid_recording_of_what_was_simulated(tmp_path: P
     path = tmp_path / "fail.rrd"
     with pytest.raises(FloatingPointError):
         run_loop(path, 400, flush_every=64, fail_at=150)
-    t, _ = read_scalars(path, "opinion/z/robot0")
+    t, _ = read_scalars(path, "opinion/z")
     assert len(t) == 150  # two full chunks plus the 22 steps still buffered at the failure
     res = subprocess.run(
         [sys.executable, "-m", "rerun", "rrd", "verify", str(path)],

@@ -25,14 +25,13 @@ def team_run(tmp_path_factory: pytest.TempPathFactory):
 
 def test_series_equal_the_controller_values_one_row_per_control_step(team_run) -> None:
     path, result = team_run
-    for i in range(3):
-        for entity, values in ((f"opinion/z/robot{i}", result.z[:, i]),
-                               (f"opinion/u_s/robot{i}", result.us[:, i]),
-                               (f"attention/u/robot{i}", result.u[:, i])):  # fmt: skip
-            t, v = read_scalars(path, entity)
-            assert len(t) == len(result.t)  # one row per control step
-            np.testing.assert_allclose(t, result.t, atol=1e-9)  # stored as integer ns
-            assert np.array_equal(v.ravel(), values), entity
+    for entity, values in (("opinion/z", result.z), ("opinion/u_s", result.us),
+                           ("attention/u", result.u)):  # fmt: skip
+        t, v = read_scalars(path, entity)
+        assert len(t) == len(result.t)  # one row per control step
+        np.testing.assert_allclose(t, result.t, atol=1e-9)  # stored as integer ns
+        assert v.shape == values.shape == (len(result.t), 3)  # a series per robot
+        assert np.array_equal(v, values), entity
 
 
 def test_spike_events_match_the_metrics(team_run) -> None:
@@ -75,7 +74,7 @@ def test_default_snod_run_writes_a_valid_recording(tmp_path: Path, monkeypatch) 
     )  # fmt: skip
     assert proc.returncode == 0, proc.stderr
     m = json.loads((tmp_path / "m.json").read_text())
-    t, _ = read_scalars(rrd, "opinion/z/robot0")
+    t, _ = read_scalars(rrd, "opinion/z")
     assert len(t) == round(m["sim_time"] / load_scenario("sharp_turn").physics.control_period)
 
 
