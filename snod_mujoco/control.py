@@ -1,8 +1,8 @@
 """Opinion-driven steering: observations -> (v, omega), for S-NOD, NOD and goal-only robots.
 
 The controller owns every robot's opinion state (z_i, u_s,i) and integrates the multi-agent S-NOD
-(paper eq. 6) at the control rate with `dynamics.rk4_step`, inputs held over the control period
-(zero-order hold, as on a real robot). It sees only `sensing.RobotObservation`s, never MuJoCo.
+(paper eq. 6) at the control rate with `dynamics.rk4_step_small`, inputs held over the control
+period (zero-order hold, as on a real robot). It sees only `sensing.Observations`, never MuJoCo.
 
 Per robot i, with the human j* that carries the highest collision risk (see `risk`):
 
@@ -18,13 +18,12 @@ Per robot i, with the human j* that carries the highest collision risk (see `ris
 
 Signs: positive z, eta, eta_h are counter-clockwise, i.e. "left", for robots and humans alike. A
 human veering to its own left (eta_h > 0) pushes the robot to its left: both swerve the same way.
-The NOD baseline is the same law with Kus = 0 (u_s stays 0) and its own, larger, Ku (`nod_Ku`); the
-goal baseline holds z = 0 and just drives to the goal.
+The NOD baseline is the same law with Kus = 0 (u_s stays 0) and its own Ku (`nod_Ku`, by default
+S-NOD's); the goal baseline holds z = 0 and just drives to the goal.
 """
 
 from __future__ import annotations
 
-import dataclasses
 import math
 from dataclasses import dataclass
 from typing import Any
@@ -39,17 +38,17 @@ CONTROLLERS = ("snod", "nod", "goal")
 
 @dataclass(frozen=True)
 class ControllerParams:
-    """Parameters of the opinion controller (defaults documented in README "Tuning")."""
+    """Parameters of the opinion controller (the README's parameter table says why each)."""
 
-    # Opinion dynamics (paper eq. 6); Fig. 6 values for d, a_self, Ku, Kus, tau_us / tau_z.
+    # Opinion dynamics (paper eq. 6): Fig. 6's d, a_self, Ku; Fig. 5's Kus and tau_us / tau_z.
     d: float = param(1.0, gt=0)  # damping
     a_self: float = param(1.0, gt=0)  # self-reinforcement a_ii; u0* = d / a_self
     u0: float = param(0.8, ge=0)  # basal attention, below u0* so a lone robot never spikes
     Ku: float = param(2.3, ge=0)  # S-NOD positive-feedback gain on z^2
     Kus: float = param(6.0, ge=0)  # slow-regulator gain
     tau_z: float = param(0.15, gt=0)  # opinion time constant [s]
-    tau_us: float = param(1.5, gt=0)  # slow regulator time constant [s] (20 tau_z)
-    nod_Ku: float = param(2.3, ge=0)  # the NOD baseline's (large) Ku
+    tau_us: float = param(1.5, gt=0)  # slow regulator time constant [s] (10 tau_z)
+    nod_Ku: float = param(2.3, ge=0)  # the NOD baseline's Ku (> d^3 / 3a: subcritical)
     noise: float = param(0.0, ge=0)  # additive white noise intensity on z [1/sqrt(s)]
     # Largest RK4 step of the opinions [s]. One step per 0.1 s control period stays within
     # 0.01 of z (5 mm of path) from a 0.01 s reference on the shipped scenarios.
@@ -220,13 +219,8 @@ class OpinionController:
                 v[i] = p.cruise_speed
                 theta_goal = math.atan2(dy, dx)
                 omega[i] = p.k_z * self.z[i] - p.k_theta * wrap(heading[i] - theta_goal)
-            gain[i] = u[i] - self.us[i] + self.Ku * self.z[i] ** 2
+            gain[i] = u[i] - self.us[i] + self.Ku * self.z[i] * self.z[i]
         return ControlOutput(
             v=np.array(v), omega=np.array(omega), z=z_arr, us=np.array(self.us),
             u=np.array(u), gain=np.array(gain), spikes=spikes, reached=np.array(self.reached),
         )  # fmt: skip
-
-
-def with_overrides(params: ControllerParams, **changes: Any) -> ControllerParams:
-    """A copy of `params` with some fields changed (validated like the original)."""
-    return dataclasses.replace(params, **changes)

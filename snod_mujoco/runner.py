@@ -47,8 +47,6 @@ def run_from_cli(args: argparse.Namespace) -> int:
         default = RUNS_DIR / f"{scenario.name}_{controller}_seed{seed}.rrd"
         save = _output_path("--save", args.save or str(default), ".rrd")
 
-    if save is not None:
-        save.parent.mkdir(parents=True, exist_ok=True)
     result = run(scenario, controller=controller, seed=seed, duration=args.duration, save=save)
     if metrics_path is not None:
         write_json_atomic(metrics_path, result.metrics)

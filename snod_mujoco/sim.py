@@ -19,7 +19,7 @@ from snod_mujoco.actuation import Actuation
 from snod_mujoco.config import Scenario
 from snod_mujoco.contacts import ContactMonitor
 from snod_mujoco.control import CONTROLLERS, ControlOutput, OpinionController
-from snod_mujoco.errors import InputError
+from snod_mujoco.errors import InputError, SimulationError
 from snod_mujoco.humans import HumanDriver
 from snod_mujoco.metrics import RunMetrics
 from snod_mujoco.scene import Scene, build_scene
@@ -37,6 +37,17 @@ class RunResult:
     us: np.ndarray  # slow regulators (K, R)
     u: np.ndarray  # attention (K, R)
     events: list[Any] = field(default_factory=list)  # collision events
+
+
+def _check_commands(t: float, out: ControlOutput, robots: list[str]) -> None:
+    """Raise SimulationError naming the robot whose opinion state or command is not finite."""
+    state = np.column_stack((out.z, out.us, out.v, out.omega))
+    if not np.isfinite(state).all():
+        i = int(np.flatnonzero(~np.isfinite(state).all(axis=1))[0])
+        z, us, v, w = state[i]
+        raise SimulationError(
+            t, robots[i], f"controller blew up: z={z}, u_s={us}, v={v}, omega={w}"
+        )
 
 
 def make_scene(scenario: Scenario) -> Scene:
@@ -108,6 +119,7 @@ def run(
             t = k * dt
             obs = sensing.observe_batch(data)
             out = ctrl.step(t, obs)
+            _check_commands(t, out, scene.robot_names)
             actuation.apply(data, out.v, out.omega)
             events = scene.step(substeps, humans, contacts)
             steps += substeps

@@ -88,3 +88,34 @@ def test_no_record_writes_no_file(tmp_path: Path, monkeypatch) -> None:
     monkeypatch.chdir(tmp_path)
     assert cli.main(["run", "head_on", "--no-record"]) == 0
     assert not (tmp_path / "runs").exists()
+
+
+BLOW_UP = """
+description = "opinion noise so large that the opinions overflow"
+world = "open"
+duration = 10.0
+[controller_params]
+noise = 1e200
+[[robots]]
+start = [0.0, 0.0]
+heading = 0.0
+goal = [8.0, 0.0]
+"""
+
+
+def test_numerical_blow_up_names_time_and_robot_and_keeps_the_recording(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    scenario = tmp_path / "blow_up.toml"
+    scenario.write_text(BLOW_UP)
+    rrd, metrics = tmp_path / "b.rrd", tmp_path / "b.json"
+    code = cli.main(["run", str(scenario), "--save", str(rrd), "--metrics", str(metrics)])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert code == 1 and len(err) == 1
+    assert err[0].startswith("error: simulation failed: t=") and "robot0" in err[0]
+    assert not metrics.exists()  # no metrics for a run that did not finish
+    proc = subprocess.run(
+        [sys.executable, "-m", "rerun", "rrd", "verify", str(rrd)],
+        capture_output=True, text=True, check=False,
+    )  # fmt: skip
+    assert proc.returncode == 0, proc.stderr  # what was simulated is a valid recording
