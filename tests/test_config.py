@@ -141,3 +141,11 @@ def test_bad_command_line_is_one_line_and_exit_2(
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and err[0].startswith("error: ")
     assert list(tmp_path.iterdir()) == []  # nothing written
+
+
+def test_snod_list_prints_every_scenario_with_its_description(capsys) -> None:
+    assert cli.main(["list"]) == 0
+    lines = capsys.readouterr().out.strip().splitlines()
+    assert [line.split()[0] for line in lines] == scenario_names()
+    for line, name in zip(lines, scenario_names(), strict=True):
+        assert load_scenario(name).description in line

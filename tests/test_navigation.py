@@ -163,3 +163,10 @@ def test_nod_stays_locked_after_the_encounter_while_snod_returns_to_neutral() ->
     p = sc.controller_params
     assert np.all(nod.u[late] < p.d / p.a_self)  # attention below critical: z = 0 is stable
     assert np.all(np.abs(snod.z[late]) < 0.05) and np.all(snod.us[late] < 0.05)
+
+
+def test_snod_compare_tabulates_every_controller(capsys: pytest.CaptureFixture[str]) -> None:
+    assert cli.main(["compare", "head_on", "--markdown"]) == 0
+    rows = [r for r in capsys.readouterr().out.splitlines() if r.startswith("| head_on")]
+    by_controller = {r.split("|")[2].strip(): r.split("|")[3].strip() for r in rows}
+    assert by_controller == {"snod": "yes", "nod": "no", "goal": "no"}  # as in the README table
