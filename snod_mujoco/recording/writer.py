@@ -1,45 +1,4 @@
-"""Rerun recording of a run (`.rrd`): the only module of the package that imports rerun.
-
-A `Recording` observes a run and never changes it. It logs the compiled MuJoCo model's geometry
-once (static), buffers one row per control step in numpy, and writes the buffers with
-`send_columns` every `flush_every` steps and on `close()`, because one `rec.log` call costs
-25-50 us (DESIGN.md sec. 7), far more than a physics step. Replay with `rerun FILE.rrd`.
-
-Entity layout (the world is Z-up, lengths in [m], timeline `sim_time` in [s]):
-
-    world/env/<geom>                      floor, walls, obstacles: static geoms, world frame
-    world/robots/<robot>/<body>           pose over time (Transform3D from xpos / xquat)
-    world/robots/<robot>/<body>/<geom>    the body's geoms in the body frame, static
-    world/humans/<human>/<body>[/<geom>]  the same for the scripted human movers
-    world/objects/<body>[/<geom>]         any other moving body
-    world/goals                           one labelled marker per robot goal, static
-    world/trajectories/<name>             path: one line segment per control step
-    world/events/spikes/<robot>           marker where the robot's opinion spiked (decided)
-    world/events/collisions               marker where a contact began (red, larger)
-    opinion/z                             opinion z (left > 0, right < 0): one series per robot
-    opinion/spikes/<robot>                spike onsets as points on the z plot
-    opinion/u_s                           slow regulator u_s, one series per robot
-    attention/u                           attention u, one series per robot
-    attention/gain                        effective gain u - u_s + Ku z^2, one series per robot
-    events/log                            text: "robot1: spike down at 6.20 s", collisions
-
-Faults: `close()` (idempotent, meant for a `finally`) writes what is buffered and the file's
-footer, so a run that stops on an exception leaves a valid recording of what was simulated. A
-process killed outright loses the steps not yet written (the buffer, perhaps the chunk in
-flight) and leaves a file without footer: `read_*` below still read it, and
-`rerun rrd migrate FILE.rrd` rewrites it into one that `rerun rrd verify` accepts. Bad input is
-rejected before the file is created (`InputError`), and `discard()` deletes a file already open.
-
-Each robot has one colour, used for its chassis (its largest geom), path, goal, spike markers
-and plot lines.
-Geoms drawn are the ones MuJoCo's viewer shows by default (groups 0-2, not transparent), so a
-model's collision-only geoms (group 3) do not hide its visual ones; a body with nothing else
-visible is drawn from its other geoms. Height-field and SDF geoms are not drawn.
-
-The default blueprint puts a 3D scene view (slightly oblique top view, paths and event markers
-accumulating up to the time cursor) beside time-series panels of z, u_s, u and the gain, and
-the event log.
-"""
+"""`Recording`: buffers a run's control steps and writes them to an .rrd file with a blueprint."""
 
 from __future__ import annotations
 
@@ -53,143 +12,19 @@ import rerun as rr
 import rerun.blueprint as rrb
 
 from snod_mujoco.errors import InputError
-
-TIMELINE = "sim_time"
-SERIES = ("opinion/z", "opinion/u_s", "attention/u", "attention/gain")  # rows of _scalars
-# Okabe-Ito colour-blind-safe palette: distinct for up to 7 robots, then it repeats.
-ROBOT_COLORS = np.array(
-    [
-        [0, 114, 178],
-        [213, 94, 0],
-        [0, 158, 115],
-        [204, 121, 167],
-        [230, 159, 0],
-        [86, 180, 233],
-        [240, 228, 66],
-    ],
-    dtype=np.uint8,
+from snod_mujoco.recording.layout import (
+    COLLISION_COLOR,
+    HUMAN_PATH_COLOR,
+    PATH_HEIGHT,
+    SERIES,
+    TIMELINE,
+    drawn_geoms,
+    geom_archetype,
+    geom_rgba,
+    object_name,
+    path_part,
+    robot_color,
 )
-HUMAN_PATH_COLOR = np.array([90, 90, 90], dtype=np.uint8)
-COLLISION_COLOR = np.array([220, 20, 60], dtype=np.uint8)
-PATH_HEIGHT = 0.01  # [m] paths and markers float just above the floor so they stay visible
-_MJ_VIEWER_GROUPS = 3  # MuJoCo's viewer shows geom groups 0, 1, 2 by default
-
-
-def robot_color(i: int) -> np.ndarray:
-    """The RGB colour (uint8) of robot i, shared by the 3D view and the plots."""
-    return ROBOT_COLORS[i % len(ROBOT_COLORS)]
-
-
-def _name(model: mujoco.MjModel, obj: mujoco.mjtObj, i: int, fallback: str) -> str:
-    return mujoco.mj_id2name(model, obj, i) or f"{fallback}{i}"
-
-
-def _part(name: str) -> str:
-    """One entity-path part: MJCF names may contain '/', which rerun would read as nesting."""
-    return rr.escape_entity_path_part(name)
-
-
-def _rgba(model: mujoco.MjModel, g: int) -> np.ndarray:
-    mat = model.geom_matid[g]
-    rgba = model.mat_rgba[mat] if mat >= 0 else model.geom_rgba[g]
-    return np.round(np.clip(rgba, 0.0, 1.0) * 255).astype(np.uint8)
-
-
-def _geom_archetype(
-    model: mujoco.MjModel,
-    g: int,
-    pos: np.ndarray,
-    quat_wxyz: np.ndarray,
-    color: np.ndarray,
-    plane_half: float,
-    label: str | None,
-) -> Any:
-    """Rerun archetype for geom g placed at pos [m] / quat (wxyz) in its parent frame."""
-    gt = model.geom_type[g]
-    size = model.geom_size[g]
-    quat = rr.Quaternion(xyzw=[quat_wxyz[1], quat_wxyz[2], quat_wxyz[3], quat_wxyz[0]])
-    extra: dict[str, Any] = {"colors": [color]}
-    if label is not None:
-        extra.update(labels=[label], show_labels=True)
-    if gt == mujoco.mjtGeom.mjGEOM_BOX:
-        return rr.Boxes3D(
-            half_sizes=[size], centers=[pos], quaternions=[quat], fill_mode="solid", **extra
-        )
-    if gt == mujoco.mjtGeom.mjGEOM_PLANE:
-        # A zero plane size means infinite in MuJoCo; draw it as far as the scene reaches.
-        hx = size[0] if size[0] > 0 else plane_half
-        hy = size[1] if size[1] > 0 else plane_half
-        # Thin slab whose top face is the plane (z = 0 in the plane frame).
-        thick = 0.002
-        center = pos + _rotate(quat_wxyz, np.array([0.0, 0.0, -thick]))
-        return rr.Boxes3D(
-            half_sizes=[[hx, hy, thick]],
-            centers=[center],
-            quaternions=[quat],
-            fill_mode="solid",
-            **extra,
-        )
-    if gt == mujoco.mjtGeom.mjGEOM_SPHERE:
-        return rr.Ellipsoids3D(
-            half_sizes=[[size[0]] * 3],
-            centers=[pos],
-            quaternions=[quat],
-            fill_mode="solid",
-            **extra,
-        )
-    if gt == mujoco.mjtGeom.mjGEOM_ELLIPSOID:
-        return rr.Ellipsoids3D(
-            half_sizes=[size], centers=[pos], quaternions=[quat], fill_mode="solid", **extra
-        )
-    if gt == mujoco.mjtGeom.mjGEOM_CYLINDER:
-        return rr.Cylinders3D(
-            lengths=[2 * size[1]],
-            radii=[size[0]],
-            centers=[pos],
-            quaternions=[quat],
-            fill_mode="solid",
-            **extra,
-        )
-    if gt == mujoco.mjtGeom.mjGEOM_CAPSULE:
-        # Rerun's capsule runs from its origin along +z; MuJoCo's is centred on the geom frame.
-        start = pos + _rotate(quat_wxyz, np.array([0.0, 0.0, -size[1]]))
-        return rr.Capsules3D(
-            lengths=[2 * size[1]],
-            radii=[size[0]],
-            translations=[start],
-            quaternions=[quat],
-            fill_mode="solid",
-            **extra,
-        )
-    if gt == mujoco.mjtGeom.mjGEOM_MESH:
-        mesh = model.geom_dataid[g]
-        v0, nv = model.mesh_vertadr[mesh], model.mesh_vertnum[mesh]
-        f0, nf = model.mesh_faceadr[mesh], model.mesh_facenum[mesh]
-        rot = np.empty(9)
-        mujoco.mju_quat2Mat(rot, quat_wxyz)
-        verts = model.mesh_vert[v0 : v0 + nv] @ rot.reshape(3, 3).T + pos
-        return rr.Mesh3D(
-            vertex_positions=verts,
-            triangle_indices=model.mesh_face[f0 : f0 + nf],
-            albedo_factor=color,
-        )
-    return None  # height fields and SDFs are not drawn
-
-
-def _rotate(quat_wxyz: np.ndarray, v: np.ndarray) -> np.ndarray:
-    out = np.empty(3)
-    mujoco.mju_rotVecQuat(out, v, np.asarray(quat_wxyz, dtype=float))
-    return out
-
-
-def _drawn_geoms(model: mujoco.MjModel, body: int) -> list[int]:
-    """Geoms of `body` to draw: the viewer-visible ones, else all of them."""
-    geoms = list(
-        range(model.body_geomadr[body], model.body_geomadr[body] + model.body_geomnum[body])
-    )
-    geoms = [g for g in geoms if model.geom_rgba[g][3] > 0 or model.geom_matid[g] >= 0]
-    visible = [g for g in geoms if model.geom_group[g] < _MJ_VIEWER_GROUPS]
-    return visible or geoms
 
 
 class Recording:
@@ -292,8 +127,8 @@ class Recording:
 
     def _plan_bodies(self, model: mujoco.MjModel, scene: Any) -> None:
         """Decide the entity of every body and which bodies move (and so are logged per step)."""
-        owners = [(f"{n}/", f"world/robots/{_part(n)}") for n in self.robot_names]
-        owners += [(f"{n}/", f"world/humans/{_part(n)}") for n in self.human_names]
+        owners = [(f"{n}/", f"world/robots/{path_part(n)}") for n in self.robot_names]
+        owners += [(f"{n}/", f"world/humans/{path_part(n)}") for n in self.human_names]
         self._robot_roots = np.asarray(scene.robot_body_ids, dtype=int).reshape(-1)
         self._human_roots = np.asarray(scene.human_body_ids, dtype=int).reshape(-1)
         if len(self._robot_roots) != len(self.robot_names) or len(self._human_roots) != len(
@@ -304,16 +139,16 @@ class Recording:
         self._bodies: list[int] = []  # moving bodies, logged every step
         self._entity: dict[int, str] = {}
         for b in range(1, model.nbody):
-            name = _name(model, mujoco.mjtObj.mjOBJ_BODY, b, "body")
+            name = object_name(model, mujoco.mjtObj.mjOBJ_BODY, b, "body")
             moving = model.body_weldid[b] != 0  # mocap bodies weld to themselves, not world
             if not moving:
                 continue
-            ent = f"world/objects/{_part(name)}"
+            ent = f"world/objects/{path_part(name)}"
             for prefix, base in owners:
                 if name.startswith(prefix):
-                    ent = f"{base}/{_part(name[len(prefix) :])}"
+                    ent = f"{base}/{path_part(name[len(prefix) :])}"
                     break
-            if _drawn_geoms(model, b) or b in roots:
+            if drawn_geoms(model, b) or b in roots:
                 self._bodies.append(b)
                 self._entity[b] = ent
 
@@ -345,15 +180,15 @@ class Recording:
         for b in range(model.nbody):
             if model.body_weldid[b] != 0:
                 continue
-            for g in _drawn_geoms(model, b):
+            for g in drawn_geoms(model, b):
                 quat = np.empty(4)
                 mujoco.mju_mat2Quat(quat, d.geom_xmat[g])
-                arch = _geom_archetype(
-                    model, g, d.geom_xpos[g], quat, _rgba(model, g), half + 5.0, None
+                arch = geom_archetype(
+                    model, g, d.geom_xpos[g], quat, geom_rgba(model, g), half + 5.0, None
                 )
                 if arch is not None:
-                    gname = _name(model, mujoco.mjtObj.mjOBJ_GEOM, g, "geom")
-                    rec.log(f"world/env/{_part(gname)}", arch, static=True)
+                    gname = object_name(model, mujoco.mjtObj.mjOBJ_GEOM, g, "geom")
+                    rec.log(f"world/env/{path_part(gname)}", arch, static=True)
         # Moving bodies: geoms in the body frame; the robot's chassis takes the robot's colour.
         labels = {b: n for b, n in zip(self._robot_roots, self.robot_names, strict=True)}
         labels.update({b: n for b, n in zip(self._human_roots, self.human_names, strict=True)})
@@ -361,25 +196,25 @@ class Recording:
         # its other geoms (caster, heading marker) keep the model's colours.
         tint: dict[int, np.ndarray] = {}
         for i, root in enumerate(self._robot_roots):
-            geoms = _drawn_geoms(model, root)
+            geoms = drawn_geoms(model, root)
             if geoms:
                 tint[max(geoms, key=lambda g: model.geom_rbound[g])] = robot_color(i)
         for b in self._bodies:
             label = labels.get(b)
-            for g in _drawn_geoms(model, b):
-                color = tint.get(g, _rgba(model, g))
-                arch = _geom_archetype(
+            for g in drawn_geoms(model, b):
+                color = tint.get(g, geom_rgba(model, g))
+                arch = geom_archetype(
                     model, g, model.geom_pos[g], model.geom_quat[g], color, half, label
                 )
                 if arch is None:
                     continue
                 label = None  # one label per robot / human
-                gname = _name(model, mujoco.mjtObj.mjOBJ_GEOM, g, "geom")
+                gname = object_name(model, mujoco.mjtObj.mjOBJ_GEOM, g, "geom")
                 for prefix in (f"{n}/" for n in self.robot_names + self.human_names):
                     if gname.startswith(prefix):
                         gname = gname[len(prefix) :]
                         break
-                rec.log(f"{self._entity[b]}/{_part(gname)}", arch, static=True)
+                rec.log(f"{self._entity[b]}/{path_part(gname)}", arch, static=True)
         if len(goals):
             rec.log(
                 "world/goals",
@@ -394,9 +229,9 @@ class Recording:
             )
         for i, n in enumerate(self.robot_names):
             style = rr.LineStrips3D.from_fields(colors=[robot_color(i)], radii=0.02)
-            rec.log(f"world/trajectories/{_part(n)}", style, static=True)
+            rec.log(f"world/trajectories/{path_part(n)}", style, static=True)
             rec.log(
-                f"opinion/spikes/{_part(n)}",
+                f"opinion/spikes/{path_part(n)}",
                 rr.SeriesPoints(colors=[robot_color(i)], names=[f"{n} spike"], marker_sizes=5.0),
                 static=True,
             )
@@ -409,7 +244,7 @@ class Recording:
             rec.log(root, line, static=True)
         for n in self.human_names:
             style = rr.LineStrips3D.from_fields(colors=[HUMAN_PATH_COLOR], radii=0.015)
-            rec.log(f"world/trajectories/{_part(n)}", style, static=True)
+            rec.log(f"world/trajectories/{path_part(n)}", style, static=True)
 
     def _blueprint(self, center: np.ndarray, half: float) -> rrb.Blueprint:
         """Scene view beside z / u_s / u / gain plots and the event log."""
@@ -532,7 +367,9 @@ class Recording:
                 segs = np.stack([prev[:, k], pos[:, k]], axis=1)  # (n, 2, 3)
                 segs[:, :, 2] = PATH_HEIGHT
                 rec.send_columns(
-                    f"world/trajectories/{_part(name)}", times, rr.LineStrips3D.columns(strips=segs)
+                    f"world/trajectories/{path_part(name)}",
+                    times,
+                    rr.LineStrips3D.columns(strips=segs),
                 )
             self._last_pos = pos[-1].copy()
             for q, root in enumerate(SERIES):
@@ -552,7 +389,7 @@ class Recording:
             times = [rr.TimeColumn(TIMELINE, duration=[s[0] for s in mine])]
             xyz = np.array([[*s[3], PATH_HEIGHT] for s in mine])
             rec.send_columns(
-                f"world/events/spikes/{_part(name)}",
+                f"world/events/spikes/{path_part(name)}",
                 times,
                 rr.Points3D.columns(
                     positions=xyz,
@@ -562,7 +399,7 @@ class Recording:
                 ),
             )
             rec.send_columns(
-                f"opinion/spikes/{_part(name)}",
+                f"opinion/spikes/{path_part(name)}",
                 times,
                 rr.Scalars.columns(scalars=[s[4] for s in mine]),
             )
@@ -617,64 +454,3 @@ class Recording:
 
     def __exit__(self, *exc: object) -> None:
         self.close()
-
-
-# -------------------------------------------------------------------- reading back
-
-
-def _chunks(path: str | os.PathLike, entity: str | None = None) -> list[Any]:
-    """Record batches of the recording's chunks (all, or those of one entity)."""
-    from rerun.chunk import RrdReader
-
-    want = None if entity is None else "/" + entity.strip("/")
-    out = []
-    # stream() also reads a file cut short by a hard kill (no footer), which store() refuses.
-    for chunk in RrdReader(str(path)).stream():
-        if want is None or chunk.entity_path == want:
-            out.append((chunk.entity_path, chunk.is_static, chunk.to_record_batch()))
-    return out
-
-
-def entity_paths(path: str | os.PathLike) -> set[str]:
-    """Every entity path in a recording, without the leading '/'."""
-    return {ent.lstrip("/") for ent, _, _ in _chunks(path)}
-
-
-def read_column(
-    path: str | os.PathLike, entity: str, component: str
-) -> tuple[np.ndarray, list[Any]]:
-    """Time-stamped rows of one component of one entity, sorted by time.
-
-    Args:
-        component: e.g. "Scalars:scalars", "TextLog:text", "Points3D:positions".
-
-    Returns:
-        (times [s] (n,), values: one Python list per row).
-    """
-    times: list[np.ndarray] = []
-    values: list[Any] = []
-    for _, static, batch in _chunks(path, entity):
-        if static or TIMELINE not in batch.schema.names or component not in batch.schema.names:
-            continue
-        t_ns = batch.column(TIMELINE).cast("int64").to_numpy()
-        times.append(t_ns / 1e9)
-        values.extend(batch.column(component).to_pylist())
-    if not times:
-        return np.zeros(0), []
-    t = np.concatenate(times)
-    order = np.argsort(t, kind="stable")
-    return t[order], [values[i] for i in order]
-
-
-def read_scalars(path: str | os.PathLike, entity: str) -> tuple[np.ndarray, np.ndarray]:
-    """The scalar series of an entity: (times [s] (n,), values (n, k)), one column per series,
-    e.g. `t, z = read_scalars(f, "opinion/z")`; `z[:, i]` is robot i's opinion."""
-    t, rows = read_column(path, entity, "Scalars:scalars")
-    return t, np.array(rows, dtype=float).reshape(len(t), -1)
-
-
-def read_events(path: str | os.PathLike) -> list[tuple[float, str, str]]:
-    """The event log as (time [s], level, text), sorted by time."""
-    t, texts = read_column(path, "events/log", "TextLog:text")
-    _, levels = read_column(path, "events/log", "TextLog:level")
-    return [(float(ti), lv[0], tx[0]) for ti, lv, tx in zip(t, levels, texts, strict=True)]

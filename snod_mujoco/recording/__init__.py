@@ -1,0 +1,60 @@
+"""Rerun recording of a run (`.rrd`): the only part of the package that imports rerun.
+
+A `Recording` observes a run and never changes it. It logs the compiled MuJoCo model's geometry
+once (static), buffers one row per control step in numpy, and writes the buffers with
+`send_columns` every `flush_every` steps and on `close()`, because one `rec.log` call costs
+25-50 us (DESIGN.md sec. 7), far more than a physics step. Replay with `rerun FILE.rrd`.
+
+Entity layout (the world is Z-up, lengths in [m], timeline `sim_time` in [s]):
+
+    world/env/<geom>                      floor, walls, obstacles: static geoms, world frame
+    world/robots/<robot>/<body>           pose over time (Transform3D from xpos / xquat)
+    world/robots/<robot>/<body>/<geom>    the body's geoms in the body frame, static
+    world/humans/<human>/<body>[/<geom>]  the same for the scripted human movers
+    world/objects/<body>[/<geom>]         any other moving body
+    world/goals                           one labelled marker per robot goal, static
+    world/trajectories/<name>             path: one line segment per control step
+    world/events/spikes/<robot>           marker where the robot's opinion spiked (decided)
+    world/events/collisions               marker where a contact began (red, larger)
+    opinion/z                             opinion z (left > 0, right < 0): one series per robot
+    opinion/spikes/<robot>                spike onsets as points on the z plot
+    opinion/u_s                           slow regulator u_s, one series per robot
+    attention/u                           attention u, one series per robot
+    attention/gain                        effective gain u - u_s + Ku z^2, one series per robot
+    events/log                            text: "robot1: spike down at 6.20 s", collisions
+
+Faults: `close()` (idempotent, meant for a `finally`) writes what is buffered and the file's
+footer, so a run that stops on an exception leaves a valid recording of what was simulated. A
+process killed outright loses the steps not yet written (the buffer, perhaps the chunk in
+flight) and leaves a file without footer: `read_*` below still read it, and
+`rerun rrd migrate FILE.rrd` rewrites it into one that `rerun rrd verify` accepts. Bad input is
+rejected before the file is created (`InputError`), and `discard()` deletes a file already open.
+
+Each robot has one colour, used for its chassis (its largest geom), path, goal, spike markers
+and plot lines.
+Geoms drawn are the ones MuJoCo's viewer shows by default (groups 0-2, not transparent), so a
+model's collision-only geoms (group 3) do not hide its visual ones; a body with nothing else
+visible is drawn from its other geoms. Height-field and SDF geoms are not drawn.
+
+The default blueprint puts a 3D scene view (slightly oblique top view, paths and event markers
+accumulating up to the time cursor) beside time-series panels of z, u_s, u and the gain, and
+the event log.
+
+Modules: `layout` (timeline, series, colours, MuJoCo geoms as Rerun archetypes), `writer` (the
+`Recording` a run logs into), `reader` (reading a recording back, for tests and analysis).
+"""
+
+from snod_mujoco.recording.layout import SERIES, TIMELINE, robot_color
+from snod_mujoco.recording.reader import entity_paths, read_column, read_events, read_scalars
+from snod_mujoco.recording.writer import Recording
+
+__all__ = [
+    "SERIES",
+    "TIMELINE",
+    "Recording",
+    "entity_paths",
+    "read_column",
+    "read_events",
+    "read_scalars",
+    "robot_color",
+]

@@ -1,0 +1,146 @@
+"""How a run maps onto Rerun: timeline, series entities, colours, MuJoCo geoms as archetypes."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import mujoco
+import numpy as np
+import rerun as rr
+
+TIMELINE = "sim_time"
+SERIES = ("opinion/z", "opinion/u_s", "attention/u", "attention/gain")  # rows of _scalars
+# Okabe-Ito colour-blind-safe palette: distinct for up to 7 robots, then it repeats.
+ROBOT_COLORS = np.array(
+    [
+        [0, 114, 178],
+        [213, 94, 0],
+        [0, 158, 115],
+        [204, 121, 167],
+        [230, 159, 0],
+        [86, 180, 233],
+        [240, 228, 66],
+    ],
+    dtype=np.uint8,
+)
+HUMAN_PATH_COLOR = np.array([90, 90, 90], dtype=np.uint8)
+COLLISION_COLOR = np.array([220, 20, 60], dtype=np.uint8)
+PATH_HEIGHT = 0.01  # [m] paths and markers float just above the floor so they stay visible
+_MJ_VIEWER_GROUPS = 3  # MuJoCo's viewer shows geom groups 0, 1, 2 by default
+
+
+def robot_color(i: int) -> np.ndarray:
+    """The RGB colour (uint8) of robot i, shared by the 3D view and the plots."""
+    return ROBOT_COLORS[i % len(ROBOT_COLORS)]
+
+
+def object_name(model: mujoco.MjModel, obj: mujoco.mjtObj, i: int, fallback: str) -> str:
+    return mujoco.mj_id2name(model, obj, i) or f"{fallback}{i}"
+
+
+def path_part(name: str) -> str:
+    """One entity-path part: MJCF names may contain '/', which rerun would read as nesting."""
+    return rr.escape_entity_path_part(name)
+
+
+def geom_rgba(model: mujoco.MjModel, g: int) -> np.ndarray:
+    mat = model.geom_matid[g]
+    rgba = model.mat_rgba[mat] if mat >= 0 else model.geom_rgba[g]
+    return np.round(np.clip(rgba, 0.0, 1.0) * 255).astype(np.uint8)
+
+
+def geom_archetype(
+    model: mujoco.MjModel,
+    g: int,
+    pos: np.ndarray,
+    quat_wxyz: np.ndarray,
+    color: np.ndarray,
+    plane_half: float,
+    label: str | None,
+) -> Any:
+    """Rerun archetype for geom g placed at pos [m] / quat (wxyz) in its parent frame."""
+    gt = model.geom_type[g]
+    size = model.geom_size[g]
+    quat = rr.Quaternion(xyzw=[quat_wxyz[1], quat_wxyz[2], quat_wxyz[3], quat_wxyz[0]])
+    extra: dict[str, Any] = {"colors": [color]}
+    if label is not None:
+        extra.update(labels=[label], show_labels=True)
+    if gt == mujoco.mjtGeom.mjGEOM_BOX:
+        return rr.Boxes3D(
+            half_sizes=[size], centers=[pos], quaternions=[quat], fill_mode="solid", **extra
+        )
+    if gt == mujoco.mjtGeom.mjGEOM_PLANE:
+        # A zero plane size means infinite in MuJoCo; draw it as far as the scene reaches.
+        hx = size[0] if size[0] > 0 else plane_half
+        hy = size[1] if size[1] > 0 else plane_half
+        # Thin slab whose top face is the plane (z = 0 in the plane frame).
+        thick = 0.002
+        center = pos + rotate(quat_wxyz, np.array([0.0, 0.0, -thick]))
+        return rr.Boxes3D(
+            half_sizes=[[hx, hy, thick]],
+            centers=[center],
+            quaternions=[quat],
+            fill_mode="solid",
+            **extra,
+        )
+    if gt == mujoco.mjtGeom.mjGEOM_SPHERE:
+        return rr.Ellipsoids3D(
+            half_sizes=[[size[0]] * 3],
+            centers=[pos],
+            quaternions=[quat],
+            fill_mode="solid",
+            **extra,
+        )
+    if gt == mujoco.mjtGeom.mjGEOM_ELLIPSOID:
+        return rr.Ellipsoids3D(
+            half_sizes=[size], centers=[pos], quaternions=[quat], fill_mode="solid", **extra
+        )
+    if gt == mujoco.mjtGeom.mjGEOM_CYLINDER:
+        return rr.Cylinders3D(
+            lengths=[2 * size[1]],
+            radii=[size[0]],
+            centers=[pos],
+            quaternions=[quat],
+            fill_mode="solid",
+            **extra,
+        )
+    if gt == mujoco.mjtGeom.mjGEOM_CAPSULE:
+        # Rerun's capsule runs from its origin along +z; MuJoCo's is centred on the geom frame.
+        start = pos + rotate(quat_wxyz, np.array([0.0, 0.0, -size[1]]))
+        return rr.Capsules3D(
+            lengths=[2 * size[1]],
+            radii=[size[0]],
+            translations=[start],
+            quaternions=[quat],
+            fill_mode="solid",
+            **extra,
+        )
+    if gt == mujoco.mjtGeom.mjGEOM_MESH:
+        mesh = model.geom_dataid[g]
+        v0, nv = model.mesh_vertadr[mesh], model.mesh_vertnum[mesh]
+        f0, nf = model.mesh_faceadr[mesh], model.mesh_facenum[mesh]
+        rot = np.empty(9)
+        mujoco.mju_quat2Mat(rot, quat_wxyz)
+        verts = model.mesh_vert[v0 : v0 + nv] @ rot.reshape(3, 3).T + pos
+        return rr.Mesh3D(
+            vertex_positions=verts,
+            triangle_indices=model.mesh_face[f0 : f0 + nf],
+            albedo_factor=color,
+        )
+    return None  # height fields and SDFs are not drawn
+
+
+def rotate(quat_wxyz: np.ndarray, v: np.ndarray) -> np.ndarray:
+    out = np.empty(3)
+    mujoco.mju_rotVecQuat(out, v, np.asarray(quat_wxyz, dtype=float))
+    return out
+
+
+def drawn_geoms(model: mujoco.MjModel, body: int) -> list[int]:
+    """Geoms of `body` to draw: the viewer-visible ones, else all of them."""
+    geoms = list(
+        range(model.body_geomadr[body], model.body_geomadr[body] + model.body_geomnum[body])
+    )
+    geoms = [g for g in geoms if model.geom_rgba[g][3] > 0 or model.geom_matid[g] >= 0]
+    visible = [g for g in geoms if model.geom_group[g] < _MJ_VIEWER_GROUPS]
+    return visible or geoms
