@@ -168,12 +168,12 @@ def test_entity_paths_exist(run: tuple[Path, dict]) -> None:
         expected |= {
             f"world/robots/{r}/base",
             f"world/robots/{r}/left_wheel",
-            f"world/trajectories/{r}",
             f"opinion/spikes/{r}",
         }
     expected |= {"opinion/z", "opinion/u_s", "attention/u", "attention/gain"}
     for h in ("human0", "human1"):
-        expected |= {f"world/humans/{h}/body", f"world/trajectories/{h}"}
+        expected |= {f"world/humans/{h}/body"}
+    expected.add("world/trajectories")
     assert expected <= paths, expected - paths
     # The collision-only geom (group 3) is hidden behind the visual one, as in MuJoCo's viewer.
     assert "world/robots/robot0/base/chassis_collision" not in paths
@@ -302,8 +302,9 @@ def test_body_poses_and_paths_follow_the_simulation(run: tuple[Path, dict]) -> N
         assert len(t) == 400
         # Translations are float32 in rerun: ~1e-7 relative at a few metres.
         np.testing.assert_allclose(np.array([r[0] for r in tr]), xpos[:, b], atol=1e-5)
-        _, strips = read_column(path, f"world/trajectories/robot{i}", "LineStrips3D:strips")
-        segs = np.array([s[0] for s in strips])  # (steps, 2, 3)
+        _, strips = read_column(path, "world/trajectories", "LineStrips3D:strips")
+        assert all(len(row) == 5 for row in strips)  # 3 robots and 2 humans per step
+        segs = np.array([row[i] for row in strips])  # robot i's segments (steps, 2, 3)
         np.testing.assert_allclose(segs[:, 1, :2], xpos[:, b, :2], atol=1e-5)
         # Each segment starts where the previous one ended, across chunk boundaries too.
         np.testing.assert_array_equal(segs[1:, 0], segs[:-1, 1])

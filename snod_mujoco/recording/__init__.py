@@ -13,7 +13,8 @@ Entity layout (the world is Z-up, lengths in [m], timeline `sim_time` in [s]):
     world/humans/<human>/<body>[/<geom>]  the same for the scripted human movers
     world/objects/<body>[/<geom>]         any other moving body
     world/goals                           one labelled marker per robot goal, static
-    world/trajectories/<name>             path: one line segment per control step
+    world/trajectories                    paths: per control step one segment per agent,
+                                          robots then humans (in their scene order)
     world/events/spikes/<robot>           marker where the robot's opinion spiked (decided)
     world/events/collisions               marker where a contact began (red, larger)
     opinion/z                             opinion z (left > 0, right < 0): one series per robot

@@ -77,8 +77,9 @@ class Recording:
         self._t = np.empty(flush_every)
         # All bodies are copied per step (one contiguous copy is ~5x cheaper than a fancy-indexed
         # gather); the moving ones are picked out at flush time.
-        self._pos = np.empty((flush_every, model.nbody, 3))
-        self._quat = np.empty((flush_every, model.nbody, 4))
+        # float32, as Rerun stores poses: converting here is cheaper than at write time.
+        self._pos = np.empty((flush_every, model.nbody, 3), dtype=np.float32)
+        self._quat = np.empty((flush_every, model.nbody, 4), dtype=np.float32)
         self._scalars = np.empty((flush_every, 4, R))  # z, u_s, u, gain
         self._last_pos: np.ndarray | None = None  # last step's body positions, joins chunks
         self._last_z = np.zeros(R)  # z of the last flushed step, for spike markers
@@ -227,9 +228,17 @@ class Recording:
                 ),
                 static=True,
             )
+        # All paths are one entity: row k holds every agent's segment of step k, robots first.
+        n_r, n_h = len(self.robot_names), len(self.human_names)
+        rec.log(
+            "world/trajectories",
+            rr.LineStrips3D.from_fields(
+                colors=[robot_color(i) for i in range(n_r)] + [HUMAN_PATH_COLOR] * n_h,
+                radii=[0.02] * n_r + [0.015] * n_h,
+            ),
+            static=True,
+        )
         for i, n in enumerate(self.robot_names):
-            style = rr.LineStrips3D.from_fields(colors=[robot_color(i)], radii=0.02)
-            rec.log(f"world/trajectories/{path_part(n)}", style, static=True)
             rec.log(
                 f"opinion/spikes/{path_part(n)}",
                 rr.SeriesPoints(colors=[robot_color(i)], names=[f"{n} spike"], marker_sizes=5.0),
@@ -242,9 +251,6 @@ class Recording:
         )
         for root in SERIES:
             rec.log(root, line, static=True)
-        for n in self.human_names:
-            style = rr.LineStrips3D.from_fields(colors=[HUMAN_PATH_COLOR], radii=0.015)
-            rec.log(f"world/trajectories/{path_part(n)}", style, static=True)
 
     def _blueprint(self, center: np.ndarray, half: float) -> rrb.Blueprint:
         """Scene view beside z / u_s / u / gain plots and the event log."""
@@ -358,19 +364,11 @@ class Recording:
             # chunks) to this one, so that the view's time range draws the path grown so far.
             first = pos[:1] if self._last_pos is None else self._last_pos[None]
             prev = np.concatenate([first, pos[:-1]])
-            agents = zip(
-                self.robot_names + self.human_names,
-                [*self._robot_roots, *self._human_roots],
-                strict=True,
-            )
-            for name, k in agents:
-                segs = np.stack([prev[:, k], pos[:, k]], axis=1)  # (n, 2, 3)
-                segs[:, :, 2] = PATH_HEIGHT
-                rec.send_columns(
-                    f"world/trajectories/{path_part(name)}",
-                    times,
-                    rr.LineStrips3D.columns(strips=segs),
-                )
+            agents = [*self._robot_roots, *self._human_roots]
+            segs = np.stack([prev[:, agents], pos[:, agents]], axis=2)  # (n, agents, 2, 3)
+            segs[..., 2] = PATH_HEIGHT
+            strips = rr.LineStrips3D.columns(strips=segs.reshape(-1, 2, 3))
+            rec.send_columns("world/trajectories", times, strips.partition([len(agents)] * n))
             self._last_pos = pos[-1].copy()
             for q, root in enumerate(SERIES):
                 rec.send_columns(root, times, rr.Scalars.columns(scalars=self._scalars[:n, q]))
