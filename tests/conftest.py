@@ -1,6 +1,10 @@
-"""Shared helpers for the MuJoCo world tests (scene, humans, sensing, actuation, contacts)."""
+"""Shared test helpers: MuJoCo world checks, and Rerun's own verdict on a recording."""
 
 from __future__ import annotations
+
+import subprocess
+import sys
+from pathlib import Path
 
 import mujoco
 import numpy as np
@@ -53,3 +57,14 @@ def unnamed(model: mujoco.MjModel) -> list[str]:
             if not mujoco.mj_id2name(model, obj, i):
                 missing.append(f"{obj.name}[{i}]")
     return missing
+
+
+def assert_rrd_verifies(path: Path) -> None:
+    """`rerun rrd verify FILE` (Rerun's own checker, run as a user would) accepts the file."""
+    res = subprocess.run(
+        [sys.executable, "-m", "rerun", "rrd", "verify", str(path)],
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
+    assert res.returncode == 0, res.stdout + res.stderr

@@ -8,14 +8,13 @@ marks the spike onsets, so the recording is checked against values produced duri
 
 from __future__ import annotations
 
-import subprocess
-import sys
 import types
 from pathlib import Path
 
 import mujoco
 import numpy as np
 import pytest
+from conftest import assert_rrd_verifies
 from rerun.chunk import RrdReader
 
 from snod_mujoco.dynamics import SpikeDetector, rk4_step
@@ -315,13 +314,7 @@ def test_rerun_verify_accepts_the_file_and_the_blueprint_is_embedded(
     run: tuple[Path, dict],
 ) -> None:
     path, _ = run
-    res = subprocess.run(
-        [sys.executable, "-m", "rerun", "rrd", "verify", str(path)],
-        capture_output=True,
-        text=True,
-        timeout=60,
-    )
-    assert res.returncode == 0, res.stdout + res.stderr
+    assert_rrd_verifies(path)
     assert RrdReader(str(path)).blueprints(), "the default blueprint must travel with the file"
 
 
@@ -331,13 +324,7 @@ def test_error_midway_leaves_a_valid_recording_of_what_was_simulated(tmp_path: P
         run_loop(path, 400, flush_every=64, fail_at=150)
     t, _ = read_scalars(path, "opinion/z")
     assert len(t) == 150  # two full chunks plus the 22 steps still buffered at the failure
-    res = subprocess.run(
-        [sys.executable, "-m", "rerun", "rrd", "verify", str(path)],
-        capture_output=True,
-        text=True,
-        timeout=60,
-    )
-    assert res.returncode == 0, res.stdout + res.stderr
+    assert_rrd_verifies(path)
 
 
 def test_bad_input_leaves_no_file(tmp_path: Path) -> None:

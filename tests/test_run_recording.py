@@ -3,12 +3,11 @@
 from __future__ import annotations
 
 import json
-import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import assert_rrd_verifies
 
 from snod_mujoco import cli
 from snod_mujoco.config import load_scenario
@@ -68,11 +67,7 @@ def test_default_snod_run_writes_a_valid_recording(tmp_path: Path, monkeypatch) 
     assert cli.main(["run", "--metrics", "m.json"]) == 0
     rrd = tmp_path / "runs" / "sharp_turn_snod_seed0.rrd"
     assert rrd.is_file()
-    proc = subprocess.run(
-        [sys.executable, "-m", "rerun", "rrd", "verify", str(rrd)],
-        capture_output=True, text=True, check=False,
-    )  # fmt: skip
-    assert proc.returncode == 0, proc.stderr
+    assert_rrd_verifies(rrd)
     m = json.loads((tmp_path / "m.json").read_text())
     t, _ = read_scalars(rrd, "opinion/z")
     assert len(t) == round(m["sim_time"] / load_scenario("sharp_turn").physics.control_period)
@@ -114,8 +109,4 @@ def test_numerical_blow_up_names_time_and_robot_and_keeps_the_recording(
     assert code == 1 and len(err) == 1
     assert err[0].startswith("error: simulation failed: t=") and "robot0" in err[0]
     assert not metrics.exists()  # no metrics for a run that did not finish
-    proc = subprocess.run(
-        [sys.executable, "-m", "rerun", "rrd", "verify", str(rrd)],
-        capture_output=True, text=True, check=False,
-    )  # fmt: skip
-    assert proc.returncode == 0, proc.stderr  # what was simulated is a valid recording
+    assert_rrd_verifies(rrd)  # what was simulated is a valid recording
