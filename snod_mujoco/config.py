@@ -77,18 +77,11 @@ class Scenario:
     source: str = ""
 
 
-_TOP_LEVEL = {
-    "description": str,
-    "world": str,
-    "duration": float,
-    "seed": int,
-    "controller": str,
-    "physics": Physics,
-    "controller_params": ControllerParams,
-    "network": NetworkParams,
-    "robots": tuple[RobotPlacement, ...],
-    "humans": list,
-}
+# Top-level keys of a scenario file (their types are checked where parse_scenario reads them).
+_TOP_LEVEL = (
+    "description", "world", "duration", "seed", "controller",
+    "physics", "controller_params", "network", "robots", "humans",
+)  # fmt: skip
 
 
 def _type_name(tp: Any) -> str:
