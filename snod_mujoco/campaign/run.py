@@ -13,7 +13,9 @@ dies) is retried once more (local: resubmitted; Ray: `max_retries`), then every 
 left becomes a failed row. Nothing is dropped.
 
 Determinism: a row depends only on (campaign file, sample, variant), never on the backend, the
-worker count or the order of completion; `results.read_rows` sorts them. Only `wall_time` (and
+worker count or the order of completion; `results.read_rows` sorts them. A variant whose
+controller is a peer planner (`baselines.PEERS`) runs in navground (`baselines.run_peer`), also
+deterministic, on the same drawn sample. Only `wall_time` (and
 the copy of it inside `metrics_json`) differs between two runs.
 """
 
@@ -99,9 +101,13 @@ def _campaign(task: Task):
 
 
 def _run_variant(scenario, fresh: bool) -> dict[str, Any]:
-    """The metrics of one episode, on the cached world unless `fresh`."""
+    """The metrics of one episode, on the cached world unless `fresh`; a peer planner
+    (`baselines.PEERS`) runs in its own simulator (`baselines.run_peer`), the cache untouched."""
+    from snod_mujoco.baselines import is_peer, run_peer
     from snod_mujoco.sim import Episode
 
+    if is_peer(scenario.controller):
+        return run_peer(scenario, scenario.controller)
     episode = _cache.pop("episode", None)
     episode = Episode(scenario) if fresh or episode is None else episode.load(scenario)
     metrics = episode.run().metrics

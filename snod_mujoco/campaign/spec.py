@@ -23,7 +23,11 @@ A campaign file (TOML; shipped ones in `scenarios/campaigns/`, not listed by `sn
     [[variants]]                         at least one; names unique, file order kept
     name = "nod"                         [A-Za-z0-9_.+-]+
     controller = "nod"                   a registered controller (`control.controller_names()`)
-    params = { u0 = 0.7 }                optional: `ControllerParams` overrides
+                                         or a peer planner (`baselines.PEERS`: navground_hl,
+                                         navground_orca, navground_hrvo; extra `navground`)
+    params = { u0 = 0.7 }                optional: `ControllerParams` overrides (a peer takes
+                                         only `baselines.PEER_PARAMS`: cruise_speed,
+                                         goal_tolerance)
     sweep = { nod_Ku = [0.4, 0.6] }      optional: one variant per value (per combination, if
                                          several fields), named <name>_<field><value>, the name
                                          once: nod_Ku0.4, nod_Ku0.6; snod + Kus -> snod_Kus16
@@ -47,6 +51,13 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from snod_mujoco.baselines import (
+    INSTALL_HINT,
+    PEER_PARAMS,
+    is_peer,
+    navground_available,
+    peer_names,
+)
 from snod_mujoco.campaign.distributions import (
     Distribution,
     Domain,
@@ -80,7 +91,7 @@ class Variant:
 
     Attributes:
         name: unique in the campaign, e.g. "nod_Ku0.6".
-        controller: a registered controller name.
+        controller: a registered controller name, or a peer's (`baselines.PEERS`).
         params: `ControllerParams` overrides, field -> value.
         source: the campaign file, and `where` the variant's table in it (for errors).
     """
@@ -231,11 +242,11 @@ def _variants(raw: Any, base_cp: Mapping[str, Any], file: str) -> tuple[Variant,
         name, controller = entry["name"], entry["controller"]
         if not _NAME.fullmatch(name):
             raise InputError(file, f"{where}.name", f"{name!r}: use letters, digits, _ . + -")
-        if controller not in controller_names():
-            valid = ", ".join(controller_names())
-            raise InputError(file, f"{where}.controller", f"{controller!r} is not one of {valid}")
+        _check_controller(controller, file, f"{where}.controller")
         params = _numbers(entry.get("params", {}), file, f"{where}.params", single=True)
         sweep = _numbers(entry.get("sweep", {}), file, f"{where}.sweep", single=False)
+        if is_peer(controller):
+            _peer_fields(controller, params, sweep, file, where)
         combos = itertools.product(*sweep.values()) if sweep else [()]
         for combo in combos:
             chosen = dict(zip(sweep, combo, strict=True))
@@ -253,6 +264,25 @@ def _variants(raw: Any, base_cp: Mapping[str, Any], file: str) -> tuple[Variant,
             raise InputError(file, f"{v.where}.name", f"duplicate variant name {v.name!r}")
         seen.add(v.name)
     return tuple(out)
+
+
+def _check_controller(controller: str, file: str, where: str) -> None:
+    """A variant's controller: one of ours or a peer's, and a peer needs navground installed."""
+    valid = (*controller_names(), *peer_names())
+    if controller not in valid:
+        raise InputError(file, where, f"{controller!r} is not one of {', '.join(valid)}")
+    if is_peer(controller) and not navground_available():
+        raise InputError(file, where, f"the peer {controller!r} needs navground: {INSTALL_HINT}")
+
+
+def _peer_fields(controller: str, params: Mapping[str, Any], sweep: Mapping[str, Any],
+                 file: str, where: str) -> None:  # fmt: skip
+    """A peer variant may set or sweep only the parameters a peer reads (`PEER_PARAMS`)."""
+    for section, fields in (("params", params), ("sweep", sweep)):
+        for name in fields:
+            if name not in PEER_PARAMS:
+                raise InputError(file, f"{where}.{section}.{key(name)}", f"the peer "
+                                 f"{controller!r} uses only {', '.join(PEER_PARAMS)}")  # fmt: skip
 
 
 def _numbers(raw: Any, file: str, where: str, *, single: bool) -> dict[str, Any]:

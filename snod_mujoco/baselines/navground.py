@@ -1,0 +1,308 @@
+"""navground's planners (HL, ORCA, HRVO) run on one of our scenarios, judged by our metrics.
+
+Set-up of one episode (`simulate`), everything read from the scenario and the robot and human
+models (docs/baselines.md says what differs from a MuJoCo run):
+
+- each robot is a navground agent with kinematics `2WDiff` (wheel axis = the robot's track
+  width, max speed = the smaller wheel speed limit x the wheel radius: 1.2 m/s for `diffdrive`),
+  the disc radius of its chassis, the peer's behaviour (optimal speed = `cruise_speed`, safety
+  margin `SAFETY_MARGIN`, navground's defaults otherwise), a `Waypoints` task to its goal with
+  `goal_tolerance`, and a `Bounded` state estimation of range `PERCEPTION_RANGE`: the exact
+  positions, radii and velocities of every human and every other robot;
+- each human is a navground agent with the radius of our human model, no behaviour and no
+  kinematics: before every control update it is placed at its script's pose (`movers`) with the
+  script's velocity, so the robots perceive it exactly; it ignores collisions (like our humans,
+  which never push a robot);
+- the robots' control runs every `control_period`, with that period as the planners' time
+  step, and their kinematics are integrated every physics `timestep`: one
+  `World.update_dry(control_period)` (perception, task, control) then `substeps`
+  `World.actuate(timestep)` per period; navground separates robots that overlap (its
+  kinematic stand-in for rigid contact);
+- the run lasts `round(duration / control_period)` periods (the whole duration, as in a
+  campaign, unless `stop_at_goal`).
+
+Judging, in double precision from the recorded states (navground computes in float32):
+robot-human contact is geometric on the state before every physics step (centre distance <
+r_robot + r_human, humans at their script's pose); robot-robot contact is navground's own test
+after every integration step (centre distance <= r_i + r_j, before it separates the two).
+Collisions count as contact onsets; goal flags, time to goal, path length, clearance and the
+social-navigation fields come from `sim.metrics.robot_metrics` on the same samples a MuJoCo run
+uses (the state one physics step before each period end), so `success` means exactly what it
+means for our controllers.
+"""
+
+from __future__ import annotations
+
+import importlib.metadata
+import math
+import time
+from typing import Any, NamedTuple
+
+import numpy as np
+
+from snod_mujoco.baselines import INSTALL_HINT, PEERS
+from snod_mujoco.errors import InputError
+from snod_mujoco.events import CollisionEvent
+from snod_mujoco.scenario import Scenario
+from snod_mujoco.sim.metrics import SocialInputs, metrics_json, robot_metrics
+from snod_mujoco.world.contacts import INTIMATE_ZONE, PERSONAL_ZONE
+
+SAFETY_MARGIN = 0.05  # [m] the planners' safety margin around every neighbour
+PERCEPTION_RANGE = 50.0  # [m] neighbours within this centre distance are perceived exactly
+
+
+class Geometry(NamedTuple):
+    """The sizes a peer run needs, from the compiled MuJoCo models (`world.scene.Scene`).
+
+    Attributes:
+        robot_radius, track_width: (R,) [m]; max_speed: (R,) [m/s] top speed (the smaller
+        wheel speed limit x wheel radius); human_radius: (M,) [m]; walls: wall geoms in the world.
+    """
+
+    robot_radius: np.ndarray
+    track_width: np.ndarray
+    max_speed: np.ndarray
+    human_radius: np.ndarray
+    walls: int
+
+
+class PeerRun(NamedTuple):
+    """One peer episode: its metrics and what they were computed from.
+
+    Attributes:
+        metrics: the metrics JSON object.
+        t: time of every state (N + 1,) [s], `s * timestep` (N physics steps run).
+        robots: robot centres (N + 1, R, 2) [m], the state before each step and the last one.
+        humans: human centres from the scripts (N + 1, M, 2) [m], at the same times.
+        perceived: human centres as navground held them at each control update (K, M, 2) [m].
+        perceived_velocity: their velocities there (K, M, 2) [m/s].
+        events: collision onsets, in time order.
+    """
+
+    metrics: dict[str, Any]
+    t: np.ndarray
+    robots: np.ndarray
+    humans: np.ndarray
+    perceived: np.ndarray
+    perceived_velocity: np.ndarray
+    events: list[CollisionEvent]
+
+
+_GEOMETRY: dict[tuple[Any, ...], Geometry] = {}  # per process: world, robot models, humans
+
+
+def geometry(scenario: Scenario) -> Geometry:
+    """The robot and human sizes of `scenario`, read from the compiled MuJoCo scene (built
+    once per world, robot models and number of humans)."""
+    key = (scenario.world, tuple(r.model for r in scenario.robots), len(scenario.humans))
+    if key not in _GEOMETRY:
+        from snod_mujoco.world.scene import build_scene
+
+        scene = build_scene(scenario.world, scenario.robots, scenario.humans,
+                            scenario.physics.timestep)  # fmt: skip
+        _GEOMETRY[key] = Geometry(
+            robot_radius=scene.robot_radius.copy(),
+            track_width=scene.track_width.copy(),
+            max_speed=scene.wheel_speed_limit.min(axis=1) * scene.wheel_radius,
+            human_radius=scene.human_radius.copy(),
+            walls=len(scene.wall_geom_ids),
+        )
+    return _GEOMETRY[key]
+
+
+def _navground(peer: str, file: str) -> tuple[Any, Any, str]:
+    """navground's core and sim modules and its version; InputError if it is not installed."""
+    try:
+        from navground import core, sim
+    except ImportError:
+        raise InputError(file, "controller", f"{peer!r} needs navground ({INSTALL_HINT})") from None
+    return core, sim, importlib.metadata.version("navground")
+
+
+def _robot_agent(core: Any, sim: Any, scenario: Scenario, i: int, planner: str,
+                 geo: Geometry) -> Any:  # fmt: skip
+    """Robot `i` as a navground agent (module docstring)."""
+    placement, params = scenario.robots[i], scenario.controller_params
+    kinematics = core.kinematics.TwoWheelsDifferentialDriveKinematics(
+        max_speed=float(geo.max_speed[i]), wheel_axis=float(geo.track_width[i])
+    )
+    behavior = core.Behavior.make_type(planner)
+    behavior.kinematics = kinematics
+    behavior.radius = float(geo.robot_radius[i])
+    behavior.optimal_speed = params.cruise_speed
+    behavior.safety_margin = SAFETY_MARGIN
+    task = sim.tasks.WaypointsTask(waypoints=[placement.goal], loop=False,
+                                   tolerance=params.goal_tolerance)  # fmt: skip
+    perception = sim.state_estimations.BoundedStateEstimation(range=PERCEPTION_RANGE)
+    agent = sim.Agent(radius=float(geo.robot_radius[i]), behavior=behavior,
+                      kinematics=kinematics, task=task, state_estimations=[perception],
+                      control_period=scenario.physics.control_period)  # fmt: skip
+    agent.pose = core.Pose2(placement.start, placement.heading)
+    return agent
+
+
+def simulate(scenario: Scenario, peer: str, *, stop_at_goal: bool = False) -> PeerRun:
+    """Run one episode of `scenario` with `peer` (a key of `baselines.PEERS`) in navground.
+
+    Args:
+        scenario: any scenario on a world without walls (the campaign families use `open`);
+            its `controller` is ignored; of `controller_params` only `cruise_speed` [m/s] and
+            `goal_tolerance` [m] are used.
+        peer: the peer's name, e.g. "navground_hl".
+        stop_at_goal: end as soon as every robot has reached its goal (default: the whole
+            duration, as `sim.Episode.run` and campaigns do).
+
+    Raises:
+        InputError: an unknown peer or navground not installed (field `controller`), a world
+            with walls (field `world`).
+    """
+    file = scenario.source
+    if peer not in PEERS:
+        raise InputError(file, "controller", f"{peer!r} is not a peer (valid: {', '.join(PEERS)})")
+    core, sim, version = _navground(peer, file)
+    geo = geometry(scenario)
+    if geo.walls:
+        raise InputError(file, "world", f"the navground peers support only worlds without walls "
+                         f"(e.g. open); {scenario.world!r} has {geo.walls} wall geoms")  # fmt: skip
+    wall0 = time.perf_counter()
+    physics = scenario.physics
+    dt, n, period = physics.timestep, physics.substeps, physics.control_period
+    periods = round(scenario.duration / period)
+    n_r, n_h = len(scenario.robots), len(scenario.humans)
+    t = np.arange(periods * n + 1) * dt  # multiplied, not accumulated
+    script = np.zeros((len(t), n_h, 3))
+    for j, human in enumerate(scenario.humans):
+        script[:, j] = human.poses(t)
+
+    world = sim.World()
+    robots = [_robot_agent(core, sim, scenario, i, PEERS[peer].planner, geo) for i in range(n_r)]
+    humans = [sim.Agent(radius=float(r)) for r in geo.human_radius]
+    for agent in [*robots, *humans]:
+        world.add_agent(agent)
+    for agent in humans:
+        agent.ignore_collisions = True
+
+    goals = np.array([r.goal for r in scenario.robots], dtype=float).reshape(n_r, 2)
+    tolerance = scenario.controller_params.goal_tolerance
+    states = np.zeros((len(t), n_r, 2))
+    perceived = np.zeros((periods, n_h, 2))
+    perceived_v = np.zeros((periods, n_h, 2))
+    reached = np.zeros((periods, n_r), dtype=bool)
+    latched = np.zeros(n_r, dtype=bool)
+    pairs = [(a, b) for a in range(n_r) for b in range(a + 1, n_r)]
+    touching: set[tuple[int, int]] = set()
+    events: list[CollisionEvent] = []
+    states[0] = [a.position for a in robots]
+    done = 0
+    for k in range(periods):
+        s0 = k * n
+        # Goal flags as our controllers see them: the state one step before the period.
+        seen = states[max(s0 - 1, 0)]
+        latched |= np.hypot(*(seen - goals).T) < tolerance
+        reached[k] = latched
+        for j, agent in enumerate(humans):
+            agent.pose = core.Pose2(script[s0, j, :2], script[s0, j, 2])
+            agent.velocity = (script[s0 + 1, j, :2] - script[s0, j, :2]) / dt
+        world.update_dry(period, False)
+        for j, agent in enumerate(humans):
+            perceived[k, j], perceived_v[k, j] = agent.position, agent.velocity
+        for s in range(s0, s0 + n):
+            world.actuate(dt)
+            states[s + 1] = [a.position for a in robots]
+            if pairs:
+                touching = _robot_onsets(world, robots, pairs, touching, (s + 1) * dt, events)
+        done = k + 1
+        if stop_at_goal and latched.all():
+            break
+    wall_time = time.perf_counter() - wall0
+    steps = done * n
+    out = _metrics(scenario, peer, geo, states[: steps + 1], script[: steps + 1, :, :2],
+                   reached[:done], events, n)  # fmt: skip
+    out.update(steps=steps, wall_time=wall_time)
+    head = {key: out.pop(key) for key in ("scenario", "controller")}
+    simulator = {"simulator": f"navground {version} (kinematic)", "planner": PEERS[peer].planner}
+    return PeerRun(
+        metrics={**head, **simulator, **out},
+        t=t[: steps + 1],
+        robots=states[: steps + 1],
+        humans=script[: steps + 1, :, :2],
+        perceived=perceived[:done],
+        perceived_velocity=perceived_v[:done],
+        events=sorted(events, key=lambda e: e.time),
+    )
+
+
+def _robot_onsets(world: Any, robots: list[Any], pairs: list[tuple[int, int]],
+                  before: set[tuple[int, int]], time_s: float,
+                  events: list[CollisionEvent]) -> set[tuple[int, int]]:  # fmt: skip
+    """Robot pairs navground found overlapping in its last step; appends an event per robot
+    for each pair that was not touching at the step before (an onset). time_s [s]."""
+    if not world.collisions:  # humans ignore collisions: only robot pairs can be in it
+        return set()
+    now = {(a, b) for a, b in pairs if world.in_collision(robots[a], robots[b])}
+    for a, b in sorted(now - before):
+        pa, pb = np.asarray(robots[a].position, float), np.asarray(robots[b].position, float)
+        mid = np.append((pa + pb) / 2.0, 0.0)
+        for i, j in ((a, b), (b, a)):
+            events.append(CollisionEvent(time_s, f"robot{i}", "robot", f"robot{j}",
+                                         f"robot{i}/disc", f"robot{j}/disc", mid))  # fmt: skip
+    return now
+
+
+def _metrics(scenario: Scenario, peer: str, geo: Geometry, states: np.ndarray,
+             humans: np.ndarray, reached: np.ndarray, events: list[CollisionEvent],
+             substeps: int) -> dict[str, Any]:  # fmt: skip
+    """The metrics JSON object of a run (without `steps` and `wall_time`, set by the caller).
+
+    states, humans: robot and human centres before every step and after the last
+    (N + 1, R, 2), (N + 1, M, 2) [m]; reached: goal flags of every period (K, R).
+    """
+    physics, params = scenario.physics, scenario.controller_params
+    dt, periods = physics.timestep, len(reached)
+    n_r, n_h = states.shape[1], humans.shape[1]
+    names = [f"robot{i}" for i in range(n_r)]
+    r_sum = geo.robot_radius[:, None] + geo.human_radius[None, :]  # (R, M)
+    pre, h_pre = states[:-1], humans[:-1]  # the state before each physics step, as MuJoCo's
+    if n_h:
+        d = pre[:, :, None, :] - h_pre[:, None, :, :]
+        gap = np.hypot(d[..., 0], d[..., 1]) - r_sum  # (N, R, M)
+        contact = gap < 0.0
+        onset = contact & ~np.concatenate([np.zeros_like(contact[:1]), contact[:-1]])
+        for s, i, j in zip(*np.nonzero(onset), strict=True):
+            # The point of the robot's disc facing the human.
+            u = d[s, i, j] / max(float(np.hypot(*d[s, i, j])), 1e-12)
+            at = np.append(pre[s, i] - geo.robot_radius[i] * u, 0.0)
+            events.append(CollisionEvent(float(s * dt), names[i], "human", f"human{j}",
+                                         f"robot{i}/disc", f"human{j}/disc", at))  # fmt: skip
+        nearest = gap.min(axis=2)  # (N, R)
+    else:
+        nearest = np.full(pre.shape[:2], math.inf)
+    # Period samples as a MuJoCo run takes them: t = 0, then one step before each period end.
+    index = np.concatenate([[0], np.arange(1, periods + 1) * substeps - 1]).astype(int)
+    social = SocialInputs(
+        goals=np.array([r.goal for r in scenario.robots], dtype=float).reshape(n_r, 2),
+        goal_tolerance=params.goal_tolerance,
+        control_period=physics.control_period,
+        timestep=dt,
+        humans=humans[index],
+        radius_sums=r_sum,
+        u=np.zeros((periods, n_r)),
+        risk_attention=None,  # a peer has no attention: no risk time, no decision latency
+        min_gap=nearest.min(axis=0) if len(nearest) else np.full(n_r, math.inf),
+        min_contact=np.full(n_r, math.inf),
+        intimate_steps=np.count_nonzero(nearest < INTIMATE_ZONE, axis=0),
+        personal_steps=np.count_nonzero(nearest < PERSONAL_ZONE, axis=0),
+    )
+    robots = robot_metrics(
+        names,
+        (np.arange(periods) + 1) * physics.control_period,
+        states[index],
+        nearest[index[1:]],
+        np.zeros((periods, n_r), dtype=int),
+        reached,
+        sorted(events, key=lambda e: e.time),
+        social,
+    )
+    return metrics_json(robots, scenario=scenario.name, controller=peer, seed=scenario.seed,
+                        sim_time=periods * physics.control_period, steps=0,
+                        wall_time=0.0)  # fmt: skip

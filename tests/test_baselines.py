@@ -1,0 +1,214 @@
+"""Peer baselines (`snod_mujoco.baselines`): navground's planners on our scenarios.
+
+Real navground runs (no mocks): goals and collisions agree with the geometry of the recorded
+trajectories, humans follow their scripts exactly, runs are deterministic, and a campaign runs a
+peer variant on the same samples as one of our controllers. Skipped without navground.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from snod_mujoco.baselines import PEERS, run_peer
+from snod_mujoco.baselines.navground import PeerRun, geometry, simulate
+from snod_mujoco.campaign import load_campaign, sample
+from snod_mujoco.campaign.results import read_rows
+from snod_mujoco.campaign.run import run_campaign
+from snod_mujoco.errors import InputError
+from snod_mujoco.scenario import Scenario, parse_scenario
+
+pytest.importorskip("navground")  # importing the package above needs no navground
+
+ALL = tuple(PEERS)
+
+
+def scenario(robots: list[dict], humans: list[dict], duration: float, world: str = "open"):
+    """A scenario from plain tables, as a scenario file would give them."""
+    doc = {"world": world, "duration": duration, "robots": robots, "humans": humans}
+    return parse_scenario(doc, "test.toml", "test")
+
+
+def walker(start: list[float], to: list[float], speed: float) -> dict:
+    return {"type": "waypoints", "start": start, "waypoints": [to], "speeds": [speed]}
+
+
+# A robot parked on its goal, and a human walking straight through it at 1.5 m/s.
+PARKED = scenario([{"start": [0, 0], "heading": 0, "goal": [0, 0]}],
+                  [walker([-4, 0], [6, 0], 1.5)], 8.0)  # fmt: skip
+# A human standing on the robot's goal: reaching it would mean overlapping the human.
+ON_GOAL = scenario([{"start": [0, 0], "heading": 0, "goal": [6, 0]}],
+                   [{"type": "waypoints", "start": [6, 0]}], 15.0)  # fmt: skip
+
+
+def head_on(index: int = 0) -> Scenario:
+    return sample(load_campaign("head_on"), index).scenario
+
+
+def geometric_onsets(scn: Scenario, run: PeerRun) -> np.ndarray:
+    """Robot-human contact onsets per robot, recomputed from the recorded trajectory."""
+    geo = geometry(scn)
+    r_sum = geo.robot_radius[:, None] + geo.human_radius[None, :]
+    d = run.robots[:-1, :, None, :] - run.humans[:-1, None, :, :]
+    contact = np.hypot(d[..., 0], d[..., 1]) < r_sum  # (N, R, M)
+    before = np.concatenate([np.zeros_like(contact[:1]), contact[:-1]])
+    return np.count_nonzero(contact & ~before, axis=(0, 2))
+
+
+@pytest.mark.parametrize("peer", ALL)
+def test_a_head_on_sample_reaches_the_goal_and_collisions_match_the_geometry(peer) -> None:
+    for scn in (head_on(), PARKED):
+        run = simulate(scn, peer)
+        counted = [r["collisions"]["human"] for r in run.metrics["robots"]]
+        assert counted == geometric_onsets(scn, run).tolist()
+    head = simulate(head_on(), peer).metrics
+    (robot,) = head["robots"]
+    assert robot["reached_goal"] and robot["time_to_goal"] < head["sim_time"]
+    assert head["success"] == (not any(robot["collisions"].values()))
+    assert head["simulator"].startswith("navground ") and head["planner"] == PEERS[peer].planner
+
+
+def test_a_human_walking_into_a_parked_robot_is_one_collision_at_the_touching_step() -> None:
+    run = simulate(PARKED, "navground_hl")
+    (robot,) = run.metrics["robots"]
+    assert robot["reached_goal"] and robot["path_length"] == 0.0  # it never moved
+    assert robot["collisions"] == {"human": 1, "robot": 0, "wall": 0}
+    assert not run.metrics["success"]
+    # The human's centre is 0.45 m (0.2 + 0.25) from the robot's at t = (4 - 0.45) / 1.5 s.
+    (event,) = run.events
+    assert event.kind == "human" and event.other == "human0"
+    assert event.time == pytest.approx((4.0 - 0.45) / 1.5, abs=0.002 + 1e-9)
+    assert robot["max_overlap_human"] == pytest.approx(0.45, abs=0.002)
+
+
+def test_a_human_standing_on_the_goal_means_no_success() -> None:
+    metrics = run_peer(ON_GOAL, "navground_hl")
+    (robot,) = metrics["robots"]
+    assert not robot["reached_goal"] and robot["time_to_goal"] is None
+    assert not metrics["success"]
+
+
+def test_robots_that_start_overlapping_count_one_robot_collision_each() -> None:
+    robots = [{"start": [0, 0], "heading": 0, "goal": [0, 0]},
+              {"start": [0.3, 0], "heading": 0, "goal": [0.3, 0]}]  # fmt: skip
+    run = simulate(scenario(robots, [], 1.0), "navground_orca")
+    assert [r["collisions"]["robot"] for r in run.metrics["robots"]] == [1, 1]
+    assert [e.robot for e in run.events] == ["robot0", "robot1"]
+    assert np.hypot(*(run.robots[-1, 1] - run.robots[-1, 0])) >= 0.4  # navground separated them
+    assert all(r["min_clearance_human"] is None for r in run.metrics["robots"])
+
+
+def test_humans_follow_their_scripts_exactly() -> None:
+    scn = sample(load_campaign("crowd"), 1).scenario  # several humans, polylines with corners
+    run = simulate(scn, "navground_hl")
+    period = scn.physics.control_period
+    control_times = np.arange(len(run.perceived)) * period
+    for j, human in enumerate(scn.humans):
+        assert np.array_equal(run.humans[:, j], human.poses(run.t)[:, :2])
+        # What the planners saw (navground stores float32).
+        expected = human.poses(control_times)[:, :2]
+        np.testing.assert_allclose(run.perceived[:, j], expected, rtol=0, atol=1e-5)
+        ahead = human.poses(control_times + scn.physics.timestep)[:, :2]
+        velocity = (ahead - expected) / scn.physics.timestep
+        np.testing.assert_allclose(run.perceived_velocity[:, j], velocity, rtol=0, atol=1e-3)
+        walking = np.hypot(*velocity.T) > 0
+        assert walking.any() and np.hypot(*velocity[walking].T).max() <= human.max_speed + 1e-6
+
+
+def test_two_runs_are_identical_apart_from_wall_time() -> None:
+    scn = sample(load_campaign("crowd"), 0).scenario
+    a, b = simulate(scn, "navground_hl"), simulate(scn, "navground_hl")
+    assert np.array_equal(a.robots, b.robots)
+    a.metrics.pop("wall_time"), b.metrics.pop("wall_time")
+    assert json.dumps(a.metrics) == json.dumps(b.metrics)
+
+
+def test_stop_at_goal_ends_the_run_when_every_robot_is_there() -> None:
+    whole, early = simulate(head_on(), "navground_hl"), run_peer(head_on(), "navground_hl",
+                                                                  stop_at_goal=True)  # fmt: skip
+    t_goal = whole.metrics["robots"][0]["time_to_goal"]
+    assert early["sim_time"] == pytest.approx(t_goal)
+    assert early["robots"][0]["time_to_goal"] == t_goal
+    assert early["steps"] < whole.metrics["steps"]
+
+
+def test_bad_peers_and_worlds_are_input_errors() -> None:
+    with pytest.raises(InputError, match="'rl' is not a peer") as err:
+        simulate(head_on(), "rl")
+    assert err.value.field == "controller"
+    walled = dataclasses.replace(head_on(), world="corridor")
+    with pytest.raises(InputError, match="only worlds without walls") as err:
+        simulate(walled, "navground_hl")
+    assert err.value.field == "world"
+
+
+CAMPAIGN = """\
+family = "head_on"
+samples = 2
+seed = 3
+
+[base]
+duration = 15.0
+
+[[variants]]
+name = "snod"
+controller = "snod"
+
+[[variants]]
+name = "hl"
+controller = "navground_hl"
+{params}
+"""
+
+
+def test_a_campaign_runs_a_peer_on_the_same_samples(tmp_path: Path) -> None:
+    path = tmp_path / "peers.toml"
+    path.write_text(CAMPAIGN.format(params="params = { cruise_speed = 0.7 }"))
+    campaign = load_campaign(path)
+    folder = run_campaign(campaign, workers=1, out_dir=tmp_path / "out", progress=False)
+    rows = read_rows(folder)
+    assert [(r["sample"], r["variant"]) for r in rows] == [(0, "hl"), (0, "snod"),
+                                                            (1, "hl"), (1, "snod")]  # fmt: skip
+    assert all(r["status"] == "ok" for r in rows), [r["error"] for r in rows]
+    for peer_row, ours in (rows[0:2], rows[2:4]):
+        params = {k: v for k, v in peer_row.items() if k.startswith("param.")}
+        assert params and params == {k: v for k, v in ours.items() if k.startswith("param.")}
+        assert peer_row["controller"] == "navground_hl" and ours["controller"] == "snod"
+        assert peer_row["simulator"].startswith("navground") and ours["simulator"] is None
+        # The row depends only on (file, sample, variant): the same run outside the campaign.
+        drawn = campaign.variant("hl").apply(sample(campaign, peer_row["sample"]).scenario)
+        assert drawn.controller_params.cruise_speed == 0.7
+        again = run_peer(drawn, "navground_hl")
+        stored = json.loads(peer_row["metrics_json"])
+        stored.pop("wall_time"), again.pop("wall_time")
+        assert stored == json.loads(json.dumps(again))
+    assert (folder / "summary.json").is_file()
+
+
+@pytest.mark.parametrize(
+    ("params", "field", "message"),
+    [
+        ("params = { k_z = 3.0 }", "variants[1].params.k_z", "uses only cruise_speed"),
+        ("sweep = { Ku = [1.0] }", "variants[1].sweep.Ku", "uses only cruise_speed"),
+    ],
+)
+def test_a_peer_variant_takes_only_the_parameters_a_peer_reads(tmp_path, params, field,
+                                                               message) -> None:  # fmt: skip
+    path = tmp_path / "bad.toml"
+    path.write_text(CAMPAIGN.format(params=params))
+    with pytest.raises(InputError, match=message) as err:
+        load_campaign(path)
+    assert err.value.field == field
+
+
+def test_an_unknown_variant_controller_lists_ours_and_the_peers(tmp_path) -> None:
+    path = tmp_path / "bad.toml"
+    path.write_text(CAMPAIGN.format(params="").replace("navground_hl", "navground_xyz"))
+    with pytest.raises(InputError) as err:
+        load_campaign(path)
+    assert err.value.field == "variants[1].controller"
+    assert "snod, nod, goal" in err.value.what and all(p in err.value.what for p in PEERS)
