@@ -1,6 +1,6 @@
 """Batched RK4 (`snod_mujoco.model.simulate`) against a loop of scipy `solve_ivp`.
 
-256 noiseless single-agent S-NOD trajectories, Fig. 5 parameters (d = 1, a = 2, Ku = 2,
+256 noiseless single-agent S-NOD trajectories, Fig. 4 parameters (d = 1, a = 2, Ku = 2,
 Kus = 6, tau_us / tau_z = 10, initial (us, z) = (0.01, 0.01)) over a 16 x 16 grid of u0 and b,
 t in [0, 600] s. The baseline is the call fixed by docs/design.md (the paper's authors'
 figure code): one `solve_ivp(f, [0, 600], x0, t_eval=np.linspace(0, 600, 600 * 200))` per
@@ -19,10 +19,10 @@ import time
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from snod_mujoco.model import FIG5, detect_spikes, simulate
+from snod_mujoco.model import FIG4, detect_spikes, simulate
 
 T_END = 600.0
-P = FIG5
+P = FIG4
 
 
 def grid(n_u0: int = 16, n_b: int = 16) -> tuple[np.ndarray, np.ndarray]:

@@ -1,9 +1,11 @@
-"""The paper's analysis figures (Figs. 3-6) as PNG files: `snod figures --out DIR`.
+"""The paper's figures as PNG files: `snod figures --out DIR` (`write_figures`).
 
-matplotlib is an optional extra, imported inside the functions (Agg backend) so that
-importing this module stays cheap and the rest of the package works without it.
-Each figure is computed from `snod_mujoco.model`; parameters are the named sets FIG4, FIG5,
-FIG6 (see their docstrings for what the paper gives and what we chose).
+Figs. 2-5 (the analysis) are here, computed from `snod_mujoco.model`; parameters are the named
+sets FIG3, FIG4, FIG5 (see their docstrings for what the paper gives and what we chose) and
+FIG2_D, FIG2_A, FIG2_KU below. Figs. 1 and 6 (robots among humans) come from MuJoCo runs, in
+`snod_mujoco.encounter_figures`, imported only by `write_figures`, so that importing this module
+loads neither MuJoCo nor matplotlib. matplotlib is an optional extra, imported inside the
+functions (Agg backend); the rest of the package works without it.
 """
 
 from __future__ import annotations
@@ -15,24 +17,24 @@ import numpy as np
 
 from snod_mujoco.errors import InputError
 from snod_mujoco.model import (
+    FIG3,
     FIG4,
     FIG5,
-    FIG6,
     PiecewiseConstant,
     SnodParams,
-    fig4_input,
-    fig4_trajectories,
-    fig6_adjacency,
+    fig3_input,
+    fig3_trajectories,
+    fig5_adjacency,
     simulate,
     snod_rhs,
 )
 from snod_mujoco.model import analysis as an
 
-__all__ = ["fig3", "fig4", "fig5", "fig6", "write_figures"]
+__all__ = ["fig2", "fig3", "fig4", "fig5", "write_figures"]
 
-# Fig. 3 uses d = a = 1 (the paper does not say): u0* = 1, d^3 / (3a) = 1/3.
-FIG3_D, FIG3_A = 1.0, 1.0
-FIG3_KU = (0.1, 1.0 / 3.0, 0.6, 1.2)
+# Fig. 2 uses d = a = 1 (the paper does not say): u0* = 1, d^3 / (3a) = 1/3.
+FIG2_D, FIG2_A = 1.0, 1.0
+FIG2_KU = (0.1, 1.0 / 3.0, 0.6, 1.2)
 _KIND_COLOUR = {"supercritical": "tab:blue", "quintic": "tab:gray", "subcritical": "tab:green"}
 _EQ_STYLE = {  # marker, face colour: filled stable, open unstable, half-filled saddle-node
     "stable node": ("o", "k"),
@@ -68,14 +70,14 @@ def _branches(ax: Any, branches: list[an.Branch], colour: str, label: str | None
         )  # fmt: skip
 
 
-# --------------------------------------------------------------------------- Fig. 3
-def fig3(path: pathlib.Path) -> pathlib.Path:
-    """Bifurcation diagrams of NOD for several Ku (a) and Prop. 1's p, q against Ku (b)."""
+# --------------------------------------------------------------------------- Fig. 2
+def fig2(path: pathlib.Path) -> pathlib.Path:
+    """Paper Fig. 2: NOD bifurcation diagrams for several Ku (a), Prop. 1's p, q vs Ku (b)."""
     plt = _plt()
-    d, a = FIG3_D, FIG3_A
+    d, a = FIG2_D, FIG2_A
     fig, (ax, bx) = plt.subplots(1, 2, figsize=(11, 4.5), gridspec_kw={"width_ratios": [1.2, 1]})
     greens = iter(["#7fc97f", "#1b7837"])
-    for Ku in FIG3_KU:
+    for Ku in FIG2_KU:
         nod = SnodParams(d=d, Ku=Ku, Kus=0.0)
         kind = an.classify_pitchfork(nod, a=a)
         colour = next(greens) if kind == "subcritical" else _KIND_COLOUR[kind]
@@ -102,7 +104,7 @@ def fig3(path: pathlib.Path) -> pathlib.Path:
     bx.plot(Ku, q, "k--", label="$q = 2d^3/(15a) - K_u$ (quintic)")
     bx.axhline(0, color="k", lw=0.8)
     greens = iter(["#7fc97f", "#1b7837"])
-    for k in FIG3_KU:
+    for k in FIG2_KU:
         kind = an.classify_pitchfork(SnodParams(d=d, Ku=k, Kus=0.0), a=a)
         bx.axvline(k, ls="--", color=next(greens) if kind == "subcritical" else _KIND_COLOUR[kind])
     bx.set(xlabel="$K_u$", ylabel="coefficient at $u_0 = u_0^*$")
@@ -114,14 +116,14 @@ def fig3(path: pathlib.Path) -> pathlib.Path:
     return path
 
 
-# --------------------------------------------------------------------------- Fig. 4
-def fig4(path: pathlib.Path) -> pathlib.Path:
-    """NOD with large and small Ku against S-NOD under a switching input (A), and the NOD
-    bifurcation diagrams for the two Ku with the input's sign unfolding them (B)."""
+# --------------------------------------------------------------------------- Fig. 3
+def fig3(path: pathlib.Path) -> pathlib.Path:
+    """Paper Fig. 3: NOD with large and small Ku against S-NOD under a switching input (A),
+    and the NOD bifurcation diagrams for the two Ku with the input's sign unfolding them (B)."""
     plt = _plt()
-    p = FIG4
-    b = fig4_input(p)
-    tr = fig4_trajectories(p, record_every=10)
+    p = FIG3
+    b = fig3_input(p)
+    tr = fig3_trajectories(p, record_every=10)
     fig = plt.figure(figsize=(12, 6.5))
     gs = fig.add_gridspec(3, 2, height_ratios=[3, 1, 0.01], width_ratios=[1.5, 1])
     ax = fig.add_subplot(gs[0, 0])
@@ -166,9 +168,9 @@ def fig4(path: pathlib.Path) -> pathlib.Path:
     return path
 
 
-# --------------------------------------------------------------------------- Fig. 5
+# --------------------------------------------------------------------------- Fig. 4
 def _phase_plane(ax: Any, u0: float, b: float, traj: tuple[np.ndarray, np.ndarray]) -> None:
-    p = FIG5
+    p = FIG4
     us_lim, z_lim = (-0.3, 2.0), (-1.1, 1.1)
     us_g, z_g = np.meshgrid(np.linspace(*us_lim, 19), np.linspace(*z_lim, 19))
     dz, dus = snod_rhs(z_g, us_g, p.snod, A=p.a, u=u0, b=b)
@@ -194,10 +196,10 @@ def _phase_plane(ax: Any, u0: float, b: float, traj: tuple[np.ndarray, np.ndarra
     ax.set(xlim=us_lim, ylim=z_lim, xlabel="slow regulator $u_s$", ylabel="opinion $z$")
 
 
-def fig5(path: pathlib.Path, t_end: float = 300.0) -> pathlib.Path:
-    """The four S-NOD phase portraits with a noisy trajectory above each (paper Fig. 5)."""
+def fig4(path: pathlib.Path, t_end: float = 300.0) -> pathlib.Path:
+    """Paper Fig. 4: the four S-NOD phase portraits, a noisy trajectory above each."""
     plt = _plt()
-    p = FIG5
+    p = FIG4
     u0 = np.array([[pp[0]] for pp in p.panels])
     b = np.array([[pp[1]] for pp in p.panels])
     tr = simulate(
@@ -236,13 +238,13 @@ def fig5(path: pathlib.Path, t_end: float = 300.0) -> pathlib.Path:
     return path
 
 
-# --------------------------------------------------------------------------- Fig. 6
-def fig6(path: pathlib.Path) -> pathlib.Path:
-    """Three agents, agreement (a_ik = +0.1) against disagreement (a_ik = -0.1)."""
+# --------------------------------------------------------------------------- Fig. 5
+def fig5(path: pathlib.Path) -> pathlib.Path:
+    """Paper Fig. 5: three agents, agreement (a_ik = +0.1) against disagreement (a_ik = -0.1)."""
     plt = _plt()
-    q = FIG6
+    q = FIG5
     b = PiecewiseConstant([0.0, q.t_on, q.t_off], [[0.0] * 3, [q.b1, 0, 0], [0.0] * 3])
-    A = np.stack([fig6_adjacency(1.0), fig6_adjacency(-1.0)])
+    A = np.stack([fig5_adjacency(1.0), fig5_adjacency(-1.0)])
     tr = simulate(q.t_end, 0.01, q.snod, z0=np.array(q.z0), A=A, u=q.u0, b=b, record_every=5)
     fig, axes = plt.subplots(1, 2, figsize=(12, 4.2), sharey=True)
     colours = ["tab:red", "tab:green", "tab:purple"]
@@ -269,13 +271,18 @@ def fig6(path: pathlib.Path) -> pathlib.Path:
 
 
 def write_figures(out_dir: str | pathlib.Path) -> list[pathlib.Path]:
-    """Write fig3 ... fig6 PNGs into out_dir (created if needed); returns their paths."""
+    """Write the paper's Figs. 1-6 as fig1_*.png ... fig6_*.png into out_dir (created if
+    needed); returns their paths, in figure order. Figs. 1 and 6 run MuJoCo (about 2 s)."""
     _plt()  # fail early, with the InputError, before creating anything
+    from snod_mujoco import encounter_figures as enc  # MuJoCo, only when drawing
+
     out = pathlib.Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     return [
-        fig3(out / "fig3_bifurcation.png"),
-        fig4(out / "fig4_nod_vs_snod.png"),
-        fig5(out / "fig5_phase_portraits.png"),
-        fig6(out / "fig6_three_agents.png"),
+        enc.fig1(out / "fig1_robot_vs_human.png").path,
+        fig2(out / "fig2_bifurcation.png"),
+        fig3(out / "fig3_nod_vs_snod.png"),
+        fig4(out / "fig4_phase_portraits.png"),
+        fig5(out / "fig5_three_agents.png"),
+        enc.fig6(out / "fig6_robot_teams.png").path,
     ]

@@ -1,12 +1,12 @@
 """Tests of snod_mujoco.model.analysis against the paper's Lemma 1, Prop. 1, Prop. 2 and
-Fig. 5, each checked numerically through the model's own right-hand side (model.snod_rhs)."""
+Fig. 4, each checked numerically through the model's own right-hand side (model.snod_rhs)."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
 
-from snod_mujoco.model import FIG4, FIG5, SnodParams, simulate, snod_rhs
+from snod_mujoco.model import FIG3, FIG4, SnodParams, simulate, snod_rhs
 from snod_mujoco.model.analysis import (
     bifurcation_branches,
     classify_pitchfork,
@@ -29,7 +29,7 @@ def P(d, Ku, tau_z=1.0):
 
 
 def nod(z, u0, *, a, d, Ku, b=0.0, tau_z=1.0):
-    """NOD eq. 3 through snod_rhs (Kus = 0, us = 0)."""
+    """NOD eq. (2) through snod_rhs (Kus = 0, us = 0)."""
     z = np.asarray(z, dtype=float)
     return snod_rhs(z, np.zeros_like(z), P(d, Ku, tau_z), A=a, u=u0, b=b)[0]
 
@@ -136,7 +136,7 @@ def test_prop2_fold_moves_left_with_slope_minus_z_dag_squared(d, a, Ku_rel):
 
 
 # --------------------------------------------------------------------------- branches
-@pytest.mark.parametrize("Ku", [0.1, 1.0 / 3.0, FIG4.Ku_small, FIG4.Ku_large])
+@pytest.mark.parametrize("Ku", [0.1, 1.0 / 3.0, FIG3.Ku_small, FIG3.Ku_large])
 def test_bifurcation_branches_are_equilibria_with_right_stability(Ku):
     a, d = 1.0, 1.0
     branches = bifurcation_branches((0.0, 1.5), P(d, Ku), a=a)
@@ -149,11 +149,11 @@ def test_bifurcation_branches_are_equilibria_with_right_stability(Ku):
             slope = (nod(z + h, u0, a=a, d=d, Ku=Ku) - nod(z - h, u0, a=a, d=d, Ku=Ku)) / (2 * h)
             if abs(slope) > 1e-5:  # skip the fold point itself
                 assert (slope < 0) == br.stable
-    # Fig. 4's premise: at u0 = 0.9 large Ku is bistable, small Ku monostable.
+    # Fig. 3's premise: at u0 = 0.9 large Ku is bistable, small Ku monostable.
     has_pos = any(
-        br.stable and br.u0.min() <= FIG4.u0 <= br.u0.max() and br.z.min() > 0.3 for br in branches
+        br.stable and br.u0.min() <= FIG3.u0 <= br.u0.max() and br.z.min() > 0.3 for br in branches
     )
-    assert has_pos == (Ku == FIG4.Ku_large)
+    assert has_pos == (Ku == FIG3.Ku_large)
 
 
 # --------------------------------------------------------------------------- S-NOD plane
@@ -166,10 +166,10 @@ def test_bifurcation_branches_are_equilibria_with_right_stability(Ku):
         (0.7, 0.1, ["unstable node", "saddle", "unstable node"]),
     ],
 )
-def test_fig5_equilibria_and_types(u0, b, kinds):
-    """Fig. 5 caption: (a) one stable equilibrium; (b) neutral saddle-node and two unstable;
+def test_fig4_equilibria_and_types(u0, b, kinds):
+    """Fig. 4 caption: (a) one stable equilibrium; (b) neutral saddle-node and two unstable;
     (c) three unstable; (d) unfolded, still no stable equilibrium (hence the limit cycle)."""
-    p = FIG5
+    p = FIG4
     eqs = snod_equilibria(p.snod, u0=u0, a=p.a, b=b)
     assert [e.kind for e in eqs] == kinds
     for e in eqs:
@@ -188,7 +188,7 @@ def test_fig5_equilibria_and_types(u0, b, kinds):
 
 
 def test_z_nullcline_points_have_zero_z_rate():
-    p = FIG5
+    p = FIG4
     for br in z_nullcline(0.7, p.snod, a=p.a, b=0.1):
         dz, _ = snod_rhs(br.z, br.u0, p.snod, A=p.a, u=0.7, b=0.1)
         assert np.abs(dz).max() < 1e-12

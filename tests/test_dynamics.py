@@ -1,5 +1,5 @@
 """Tests of snod_mujoco.model: the model, the integrators, spike detection, the paper's
-Fig. 4, 5 and 6 behaviours (docs/design.md)."""
+Fig. 3, 4 and 5 behaviours (docs/design.md)."""
 
 from __future__ import annotations
 
@@ -10,16 +10,16 @@ from hypothesis import strategies as st
 from scipy.integrate import solve_ivp
 
 from snod_mujoco.model import (
+    FIG3,
     FIG4,
     FIG5,
-    FIG6,
     SMALL_N,
     PiecewiseConstant,
     SnodParams,
     SpikeDetector,
     detect_spikes,
-    fig4_trajectories,
-    fig6_adjacency,
+    fig3_trajectories,
+    fig5_adjacency,
     rk4_step,
     simulate,
     snod_rhs,
@@ -29,7 +29,7 @@ from snod_mujoco.model import (
 
 # --------------------------------------------------------------------------- the model
 def test_rhs_matches_paper_equations_single_agent():
-    """eq. 5 written out by hand, and NOD eq. 3 as Kus = 0, us = 0."""
+    """eq. (4) written out by hand, and NOD eq. (2) as Kus = 0, us = 0."""
     z, us, u0, a, Ku, Kus, b = 0.3, 0.2, 0.7, 2.0, 2.0, 6.0, 0.1
     dz, dus = snod_rhs(np.array([z]), np.array([us]), SnodParams(Ku=Ku, Kus=Kus), A=a, u=u0, b=b)
     assert dz[0] == pytest.approx(-z + np.tanh((u0 - us + Ku * z**2) * a * z + b), rel=1e-15)
@@ -41,7 +41,7 @@ def test_rhs_matches_paper_equations_single_agent():
 
 
 def test_rhs_multi_agent_coupling_and_h():
-    """eq. 6: agent i sees sum_k a_ik z_k (+ h_i) inside the gain product."""
+    """eq. (5): agent i sees sum_k a_ik z_k (+ h_i) inside the gain product."""
     rng = np.random.default_rng(3)
     A = rng.normal(size=(3, 3))
     z, us, h, b = rng.normal(size=3), rng.uniform(size=3), rng.normal(size=3), rng.normal(size=3)
@@ -58,8 +58,8 @@ def _reference(f, t_end, x0, t_eval):
 
 
 def test_rk4_matches_solve_ivp_and_is_fourth_order():
-    """Fig. 5(d) over 100 s (two spikes): RK4 vs a converged DOP853."""
-    p = FIG5
+    """Fig. 4(d) over 100 s (two spikes): RK4 vs a converged DOP853."""
+    p = FIG4
     kw = dict(A=p.a, u=0.7, b=0.1)
 
     def f(t, x):
@@ -78,9 +78,9 @@ def test_rk4_matches_solve_ivp_and_is_fourth_order():
 
 
 def test_rk4_multi_agent_piecewise_input_matches_solve_ivp():
-    """Fig. 6 network with a switching b_1: the switch lies on the step grid, so holding the
+    """Fig. 5 network with a switching b_1: the switch lies on the step grid, so holding the
     input over each step is exact, and the reference is integrated segment by segment."""
-    q, A = FIG6, fig6_adjacency(-1.0)
+    q, A = FIG5, fig5_adjacency(-1.0)
     b_seg = [(0.0, q.t_on, 0.0), (q.t_on, q.t_off, q.b1), (q.t_off, q.t_end, 0.0)]
     b = PiecewiseConstant([s[0] for s in b_seg], [[s[2], 0.0, 0.0] for s in b_seg])
     kw = dict(A=A, u=q.u0)
@@ -112,7 +112,7 @@ def test_simulate_is_repeated_rk4_step_bit_for_bit():
     parameter-grid run with time-varying u, b, h, stepped by hand, gives the same bits."""
     rng = np.random.default_rng(12)
     B, N, dt, steps = 3, 3, 0.02, 25
-    A = np.stack([fig6_adjacency(s) for s in (1.0, -1.0, 1.0)])
+    A = np.stack([fig5_adjacency(s) for s in (1.0, -1.0, 1.0)])
     p = SnodParams(
         Ku=rng.uniform(1.0, 3.0, (B, 1)), Kus=16.0, d=rng.uniform(0.5, 1.5, (B, N)),
         tau_z=rng.uniform(0.5, 2.0, (B, 1)), tau_us=20.0,
@@ -152,7 +152,7 @@ def test_batched_equals_one_by_one_noiseless_and_noisy():
     rng = np.random.default_rng(0)
     u = rng.uniform(0.6, 1.0, size=(4, 1))
     b = rng.uniform(-0.1, 0.1, size=(4, 3))
-    A = np.stack([fig6_adjacency(s) for s in (1, -1, 1, -1)])
+    A = np.stack([fig5_adjacency(s) for s in (1, -1, 1, -1)])
     for sigma in (0.0, 0.05):
         seeds = [5, 6, 7, 8]
         p = SnodParams(Ku=2.3, Kus=16.0, tau_us=20.0)
@@ -252,10 +252,10 @@ def test_detect_spikes_equals_streaming_detector(values, z_on, frac):
 
 
 # --------------------------------------------------------------------------- paper behaviours
-def test_fig5_spiking_regimes():
-    """Fig. 5 (docs/design.md): u0 = 0.1 no spikes; u0 = 0.5 rare spikes either way;
+def test_fig4_spiking_regimes():
+    """Fig. 4 (docs/design.md): u0 = 0.1 no spikes; u0 = 0.5 rare spikes either way;
     u0 = 0.7 repetitive spikes either way; u0 = 0.7, b = 0.1 only up, more often."""
-    p, seeds = FIG5, 4
+    p, seeds = FIG4, 4
     u0 = np.repeat([pp[0] for pp in p.panels], seeds)[:, None]
     b = np.repeat([pp[1] for pp in p.panels], seeds)[:, None]
     tr = simulate(
@@ -274,11 +274,11 @@ def test_fig5_spiking_regimes():
     assert per_seed[2].min() >= 6
 
 
-def test_fig4_nod_stuck_or_slow_snod_fast_and_tracks():
-    """Fig. 4: b > 0 for t < 100 then b < 0. Large-Ku NOD is fast but stays at z > 0; small-Ku
+def test_fig3_nod_stuck_or_slow_snod_fast_and_tracks():
+    """Fig. 3: b > 0 for t < 100 then b < 0. Large-Ku NOD is fast but stays at z > 0; small-Ku
     NOD is slower but tracks; S-NOD is as fast as the first and tracks like the second."""
-    p = FIG4
-    tr = fig4_trajectories(p)
+    p = FIG3
+    tr = fig3_trajectories(p)
     large, small, snod = tr.spikes()
     first = [s[0].times[0] for s in (large, small, snod)]
     assert first[0] < 0.6 * first[1]  # large Ku decides much faster than small Ku
@@ -297,12 +297,12 @@ def test_fig4_nod_stuck_or_slow_snod_fast_and_tracks():
 
 @pytest.mark.parametrize("sign", [1.0, -1.0])
 @pytest.mark.parametrize("topology", ["all", "star"])
-def test_fig6_agreement_and_disagreement(sign, topology):
-    """Fig. 6: b_1 > 0 on [10, 40] makes agent 1 spike up; with a_ik = +0.1 agents 2 and 3
+def test_fig5_agreement_and_disagreement(sign, topology):
+    """Fig. 5: b_1 > 0 on [10, 40] makes agent 1 spike up; with a_ik = +0.1 agents 2 and 3
     spike the same way, with a_ik = -0.1 the opposite way; nobody spikes before t = 10."""
-    q = FIG6
+    q = FIG5
     b = PiecewiseConstant([0.0, q.t_on, q.t_off], [[0.0] * 3, [q.b1, 0, 0], [0.0] * 3])
-    A = fig6_adjacency(sign, topology)
+    A = fig5_adjacency(sign, topology)
     tr = simulate(q.t_end, 0.01, q.snod, z0=np.array(q.z0), A=A, u=q.u0, b=b)
     s1, s2, s3 = tr.spikes()[0]
     assert s1.up >= 1 and s1.down == 0 and q.t_on < s1.times[0] < q.t_off

@@ -1,8 +1,10 @@
-"""`snod figures` writes the paper's Figs. 3-6 as real, non-blank PNG files."""
+"""`snod figures` writes the paper's Figs. 1-6 as real, non-blank PNG files; Figs. 1 and 6
+draw what their MuJoCo runs did (checked against the runs, not against expected behaviour)."""
 
 from __future__ import annotations
 
 import contextlib
+import dataclasses
 import io
 import subprocess
 import sys
@@ -11,14 +13,26 @@ import numpy as np
 import pytest
 
 from snod_mujoco.cli import main
+from snod_mujoco.encounter_figures import EncounterFigure, fig1, fig6
+from snod_mujoco.encounters import EncounterRun, encounter_run
 from snod_mujoco.errors import InputError
+from snod_mujoco.events import CollisionEvent
+from snod_mujoco.scenario import load_scenario
+from snod_mujoco.sim import run
 
-NAMES = ["fig3_bifurcation", "fig4_nod_vs_snod", "fig5_phase_portraits", "fig6_three_agents"]
+NAMES = [
+    "fig1_robot_vs_human",
+    "fig2_bifurcation",
+    "fig3_nod_vs_snod",
+    "fig4_phase_portraits",
+    "fig5_three_agents",
+    "fig6_robot_teams",
+]
 
 
 @pytest.fixture(scope="module")
 def cli_run(tmp_path_factory):
-    """Run `snod figures --out DIR` once (about 5 s); returns DIR and what it printed."""
+    """Run `snod figures --out DIR` once (about 8 s); returns DIR and what it printed."""
     out = tmp_path_factory.mktemp("figs") / "nested" / "dir"  # created by write_figures
     buf = io.StringIO()
     with contextlib.redirect_stdout(buf):
@@ -61,3 +75,152 @@ def test_import_is_cheap_and_missing_matplotlib_is_an_input_error():
     res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert "matplotlib: figures: install the 'figures' extra" in res.stdout
     assert issubclass(InputError, ValueError)
+
+
+# --------------------------------------------------------------------------- Figs. 1 and 6
+@pytest.fixture(scope="module")
+def drawn(tmp_path_factory) -> dict[str, EncounterFigure]:
+    """Each scenario run once (about 1.5 s), then Figs. 1 and 6 drawn from those runs."""
+    out = tmp_path_factory.mktemp("encounters")
+    runs = {
+        (s, c): encounter_run(s, c)
+        for s, c in [("sharp_turn", "nod"), ("sharp_turn", "snod"), ("team_agree", "snod"),
+                     ("team_disagree", "snod")]
+    }  # fmt: skip
+    return {
+        "fig1": fig1(out / "fig1.png", [runs["sharp_turn", "nod"], runs["sharp_turn", "snod"]]),
+        "fig6": fig6(out / "fig6.png", [runs["team_agree", "snod"], runs["team_disagree", "snod"]]),
+    }
+
+
+def _floor_panel(fig: EncounterFigure, k: int) -> dict[str, np.ndarray]:
+    return fig.panels["a"] if len(fig.panels) == 2 else fig.panels["ab"[k]]
+
+
+def _z_panel(fig: EncounterFigure, k: int) -> dict[str, np.ndarray]:
+    return fig.panels["b"] if len(fig.panels) == 2 else fig.panels[f"c{k}"]
+
+
+def _robots_and_humans(fig: EncounterFigure) -> list[tuple[int, EncounterRun, int, int]]:
+    return [(k, r, r.z.shape[1], r.humans.shape[1]) for k, r in enumerate(fig.runs)]
+
+
+def test_the_figures_draw_the_runs_they_name(drawn):
+    f1, f6 = drawn["fig1"], drawn["fig6"]
+    assert [(r.scenario, r.controller) for r in f1.runs] == [("sharp_turn", "nod"),
+                                                             ("sharp_turn", "snod")]  # fmt: skip
+    assert [(r.scenario, r.controller) for r in f6.runs] == [("team_agree", "snod"),
+                                                             ("team_disagree", "snod")]  # fmt: skip
+    assert set(f1.panels) == {"a", "b"} and set(f6.panels) == {"a", "b", "c0", "c1"}
+    for fig in (f1, f6):
+        assert fig.path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_fig1_draws_two_robots_and_the_human_once(drawn):
+    fig = drawn["fig1"]
+    floor = fig.panels["a"]
+    paths = sorted(g for g in floor if g.startswith("path/"))
+    assert paths == ["path/0/human0", "path/0/robot0", "path/1/robot0"]  # scripted: one walk
+    nod, snod = fig.runs
+    np.testing.assert_array_equal(nod.human_path(0), snod.human_path(0))
+    np.testing.assert_array_equal(floor["path/0/human0"], nod.human_path(0))
+    for k, r in enumerate(fig.runs):
+        np.testing.assert_array_equal(floor[f"path/{k}/robot0"], r.path(0))
+        np.testing.assert_array_equal(floor[f"goal/{k}/robot0"], r.goals[:1])
+        np.testing.assert_array_equal(fig.panels["b"][f"z/{k}/robot0"], np.c_[r.t, r.z[:, 0]])
+
+
+def test_fig6_draws_every_robot_and_human_of_both_runs(drawn):
+    fig = drawn["fig6"]
+    for k, r, n_robots, n_humans in _robots_and_humans(fig):
+        assert (n_robots, n_humans) == (3, 2)
+        floor, zs = _floor_panel(fig, k), _z_panel(fig, k)
+        expected = {f"path/{k}/robot{i}" for i in range(3)} | {f"path/{k}/human{j}" for j in (0, 1)}
+        assert {g for g in floor if g.startswith("path/")} == expected
+        for i in range(3):
+            np.testing.assert_array_equal(floor[f"path/{k}/robot{i}"], r.path(i))
+            np.testing.assert_array_equal(floor[f"goal/{k}/robot{i}"], r.goals[i : i + 1])
+            np.testing.assert_array_equal(zs[f"z/{k}/robot{i}"], np.c_[r.t, r.z[:, i]])
+        for j in range(2):
+            np.testing.assert_array_equal(floor[f"path/{k}/human{j}"], r.human_path(j))
+
+
+@pytest.mark.parametrize("name, every", [("fig1", 2.0), ("fig6", 4.0)])
+def test_time_circles_mark_the_same_instants_on_floor_and_z_plot(drawn, name, every):
+    fig = drawn[name]
+    assert len(fig.circle_times) >= 3
+    np.testing.assert_allclose(fig.circle_times / every, np.round(fig.circle_times / every))
+    for k, r, n_robots, n_humans in _robots_and_humans(fig):
+        floor, zs = _floor_panel(fig, k), _z_panel(fig, k)
+        for i in range(n_robots):
+            on_z = zs[f"circles/{k}/robot{i}"]
+            assert set(on_z[:, 0]) <= set(fig.circle_times)
+            rows = np.searchsorted(r.t, on_z[:, 0])
+            np.testing.assert_array_equal(r.t[rows], on_z[:, 0])  # periods that end there
+            np.testing.assert_array_equal(on_z[:, 1], r.z[rows, i])
+            np.testing.assert_array_equal(floor[f"circles/{k}/robot{i}"], r.robots[rows, i])
+            for j in range(n_humans):  # drawn once when the walk is the same in every run
+                if f"circles/{k}/human{j}" in floor:
+                    np.testing.assert_array_equal(floor[f"circles/{k}/human{j}"], r.humans[rows, j])
+
+
+@pytest.mark.parametrize("name", ["fig1", "fig6"])
+def test_closest_approach_from_the_plotted_paths_is_the_runs_metric(drawn, name):
+    """Centre distance of the plotted paths minus the radii, minimised over the period ends,
+    equals the run's min_clearance_human (MuJoCo geometry, exact to 1 mm while apart)."""
+    fig = drawn[name]
+    for k, r, n_robots, n_humans in _robots_and_humans(fig):
+        floor = _floor_panel(fig, k)
+        humans = [floor.get(f"path/{k}/human{j}", floor.get(f"path/0/human{j}")) for j in
+                  range(n_humans)]  # fmt: skip
+        for i in range(n_robots):
+            robot = floor[f"path/{k}/robot{i}"]
+            gaps = [np.hypot(*(robot - h).T)[1:] - r.radius_sums[i, j] for j, h in
+                    enumerate(humans)]  # fmt: skip
+            plotted = float(np.min(gaps))
+            metric = r.metrics["robots"][i]["min_clearance_human"]
+            if metric > 0:  # apart: the closed form; in contact MuJoCo reports a depth
+                assert plotted == pytest.approx(metric, abs=2e-3), (name, k, i)
+            else:
+                assert plotted < 2e-3
+            if name == "fig1":  # the dashed segment is that closest approach
+                seg = floor[f"closest/{k}/robot{i}"]
+                assert np.hypot(*(seg[0] - seg[1])) - r.radius_sums[i].max() == pytest.approx(
+                    plotted, abs=1e-9
+                )
+
+
+@pytest.mark.parametrize("name", ["fig1", "fig6"])
+def test_spike_onsets_drawn_are_the_runs_spikes(drawn, name):
+    fig = drawn[name]
+    for k, r, n_robots, _ in _robots_and_humans(fig):
+        for i in range(n_robots):
+            bars = _z_panel(fig, k)[f"spikes/{k}/robot{i}"]
+            spikes = r.metrics["robots"][i]["spikes"]
+            np.testing.assert_array_equal(bars[:, 0], spikes["times"])
+            # At its onset a spike is beyond the threshold, on its side.
+            assert np.sign(bars[:, 1]).tolist() == spikes["directions"]
+            assert np.all(np.abs(bars[:, 1]) > r.z_on)
+
+
+def test_the_runs_are_the_closed_loop_runs(drawn):
+    """Drawing observes a run and changes nothing: the same as a plain `sim.run`."""
+    r = drawn["fig1"].runs[0]
+    plain = run(load_scenario("sharp_turn"), controller="nod")
+    np.testing.assert_array_equal(r.robots, plain.positions)
+    np.testing.assert_array_equal(r.z, plain.z)
+    strip = {"wall_time": None}
+    assert {**r.metrics, **strip} == {**plain.metrics, **strip}
+
+
+def test_collisions_are_marked_on_both_panels(drawn, tmp_path):
+    """A collision (added to a run here: the shipped runs may have none) is an X where the
+    contact was on the floor and on the z curve at the end of its period."""
+    nod, snod = drawn["fig1"].runs
+    k = len(nod.t) // 3
+    event = CollisionEvent(float(nod.t[k]) - 0.05, "robot0", "human", "human0", "robot0/chassis",
+                           "human0/body", np.array([1.0, -2.0, 0.1]))  # fmt: skip
+    fig = fig1(tmp_path / "fig1.png", [dataclasses.replace(nod, events=(event,)), snod])
+    np.testing.assert_array_equal(fig.panels["a"]["collisions/0/robot0"], [[1.0, -2.0]])
+    np.testing.assert_array_equal(fig.panels["b"]["collisions/0/robot0"], [[nod.t[k], nod.z[k, 0]]])
+    assert "collisions/1/robot0" not in fig.panels["a"]

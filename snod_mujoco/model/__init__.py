@@ -1,6 +1,6 @@
 """The paper's model, pure numpy: imports neither mujoco nor rerun.
 
-`params` (SnodParams, the model constants), `rhs` (eq. 6 and the state convention),
+`params` (SnodParams, the model constants), `rhs` (eq. (5) and the state convention),
 `integrate` (rk4_step, simulate), `spikes` (decision-spike detection), `analysis` (Lemma 1,
 Props. 1-2, branches, nullclines, equilibria) and `paper` (the paper's parameter sets and
 experiments). The public names of all of them are re-exported here; those of `analysis` on
@@ -20,31 +20,31 @@ from snod_mujoco.model.integrate import (
     simulate,
 )
 from snod_mujoco.model.paper import (
+    FIG3,
     FIG4,
     FIG5,
-    FIG6,
+    Fig3Params,
     Fig4Params,
     Fig5Params,
-    Fig6Params,
-    fig4_input,
-    fig4_trajectories,
-    fig6_adjacency,
+    fig3_input,
+    fig3_trajectories,
+    fig5_adjacency,
 )
 from snod_mujoco.model.params import ArrayLike, SnodParams
 from snod_mujoco.model.rhs import snod_rhs
 from snod_mujoco.model.spikes import SpikeDetector, Spikes, detect_spikes, spike_events
 
 __all__ = [
+    "FIG3",
     "FIG4",
     "FIG5",
-    "FIG6",
     "SMALL_N",
     "ArrayLike",
     "Branch",
     "Equilibrium",
+    "Fig3Params",
     "Fig4Params",
     "Fig5Params",
-    "Fig6Params",
     "Input",
     "PiecewiseConstant",
     "SaddleNode",
@@ -58,9 +58,9 @@ __all__ = [
     "critical_Ku",
     "critical_attention",
     "detect_spikes",
-    "fig4_input",
-    "fig4_trajectories",
-    "fig6_adjacency",
+    "fig3_input",
+    "fig3_trajectories",
+    "fig5_adjacency",
     "lemma1_coefficients",
     "nod_equilibrium_u0",
     "pq_coefficients",

@@ -1,6 +1,6 @@
 """Analysis of NOD and S-NOD: Lemma 1, Prop. 1, Prop. 2, bifurcation branches, phase planes.
 
-Everything here is for the single agent with amplification a (paper eqs. 3 and 5) and uses
+Everything here is for the single agent with amplification a (paper eqs. (2) and (4)) and uses
 one observation: for z != 0 the NOD equilibrium condition
 
     -d z + tanh((u0 + Ku z^2) a z + b) = 0   <=>   u0 = (artanh(d z) - b) / (a z) - Ku z^2
@@ -205,7 +205,7 @@ def us_nullcline(z: np.ndarray, params: SnodParams) -> np.ndarray:
 def z_nullcline(
     u0: float, params: SnodParams, *, a: float, b: float = 0.0, n: int = 4001
 ) -> list[Branch]:
-    """The z-nullcline of S-NOD (eq. 5) in the (us, z) plane, split by z-stability.
+    """The z-nullcline of S-NOD (eq. (4)) in the (us, z) plane, split by z-stability.
 
     Each Branch carries us in its `u0` field (us = u0 - U(z)) and a flag for the sign of
     d(dz/dt)/dz. For b = 0 the line z = 0 is part of it (stable for us > u0 - d/a); it is
@@ -227,7 +227,7 @@ def z_nullcline(
 def snod_jacobian(
     us: float, z: float, params: SnodParams, *, u0: float, a: float, b: float = 0.0
 ) -> np.ndarray:
-    """Jacobian [1/s] of S-NOD (eq. 5) in the state order (us, z)."""
+    """Jacobian [1/s] of S-NOD (eq. (4)) in the state order (us, z)."""
     d, Ku, Kus, tau_z, tau_us = params.d, params.Ku, params.Kus, params.tau_z, params.tau_us
     g = u0 - us + Ku * z * z
     sech2 = 1.0 / math.cosh(g * a * z + b) ** 2
@@ -266,7 +266,7 @@ class Equilibrium:
 def snod_equilibria(
     params: SnodParams, *, u0: float, a: float, b: float = 0.0, n: int = 20001
 ) -> list[Equilibrium]:
-    """Equilibria of single-agent S-NOD (eq. 5): intersections of the two nullclines.
+    """Equilibria of single-agent S-NOD (eq. (4)): intersections of the two nullclines.
 
     With us = Kus z^4 on the us-nullcline, z != 0 is an equilibrium when
     F(z) = u0 - Kus z^4 - U(z) = 0; sign changes of F on a grid are refined with brentq.

@@ -273,7 +273,7 @@ def simulate(
     seed: int | np.random.SeedSequence | Sequence[object] | None = None,
     record_every: int = 1,
 ) -> Trajectory:
-    """Integrate S-NOD (eq. 6) from t = 0 to t_end [s] with fixed step dt [s], batched.
+    """Integrate S-NOD (eq. (5)) from t = 0 to t_end [s] with fixed step dt [s], batched.
 
     Shapes: A is (N, N) or (B, N, N) (a scalar means one agent with a = A). z0, us0, sigma,
     u, b, h and the params fields broadcast against the state (B, N) by numpy rules, so a

@@ -1,8 +1,8 @@
-"""The paper's parameter sets and experiments (Figs. 4, 5, 6), as named constants.
+"""The paper's parameter sets and experiments (Figs. 3, 4, 5), as named constants.
 
 Each `Fig*Params` lists the numbers as the paper's caption gives them (and says which ones
 are our choice) and exposes them as `SnodParams` (`.snod`, and `.nod_large` / `.nod_small`
-for Fig. 4's two NOD runs), so call sites pass one parameter object, not loose keywords.
+for Fig. 3's two NOD runs), so call sites pass one parameter object, not loose keywords.
 """
 
 from __future__ import annotations
@@ -16,21 +16,21 @@ from snod_mujoco.model.integrate import PiecewiseConstant, Trajectory, simulate
 from snod_mujoco.model.params import SnodParams
 
 __all__ = [
+    "FIG3",
     "FIG4",
     "FIG5",
-    "FIG6",
+    "Fig3Params",
     "Fig4Params",
     "Fig5Params",
-    "Fig6Params",
-    "fig4_input",
-    "fig4_trajectories",
-    "fig6_adjacency",
+    "fig3_input",
+    "fig3_trajectories",
+    "fig5_adjacency",
 ]
 
 
 @dataclass(frozen=True)
-class Fig5Params:
-    """Fig. 5 phase planes (paper caption): single agent, d = 1, a = 2 (u0* = 0.5), Ku = 2,
+class Fig4Params:
+    """Fig. 4 phase planes (paper caption): single agent, d = 1, a = 2 (u0* = 0.5), Ku = 2,
     Kus = 6, tau_us / tau_z = 10, initial (us, z) = (0.01, 0.01). Panels (u0, b) below.
     sigma is our choice (the paper says only "additive Gaussian white noise"): small enough
     that u0 = 0.1 never reaches z_on, large enough to kick the u0 = 0.5 saddle-node."""
@@ -53,8 +53,8 @@ class Fig5Params:
 
 
 @dataclass(frozen=True)
-class Fig4Params:
-    """Fig. 4: NOD with large Ku1 and small Ku2 (Ku1 > Ku2 > d^3/(3a)) against S-NOD under
+class Fig3Params:
+    """Fig. 3: NOD with large Ku1 and small Ku2 (Ku1 > Ku2 > d^3/(3a)) against S-NOD under
     b = +b_amp for t < t_switch, -b_amp after; initial (z, u0) = (0.01, 0.9) as in the paper.
 
     The paper gives no other numbers; ours: d = a = 1 (u0* = 1, so u0 = 0.9 sits below the
@@ -96,12 +96,12 @@ class Fig4Params:
 
 
 @dataclass(frozen=True)
-class Fig6Params:
-    """Fig. 6 network (paper caption): three agents, a_ii = 1, d = 1, Ku = 2.3, Kus = 16,
+class Fig5Params:
+    """Fig. 5 network (paper caption): three agents, a_ii = 1, d = 1, Ku = 2.3, Kus = 16,
     u0 = 0.9, tau_us / tau_z = 20, |a_ik| = 0.1, b_1 = b1 on [t_on, t_off] = [10, 40] only.
 
     As in the caption, every off-diagonal a_ik (i != k) is +-0.1 ("all"); the text also calls
-    the networks loop-free, so `fig6_adjacency(sign, "star")` gives the variant in which agents
+    the networks loop-free, so `fig5_adjacency(sign, "star")` gives the variant in which agents
     2 and 3 listen only to agent 1. Both show the claimed (anti-)synchronised spikes.
     b1 is our choice (the paper gives only b_1 > 0)."""
 
@@ -125,18 +125,18 @@ class Fig6Params:
         return SnodParams(d=self.d, Ku=self.Ku, Kus=self.Kus, tau_z=self.tau_z, tau_us=self.tau_us)
 
 
+FIG3 = Fig3Params()
 FIG4 = Fig4Params()
 FIG5 = Fig5Params()
-FIG6 = Fig6Params()
 
 
-def fig4_input(p: Fig4Params = FIG4) -> PiecewiseConstant:
-    """Fig. 4's input: b = +b_amp until t_switch [s], -b_amp after."""
+def fig3_input(p: Fig3Params = FIG3) -> PiecewiseConstant:
+    """Fig. 3's input: b = +b_amp until t_switch [s], -b_amp after."""
     return PiecewiseConstant([0.0, p.t_switch], [p.b_amp, -p.b_amp])
 
 
-def fig4_trajectories(p: Fig4Params = FIG4, record_every: int = 1) -> Trajectory:
-    """The Fig. 4 experiment: batch of three single agents under the switching input, in the
+def fig3_trajectories(p: Fig3Params = FIG3, record_every: int = 1) -> Trajectory:
+    """The Fig. 3 experiment: batch of three single agents under the switching input, in the
     order (NOD with Ku_large, NOD with Ku_small, S-NOD with Ku_large); dt = 0.01 [s]."""
     runs = (p.nod_large, p.nod_small, p.snod)
     # One parameter grid (3, 1) over the batch; d, tau_z, tau_us are the same for all three.
@@ -145,12 +145,12 @@ def fig4_trajectories(p: Fig4Params = FIG4, record_every: int = 1) -> Trajectory
         d=p.d, tau_z=p.tau_z, tau_us=p.tau_us,
     )  # fmt: skip
     return simulate(
-        p.t_end, 0.01, params, z0=p.z0, A=p.a, u=p.u0, b=fig4_input(p), record_every=record_every
+        p.t_end, 0.01, params, z0=p.z0, A=p.a, u=p.u0, b=fig3_input(p), record_every=record_every
     )
 
 
-def fig6_adjacency(sign: float, topology: str = "all", p: Fig6Params = FIG6) -> np.ndarray:
-    """Fig. 6 adjacency: a_ii = a_self and a_ik = sign * a_other for i != k ("all"), or only
+def fig5_adjacency(sign: float, topology: str = "all", p: Fig5Params = FIG5) -> np.ndarray:
+    """Fig. 5 adjacency: a_ii = a_self and a_ik = sign * a_other for i != k ("all"), or only
     a_21 = a_31 = sign * a_other ("star": agents 2 and 3 listen to agent 1)."""
     w = math.copysign(p.a_other, sign)
     if topology == "all":
@@ -159,4 +159,4 @@ def fig6_adjacency(sign: float, topology: str = "all", p: Fig6Params = FIG6) -> 
         A = np.eye(3) * p.a_self
         A[1, 0] = A[2, 0] = w
         return A
-    raise ValueError(f"fig6_adjacency: topology must be 'all' or 'star', got {topology!r}")
+    raise ValueError(f"fig5_adjacency: topology must be 'all' or 'star', got {topology!r}")

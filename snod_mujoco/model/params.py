@@ -1,9 +1,9 @@
-"""`SnodParams`: the constants of the S-NOD model (paper eqs. 1-6), in one place.
+"""`SnodParams`: the constants of the S-NOD model (paper eqs. (1)-(5)), in one place.
 
     tau_z  dz_i/dt  = -d z_i + tanh((u_i - us_i + Ku z_i^2) (sum_k a_ik z_k + h_i) + b_i)
     tau_us dus_i/dt = -us_i + Kus z_i^4
 
-NOD (eqs. 1-3) is the special case Kus = 0 with us = 0. What is *not* here: the adjacency A
+NOD (eqs. (1)-(2)) is the special case Kus = 0 with us = 0. What is *not* here: the adjacency A
 (or the single agent's amplification a), the attention u (the paper's basal u0), the input b
 and the extra coupling term h -- those are the analysis variables and the inputs, passed
 next to the parameters wherever they are used.

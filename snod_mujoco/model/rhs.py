@@ -1,4 +1,4 @@
-"""The S-NOD right-hand side (paper eq. 6; eq. 5 for one agent, eq. 3 for NOD) and the state
+"""The S-NOD right-hand side (paper eq. (5); eq. (4) for one agent, eq. (2) for NOD) and the state
 convention every integrator shares.
 
 State convention
@@ -87,7 +87,7 @@ def snod_rhs(
     b: ArrayLike = 0.0,
     h: ArrayLike = 0.0,
 ) -> tuple[np.ndarray, np.ndarray]:
-    """Multi-agent S-NOD right-hand side (paper eq. 6), batched.
+    """Multi-agent S-NOD right-hand side (paper eq. (5)), batched.
 
     z, us: (..., N) opinions and slow regulators; params: the model constants; A: (N, N) or
     (..., N, N) adjacency (a scalar a: one agent); u: attention (the paper's u0; scalar or
