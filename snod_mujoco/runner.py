@@ -11,6 +11,7 @@ import math
 from pathlib import Path
 
 from snod_mujoco.errors import InputError
+from snod_mujoco.expect import check
 from snod_mujoco.outputs import output_path_problem, write_json_atomic
 from snod_mujoco.scenario import load_scenario
 from snod_mujoco.sim import run
@@ -50,6 +51,12 @@ def run_from_cli(args: argparse.Namespace) -> int:
     if metrics_path is not None:
         write_json_atomic(metrics_path, result.metrics)
     print(summary_table(result.metrics))
+    expectation = scenario.expect.get(controller)
+    # Only a run of the scenario as shipped can be held to what its file says it shows.
+    if expectation is not None and args.duration is None and seed == scenario.seed:
+        problems = check(result.metrics, expectation)
+        verdict = "as the scenario file says" if not problems else "; ".join(problems)
+        print(f"expect:  {'ok' if not problems else 'NOT MET'} ({verdict})")
     if metrics_path is not None:
         print(f"metrics: {metrics_path}")
     if save is not None:

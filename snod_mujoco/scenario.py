@@ -25,6 +25,7 @@ from typing import Any
 
 from snod_mujoco.control import ControllerParams, NetworkParams, controller_names
 from snod_mujoco.errors import FieldError, InputError
+from snod_mujoco.expect import Expectation
 from snod_mujoco.fields import check_ranges, param, range_problem
 from snod_mujoco.movers import MOVER_TYPES, HumanScript
 from snod_mujoco.resources import scenarios_dir
@@ -105,12 +106,14 @@ class Scenario:
     robots: tuple[RobotPlacement, ...]
     humans: tuple[HumanScript, ...]
     source: str = ""
+    # What each controller's run must show ([expect.<controller>] tables, snod_mujoco.expect).
+    expect: Mapping[str, Expectation] = dataclasses.field(default_factory=dict, compare=False)
 
 
 # Top-level keys of a scenario file (their types are checked where parse_scenario reads them).
 _TOP_LEVEL = (
     "description", "world", "duration", "seed", "controller",
-    "physics", "controller_params", "network", "robots", "humans",
+    "physics", "controller_params", "network", "robots", "humans", "expect",
 )  # fmt: skip
 
 
@@ -240,7 +243,32 @@ def parse_scenario(data: Mapping[str, Any], file: str, name: str) -> Scenario:
         robots=robots,
         humans=tuple(_human(h, file, f"humans[{i}]") for i, h in enumerate(humans_raw)),
         source=file,
+        expect=_expectations(data.get("expect", {}), len(robots), file),
     )
+
+
+def _expectations(raw: Any, n_robots: int, file: str) -> dict[str, Expectation]:
+    """The `[expect.<controller>]` tables, each naming a registered controller."""
+    if not isinstance(raw, Mapping):
+        raise InputError(file, "expect", f"expected a table, got {type(raw).__name__}")
+    out = {}
+    for name, table in raw.items():
+        where = f"expect.{name}"
+        if name not in controller_names():
+            valid = ", ".join(controller_names())
+            raise InputError(file, where, f"{name!r} is not a controller (valid: {valid})")
+        e = _coerce(table, Expectation, file, where)
+        for field, length in e.robot_fields().items():
+            if length != n_robots:
+                raise InputError(file, f"{where}.{field}", f"expected {n_robots} entries "
+                                 f"(one per robot), got {length}")  # fmt: skip
+        for field in ("same_first_turn", "opposite_first_turn"):
+            for pair in getattr(e, field) or ():
+                if not all(0 <= k < n_robots for k in pair):
+                    raise InputError(file, f"{where}.{field}", f"{list(pair)}: robots are "
+                                     f"numbered 0 to {n_robots - 1}")  # fmt: skip
+        out[name] = e
+    return out
 
 
 def scenario_names() -> list[str]:

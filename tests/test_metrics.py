@@ -190,8 +190,8 @@ def test_decision_latency_is_first_spike_after_first_risk(name: str) -> None:
     sc = load_scenario(name)
     p = sc.controller_params
     result = Episode(sc, "snod").run()
-    # At risk: a human straight ahead within twice the attention range, u = u0 + att_gain r.
-    risk = p.u0 + p.att_gain / (1.0 + 2.0**p.att_power)
+    # At risk: the attention reaches the decision point u* = d / a_self.
+    risk = p.d / p.a_self
     for i, r in enumerate(result.metrics["robots"]):
         at_risk = np.flatnonzero(result.u[:, i] >= risk)
         assert len(at_risk), r["name"]
@@ -199,9 +199,10 @@ def test_decision_latency_is_first_spike_after_first_risk(name: str) -> None:
         spike = min(s for s in r["spikes"]["times"] if s >= t_risk)
         assert r["first_risk_time"] == t_risk
         assert r["decision_latency"] == pytest.approx(spike - t_risk, abs=1e-12)
-        assert 0.0 <= r["decision_latency"] < 5.0
+        assert 0.0 <= r["decision_latency"] < sc.duration
     goal = Episode(sc, "goal").run().metrics["robots"]
-    assert all(g["first_risk_time"] is not None and g["decision_latency"] is None for g in goal)
+    assert all(g["decision_latency"] is None for g in goal)  # it never decides
+    assert any(g["first_risk_time"] is not None for g in goal)
 
 
 def test_aggregate_over_a_team() -> None:

@@ -29,20 +29,22 @@ def human_collisions(m: dict) -> int:
     return sum(r["collisions"]["human"] for r in m["robots"])
 
 
-def test_sharp_turn_snod_passes_where_nod_and_goal_only_fail() -> None:
-    """Paper Fig. 1: S-NOD reaches the goal untouched; NOD collides or never arrives (its opinion
-    stays locked after the human's turn); driving straight collides."""
+def test_sharp_turn_snod_passes_where_nod_locks() -> None:
+    """Paper Fig. 1: S-NOD reaches the goal untouched, deciding twice in opposite directions; NOD
+    (the paper's Ku) collides or never arrives (its opinion stays locked after the human's turn);
+    goal-only never decides (the speed law alone lets it give way)."""
     snod = metrics("sharp_turn", "snod")
     assert snod["success"]
     robot = snod["robots"][0]
     assert robot["collisions"] == {"human": 0, "robot": 0, "wall": 0}
     assert robot["min_clearance_human"] > 0.2  # a real pass, not a graze [m]
+    assert robot["spikes"]["directions"][:2] == [-1, 1]  # right, then left after the turn
 
     nod = metrics("sharp_turn", "nod")["robots"][0]
     assert nod["collisions"]["human"] > 0 or not nod["reached_goal"]
 
     goal = metrics("sharp_turn", "goal")["robots"][0]
-    assert goal["collisions"]["human"] > 0
+    assert goal["spikes"]["directions"] == []
 
 
 def _first_directions(m: dict) -> list[int]:

@@ -1,17 +1,25 @@
 """From observations to the inputs of multi-agent S-NOD: attention, human proxy, evidence and
 the robot-robot adjacency (the controllers' shared perception-to-opinion map).
 
-Per robot i, with the human j* that carries the highest collision risk:
+Per robot i, over its movers j (every human, and every other robot with weight robot_weight),
+with risk_j and side_j from their closest point of approach (`control.risk`):
 
-    r_j  = hill(rho_j) * max(cos eta_j, 0)                    risk of human j, in [0, 1]
-    u_i  = u0 + att_gain * r_j*                               attention (u0 < d / a_self: quiet)
-    h_i  = human_gain * r_j* * clip(tan eta_h,j*, +-proxy_max)   human opinion proxy (sec. IV-B)
-    b_i  = -bearing_gain * r_j* * sin eta_j*                  evidence: pass on the side away
-                                                              from where the human is
-    A_ii = a_self,  A_ik = sign * strength * exp(-dist_ik / decay)   (i != k)
+    risk_i  = max_j w_j risk_j                                  collision risk, in [0, 1]
+    u_i     = u0 + att_gain * risk_i                            attention (u0 < d / a_self: quiet)
+    b_i     = side_gain * clip(sum_j (w_j risk_j)^2 side_j, +-1)  evidence: go where there is room
+    h_i     = human_gain * r* * clip(tan eta_h,j*, +-proxy_max)  proxy of the riskiest human j*
+                                                                (paper sec. IV-B; off by default)
+    A_ii    = a_self,  A_ik = sign * strength * exp(-dist_ik / decay)   (i != k)
+    speed_i = risk.speed_factor(movers)                         the shared speed law
 
-Signs: positive z, eta, eta_h are counter-clockwise, i.e. "left", for robots and humans alike. A
-human veering to its own left (eta_h > 0) pushes the robot to its left: both swerve the same way.
+w_j = 1 for humans, robot_weight for robots. The square on the evidence keeps far, low-risk
+movers from nudging an opinion that sits near its ultrasensitive point (docs/design.md).
+
+Signs: positive z, eta, eta_h, side are counter-clockwise, i.e. "left", for robots and humans
+alike. A human veering to its own left (eta_h > 0) pushes the robot to its left: both swerve the
+same way. Another robot is a mover with the velocity it reports (its own speed and heading
+sensors, shared over the network the opinions travel on).
+
 Plain Python floats, as the observations are: with a few robots and humans, numpy's per-call
 overhead would cost more than the arithmetic (this runs at the control rate).
 """
@@ -22,44 +30,77 @@ import math
 from typing import NamedTuple
 
 from snod_mujoco.control.params import ControllerParams, NetworkParams
+from snod_mujoco.control.risk import mover_risk, speed_factor
 from snod_mujoco.world.sensing import Observations
 
 
 class OpinionInputs(NamedTuple):
-    """The inputs of eq. 6 for R robots over one control period (plain floats)."""
+    """The inputs of eq. (5) for R robots over one control period (plain floats)."""
 
     u: list[float]  # attention (R,)
     h: list[float]  # human opinion proxy inside the coupling sum (R,)
     b: list[float]  # evidence (R,)
     A: list[list[float]]  # adjacency (R x R), a_ii on the diagonal
+    speed: list[float]  # forward speed factor (R,), x cruise_speed (`risk.speed_factor`)
 
 
 def opinion_inputs(obs: Observations, p: ControllerParams, net: NetworkParams) -> OpinionInputs:
-    """Attention, proxy, evidence and adjacency of every robot from its observations."""
+    """Attention, proxy, evidence, adjacency and speed factor of every robot from its
+    observations."""
     n = len(obs.heading)
-    u, h, b = [p.u0] * n, [0.0] * n, [0.0] * n
-    if obs.human_position:
-        rho, eta, eta_h = obs.rho, obs.eta, obs.eta_h
-        cos, reach, power = math.cos, p.att_range, p.att_power
-        for i in range(n):
-            # Risk of each human (module docstring); the riskiest gets the robot's attention.
-            risks = [
-                max(cos(e), 0.0) / (1.0 + (x / reach) ** power)
-                for x, e in zip(rho[i], eta[i], strict=True)
-            ]
-            j = max(range(len(risks)), key=risks.__getitem__)  # first of equals
-            r = risks[j]
-            u[i] += p.att_gain * r
-            # The heading of a human not yet seen moving is unknown (NaN): no proxy then.
-            if r > 0.0 and not math.isnan(eta_h[i][j]):
-                proxy = min(max(math.tan(eta_h[i][j]), -p.proxy_max), p.proxy_max)
-                h[i] = p.human_gain * r * proxy
-            b[i] = -p.bearing_gain * r * math.sin(eta[i][j])
+    u, h, b, speed_f = [p.u0] * n, [0.0] * n, [0.0] * n, [1.0] * n
+    pos, heading, speed, radius = obs.position, obs.heading, obs.speed, obs.radius
+    goals = obs.goal
+    humans, h_vel, eta_h = obs.human_position, obs.human_velocity, obs.eta_h
+    # Sum of the radii of robot i and human j [m], from the sensed centre and surface distances.
+    r_sum = [
+        [rho - s for rho, s in zip(a, c, strict=True)]
+        for a, c in zip(obs.rho, obs.rho_surface, strict=True)
+    ]
+    args = (p.att_time, p.att_power, p.att_gap, p.side_shift)
+    robot_args = (p.att_time, p.att_power, p.robot_gap, p.side_shift)
+    v = [(sp * math.cos(th), sp * math.sin(th)) for sp, th in zip(speed, heading, strict=True)]
+    for i in range(n):
+        xi, yi = pos[i]
+        th, cruise = heading[i], p.cruise_speed
+        gx, gy = goals[i][0] - xi, goals[i][1] - yi
+        tg = math.atan2(gy, gx)
+        t_goal = math.hypot(gx, gy) / cruise  # [s] to the goal, where the robot will stop
+        worst, worst_j, evidence = 0.0, -1, 0.0
+        movers = []
+        for j, (x, y) in enumerate(humans):
+            vx, vy = h_vel[j]
+            m = mover_risk(x - xi, y - yi, vx, vy, r_sum[i][j], th, tg, cruise, *args, t_goal)
+            evidence += m.risk * m.risk * m.side
+            movers.append((x - xi, y - yi, vx, vy, r_sum[i][j]))
+            if m.risk > worst:
+                worst, worst_j = m.risk, j
+        riskiest_human = worst
+        if p.robot_weight > 0.0:
+            for k in range(n):
+                if k == i:
+                    continue
+                x, y = pos[k]
+                vx, vy = v[k]
+                r_ik = radius[i] + radius[k]
+                m = mover_risk(x - xi, y - yi, vx, vy, r_ik, th, tg, cruise, *robot_args, t_goal)
+                w = p.robot_weight * m.risk
+                evidence += w * w * m.side
+                movers.append((x - xi, y - yi, vx, vy, r_ik))
+                worst = max(worst, w)
+        if p.speed_horizon > 0.0:
+            speed_f[i] = speed_factor(movers, th, cruise, p.top_speed, p.speed_horizon)
+        u[i] += p.att_gain * worst
+        b[i] = p.side_gain * min(max(evidence, -1.0), 1.0)
+        # The heading of a human not yet seen moving is unknown (NaN): no proxy then.
+        if worst_j >= 0 and not math.isnan(eta_h[i][worst_j]):
+            proxy = min(max(math.tan(eta_h[i][worst_j]), -p.proxy_max), p.proxy_max)
+            h[i] = p.human_gain * riskiest_human * proxy
     if n == 1:
-        return OpinionInputs(u, h, b, [[p.a_self]])
+        return OpinionInputs(u, h, b, [[p.a_self]], speed_f)
     # a_ik = sign * strength * exp(-dist_ik / decay); robot_dist is NaN on the diagonal.
     c, k = net.sign_value * net.strength, -1.0 / net.decay
     A = [[c * math.exp(k * x) for x in row] for row in obs.robot_dist]
     for i in range(n):
         A[i][i] = p.a_self
-    return OpinionInputs(u, h, b, A)
+    return OpinionInputs(u, h, b, A, speed_f)

@@ -3,7 +3,7 @@
 Each control period, for R robots:
 1. inputs from the observations (`control.inputs`): attention u, human proxy h, evidence b,
    adjacency A;
-2. the opinions (z_i, u_s,i) integrate multi-agent S-NOD (paper eq. 6) over the period with
+2. the opinions (z_i, u_s,i) integrate multi-agent S-NOD (paper eq. (5)) over the period with
    `model.rk4_step`, inputs held (zero-order hold, as on a real robot), in steps of at most
    `ode_dt`; with `noise > 0` an Euler-Maruyama increment is added after the RK4 steps;
 3. spike onsets from the hysteresis detector;
@@ -72,7 +72,10 @@ class OpinionController:
             obs: observations of all robots at time t.
         """
         p, s, model = self.params, self.state, self.model
-        u, h, b, A = opinion_inputs(obs, p, self.network)
+        u, h, b, A, speed = opinion_inputs(obs, p, self.network)
+        for i, done in enumerate(s.reached):
+            if done:  # a parked robot has nothing to decide: basal attention, no evidence
+                u[i], h[i], b[i] = p.u0, 0.0, 0.0
         if model is not None:
             for _ in range(self._ode_steps):
                 s.z, s.us = rk4_step(s.z, s.us, self._ode_dt, model, A=A, u=u, b=b, h=h)
@@ -81,7 +84,7 @@ class OpinionController:
                 xi = s.rng.standard_normal(self.n).tolist()
                 s.z = [z + kick * x for z, x in zip(s.z, xi, strict=True)]
         spikes = s.detector.update(s.z)
-        v, omega = steer(s.z, obs.position, obs.heading, self._goals, s.reached, p)
+        v, omega = steer(s.z, speed, obs.position, obs.heading, self._goals, s.reached, p)
         Ku = model.Ku if model is not None else 0.0
         gain = [u[i] - s.us[i] + Ku * s.z[i] * s.z[i] for i in range(self.n)]
         # s.z and s.us are new lists every period (never changed in place); reached is.

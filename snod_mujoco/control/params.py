@@ -14,10 +14,10 @@ from snod_mujoco.model.params import SnodParams
 class ControllerParams:
     """Parameters of the opinion controllers (the README's parameter table says why each)."""
 
-    # Opinion dynamics (paper eq. 6): Fig. 6's d, a_self, Ku; Fig. 5's Kus and tau_us / tau_z.
+    # Opinion dynamics (paper eq. (5)): Fig. 6's d, a_self, Ku; Fig. 5's Kus and tau_us / tau_z.
     d: float = param(1.0, gt=0)  # damping
     a_self: float = param(1.0, gt=0)  # self-reinforcement a_ii; u0* = d / a_self
-    u0: float = param(0.8, ge=0)  # basal attention, below u0* so a lone robot never spikes
+    u0: float = param(0.7, ge=0)  # basal attention, below u0* so a lone robot never spikes
     Ku: float = param(2.3, ge=0)  # S-NOD positive-feedback gain on z^2
     Kus: float = param(6.0, ge=0)  # slow-regulator gain
     tau_z: float = param(0.15, gt=0)  # opinion time constant [s]
@@ -29,19 +29,31 @@ class ControllerParams:
     # Largest RK4 step of the opinions [s]. One step per 0.1 s control period stays within
     # 0.01 of z (5 mm of path) from a 0.01 s reference on the shipped scenarios.
     ode_dt: float = param(0.1, gt=0)
-    # Attention u = u0 + att_gain * risk.
-    att_gain: float = param(0.6, ge=0)
-    att_range: float = param(3.0, gt=0)  # distance at which the Hill factor is 1/2 [m]
-    att_power: float = param(4.0, gt=0)  # Hill exponent
-    # Inputs from the human.
-    human_gain: float = param(1.0, ge=0)  # weight of the proxy tan(eta_h)
+    # Attention u = u0 + att_gain * risk, risk from every mover's closest point of approach
+    # (control/risk.py): how soon, and how close, it would pass the robot on its heading.
+    att_gain: float = param(0.7, ge=0)
+    att_time: float = param(4.0, gt=0)  # time to the CPA at which the time factor is 1/2 [s]
+    att_power: float = param(4.0, gt=0, le=64)  # Hill exponent of the time factor
+    att_gap: float = param(0.5, gt=0)  # CPA gap at which the miss factor is 1/2 [m]
+    robot_weight: float = param(1.0, ge=0, le=1)  # other robots count as movers (0: ignored)
+    # A robot's att_gap: teammates drive in formation and park beside each other, closer than
+    # the room a human is given.
+    robot_gap: float = param(0.3, gt=0)  # [m]
+    # Inputs from the movers.
+    human_gain: float = param(0.0, ge=0)  # weight of the proxy tan(eta_h) of the riskiest human
     proxy_max: float = param(2.0, gt=0)  # bound on |tan(eta_h)|
-    bearing_gain: float = param(0.0, ge=0)  # evidence to pass away from the human's bearing
+    side_gain: float = param(2.0, ge=0)  # evidence b toward the side that buys clearance
+    side_shift: float = param(0.8, gt=0)  # lane shift the side is judged at [m]
     # Steering.
     cruise_speed: float = param(0.8, gt=0)  # [m/s]
-    k_theta: float = param(0.8, ge=0)  # heading regulation gain [1/s]
+    k_theta: float = param(1.4, ge=0)  # heading regulation gain [1/s]
     k_z: float = param(2.5, ge=0)  # opinion steering gain [rad/s]
     goal_tolerance: float = param(0.3, gt=0)  # stop when this close to the goal [m]
+    # Speed law (control/steering.py), the same for every controller: slow down with the risk,
+    # and near the goal with the heading error, so a robot cannot orbit its goal.
+    speed_horizon: float = param(5.0, ge=0)  # movers met within this time set the speed [s]
+    top_speed: float = param(1.2, gt=0)  # fastest forward speed the law may pick [m/s]
+    approach_radius: float = param(1.5, ge=0)  # slow down within this distance of the goal [m]
     # Decision spikes (docs/design.md).
     z_on: float = param(0.5, gt=0)
     z_off: float = param(0.25, gt=0)

@@ -1,9 +1,15 @@
-"""The steering law every controller shares: cruise to the goal, the opinion steers.
+"""The steering and speed law every controller shares: the opinion steers, risk slows.
 
-    omega_i = -k_theta wrap(theta_i - theta_goal,i) + k_z z_i,    v_i = cruise_speed
+    omega_i = -k_theta wrap(theta_i - theta_goal,i) + k_z z_i
+    v_i     = cruise_speed (1 - slow_gain risk_i) g_i
 
-The opinion term is positive feedback that overrides goal regulation (`k_z > k_theta pi / 2`). A
-robot within `goal_tolerance` of its goal stops, and stays stopped.
+The opinion term is positive feedback that overrides goal regulation (`k_z > k_theta pi / 2`);
+no other term steers away from movers. The speed falls with the collision risk (`control.risk`),
+which buys the opinion time to form, and lets a crossing human go first. Within
+`approach_radius` of the goal, g_i = max(dist / approach_radius, 1/4) max(cos(heading error), 0):
+the robot slows down and turns on the spot toward a goal beside or behind it, where a constant
+speed would circle it (0.8 m/s at a yaw rate of k_theta pi / 2 orbits 0.64 m from the goal).
+A robot within `goal_tolerance` of its goal stops, and stays stopped.
 """
 
 from __future__ import annotations
@@ -13,9 +19,12 @@ import math
 from snod_mujoco.control.params import ControllerParams
 from snod_mujoco.geometry import wrap_angle
 
+APPROACH_FLOOR = 0.25  # least speed factor of the goal approach, so a robot still arrives
+
 
 def steer(
     z: list[float],
+    speed_factor: list[float],
     position: list[list[float]],
     heading: list[float],
     goals: list[list[float]],
@@ -25,16 +34,22 @@ def steer(
     """Forward speeds v [m/s] and yaw rates omega [rad/s] of R robots; updates `reached`.
 
     Args:
-        z: opinions (R,); position: (R, 2) [m]; heading: (R,) [rad]; goals: (R, 2) [m].
+        z: opinions (R,); risk: collision risk in [0, 1] (R,); position: (R, 2) [m];
+        heading: (R,) [rad]; goals: (R, 2) [m].
         reached: goal-reached flags (R,), set here once a robot is within goal_tolerance.
     """
     n = len(z)
     v, omega = [0.0] * n, [0.0] * n
     for i in range(n):
         dx, dy = goals[i][0] - position[i][0], goals[i][1] - position[i][1]
-        reached[i] = reached[i] or math.hypot(dx, dy) < p.goal_tolerance
-        if not reached[i]:
-            v[i] = p.cruise_speed
-            theta_goal = math.atan2(dy, dx)
-            omega[i] = p.k_z * z[i] - p.k_theta * wrap_angle(heading[i] - theta_goal)
+        dist = math.hypot(dx, dy)
+        reached[i] = reached[i] or dist < p.goal_tolerance
+        if reached[i]:
+            continue
+        error = wrap_angle(heading[i] - math.atan2(dy, dx))
+        omega[i] = p.k_z * z[i] - p.k_theta * error
+        speed = p.cruise_speed * speed_factor[i]
+        if dist < p.approach_radius:
+            speed *= max(dist / p.approach_radius, APPROACH_FLOOR) * max(math.cos(error), 0.0)
+        v[i] = speed
     return v, omega

@@ -29,8 +29,8 @@ class SocialInputs(NamedTuple):
             positions, like the robots' positions: one physics step before each period end).
         radius_sums: r_robot + r_human per pair (R, M) [m].
         u: attention of every period (K, R); risk_attention: the attention at which a human
-            counts as a risk (`u0 + att_gain / (1 + 2^att_power)`: a human straight ahead
-            within twice the attention range), None when attention carries no risk.
+            counts as a risk (the decision point u* = d / a_self, where an opinion can form),
+            None when the attention cannot reach it.
         min_gap, min_contact, intimate_steps, personal_steps: per robot (R,), the contact
             monitor's per-step proximity (`world.contacts.Proximity`).
     """
@@ -200,6 +200,7 @@ def robot_metrics(
     path = np.cumsum(lengths, axis=0)[-1] if len(lengths) else np.zeros(n)
     clearance = np.asarray(clearance, dtype=float).reshape(-1, n)
     closest = clearance.min(axis=0) if len(clearance) else np.full(n, math.inf)
+    closest_k = clearance.argmin(axis=0) if len(clearance) else np.zeros(n, dtype=int)
     spikes = np.asarray(spikes).reshape(-1, n)
     reached = np.asarray(reached, dtype=bool).reshape(-1, n)
     counts = [dict.fromkeys(COLLISION_KINDS, 0) for _ in range(n)]
@@ -218,6 +219,10 @@ def robot_metrics(
                 "time_to_goal": float(t[arrived[0]]) if len(arrived) else None,
                 "path_length": float(path[i]),
                 "min_clearance_human": _finite(float(closest[i])),
+                # When the smallest clearance is first reached (None without humans) [s].
+                "min_clearance_time": (
+                    float(t[closest_k[i]]) if math.isfinite(closest[i]) else None
+                ),
                 "collisions": counts[i],
                 "spikes": {
                     "up": directions.count(1),

@@ -74,10 +74,11 @@ class MetricsObserver:
             )[:, scene.human_geom_ids, :2],
             radius_sums=episode.contacts.radius_sums,
             u=np.fromiter(itertools.chain.from_iterable(self._u), float).reshape(-1, n),
-            # A human straight ahead within twice the attention range (risk 1 / (1 + 2^p)).
+            # At risk once the attention reaches the decision point u* = d / a_self, where an
+            # opinion can form (control.risk: the mover's risk is then (u* - u0) / att_gain).
             risk_attention=(
-                params.u0 + params.att_gain / (1.0 + 2.0**params.att_power)
-                if params.att_gain > 0
+                params.d / params.a_self
+                if params.u0 + params.att_gain > params.d / params.a_self
                 else None
             ),
             min_gap=prox.min_gap,

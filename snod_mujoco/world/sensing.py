@@ -65,6 +65,7 @@ class Observations(NamedTuple):
         robot_rel: [R][R] (x, y) of robot k in robot i's frame [m]; (NaN, NaN) for k = i.
         robot_dist: [R][R] centre-to-centre distances [m]; NaN for k = i.
         robot_bearing: [R][R] bearing of robot k in robot i's frame [rad]; NaN for k = i.
+        radius: [R] own footprint radius [m] (known from the robot description, not sensed).
     """
 
     time: float
@@ -85,6 +86,7 @@ class Observations(NamedTuple):
     robot_rel: list[list[Pair]]
     robot_dist: list[list[float]]
     robot_bearing: list[list[float]]
+    radius: list[float]
 
     def robot(self, i: int) -> types.SimpleNamespace:
         """Robot i's view: element i of every per-robot field; the shared fields (time and
@@ -124,6 +126,7 @@ class Sensing:
         self._goals = scene.goals.tolist()
         # Sum of radii of robot i and human j [m].
         self._r_sum = (scene.robot_radius[:, None] + scene.human_radius[None, :]).tolist()
+        self._radius = scene.robot_radius.tolist()
         self._min_speed = float(min_speed)
         self._data = scene.data
         self._sd = scene.data.sensordata
@@ -233,4 +236,5 @@ class Sensing:
             rel_r,  # robot_rel
             dist_r,  # robot_dist
             bearing_r,  # robot_bearing
+            self._radius,  # radius
         )

@@ -1,4 +1,4 @@
-"""S-NOD: opinions with the slow regulator u_s (paper eq. 6), the project's controller."""
+"""S-NOD: opinions with the slow regulator u_s (paper eq. (5)), the project's controller."""
 
 from __future__ import annotations
 

@@ -1,0 +1,104 @@
+"""The geometry behind attention, side evidence and the speed law (snod_mujoco/control/risk.py),
+checked on encounters whose answer is known from the geometry alone."""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+
+from snod_mujoco.control import ControllerParams
+from snod_mujoco.control.risk import GAP_CAP, cpa, mover_risk, speed_factor
+
+P = ControllerParams()
+R = 0.45  # robot 0.2 m + human 0.25 m [m]
+HILL = (P.att_time, P.att_power, P.att_gap, P.side_shift)
+
+
+def risk(rx, ry, vx, vy, heading=0.0, goal_heading=0.0, t_goal=math.inf):
+    """A mover at (rx, ry) [m] moving (vx, vy) [m/s], for a robot at the origin at cruise."""
+    return mover_risk(rx, ry, vx, vy, R, heading, goal_heading, P.cruise_speed, *HILL, t_goal)
+
+
+def test_cpa_of_a_mover_walking_straight_at_the_robot() -> None:
+    t, gap = cpa(10.0, 0.0, -2.0, 0.0, R)
+    assert t == pytest.approx(5.0) and gap == pytest.approx(-R)
+    t, gap = cpa(10.0, 1.0, -2.0, 0.0, R)  # a parallel line 1 m to the left
+    assert t == pytest.approx(5.0) and gap == pytest.approx(1.0 - R)
+    t, gap = cpa(-3.0, 0.0, -1.0, 0.0, R)  # behind and moving away
+    assert math.isinf(t) and gap == pytest.approx(3.0 - R)
+    t, gap = cpa(10.0, 1.0, -2.0, 0.0, R, t_max=2.0)  # the robot stops after 2 s
+    assert t == 2.0 and gap == pytest.approx(math.hypot(6.0, 1.0) - R)
+
+
+def test_a_head_on_human_is_a_risk_with_no_side_to_prefer() -> None:
+    m = risk(4.0, 0.0, -1.0, 0.0)
+    assert m.risk > 0.8 and m.side == 0.0  # the pitchfork must break the tie
+
+
+def test_the_side_is_away_from_an_offset_oncoming_human() -> None:
+    left, right = risk(4.0, 0.2, -1.0, 0.0), risk(4.0, -0.2, -1.0, 0.0)
+    assert left.side < 0.0 < right.side  # pass on the side away from the human's line
+    assert left.side == pytest.approx(-right.side)
+
+
+def test_a_crossing_human_is_passed_behind_if_early_and_in_front_if_late() -> None:
+    # From the left, walking right at 1 m/s across the robot's path 3 m ahead, which the robot
+    # reaches in 3.75 s: the human gets there at 3.0 s (early), 3.75 s or 4.5 s (late).
+    early, timed, late = (risk(3.0, y, 0.0, -1.0) for y in (3.0, 3.75, 4.5))
+    assert min(early.risk, timed.risk, late.risk) > 0.4
+    assert early.side > 0.0  # left: behind it, where it came from
+    assert timed.side == pytest.approx(0.0, abs=1e-12)  # either way: the opinion decides
+    assert late.side < 0.0  # right: ahead of it, away from where it comes from
+    assert risk(3.0, -3.0, 0.0, 1.0).side == pytest.approx(-early.side)  # mirrored
+
+
+def test_movers_that_pass_wide_or_walk_away_carry_no_risk() -> None:
+    assert risk(3.0, 2.0, 0.8, 0.0).risk == 0.0  # beside, walking the robot's way and speed
+    assert risk(-2.0, 0.0, -1.0, 0.0).risk == 0.0  # behind, walking away
+    wide = risk(6.0, 2.0, -1.0, 0.0)  # passes 2 m to the side
+    assert wide.risk < 0.01
+
+
+def test_a_turn_into_the_path_raises_the_risk_at_once() -> None:
+    before = risk(3.0, 1.0, -1.0, 0.0)  # walking past 1 m to the left
+    after = risk(3.0, 1.0, -1.0 * math.cos(0.5), -math.sin(0.5))  # turned 29 deg toward it
+    assert after.risk > 2 * before.risk and after.risk > 0.9
+
+
+def test_a_teammate_beyond_the_goal_is_no_threat() -> None:
+    # A parked robot 1 m past the goal, which the robot reaches in 2.5 s.
+    hill = (P.att_time, P.att_power, P.robot_gap, P.side_shift)
+    parked = mover_risk(3.0, 0.0, 0.0, 0.0, 0.4, 0.0, 0.0, P.cruise_speed, *hill, 2.5)
+    assert parked.risk < 0.1
+    unbounded = mover_risk(3.0, 0.0, 0.0, 0.0, 0.4, 0.0, 0.0, P.cruise_speed, *hill)
+    assert unbounded.risk > 0.5
+
+
+def speed(*movers, heading=0.0):
+    return speed_factor(list(movers), heading, P.cruise_speed, P.top_speed, P.speed_horizon)
+
+
+def test_the_speed_law_yields_to_a_crossing_human() -> None:
+    # Crossing from the left at 1 m/s, timed to meet the robot 3 m ahead.
+    assert speed((3.0, 3.75, 0.0, -1.0, R)) < 1.0
+    assert speed() == 1.0  # nobody around
+
+
+def test_the_speed_law_speeds_up_away_from_a_human_closing_from_behind_the_side() -> None:
+    # Coming at the robot's flank from behind-left: going faster gets out of its way.
+    assert speed((-1.5, 1.5, 1.0, -1.0, R)) > 1.0
+
+
+def test_the_speed_law_leaves_standing_and_same_way_movers_to_steering() -> None:
+    assert speed((3.0, 0.0, 0.0, 0.0, R)) == 1.0  # a standing human on the path
+    assert speed((3.0, 0.0, 0.4, 0.0, R)) == 1.0  # a slower human walking the robot's way
+    assert speed((3.0, 0.0, -1.0, 0.0, R)) == 1.0  # head-on: waiting does not help
+
+
+def test_gap_cap_bounds_the_side_evidence() -> None:
+    for y in (-3.0, -0.5, 0.0, 0.5, 3.0):
+        for vy in (-1.0, 0.0, 1.0):
+            m = risk(4.0, y, -0.5, vy)
+            assert -1.0 <= m.side <= 1.0 and 0.0 <= m.risk <= 1.0
+    assert P.att_gap < GAP_CAP
