@@ -43,13 +43,24 @@ from snod_mujoco.scenario import Scenario, load_scenario, parse_scenario, scenar
 
 ROOT = Path(__file__).resolve().parent.parent
 CAMPAIGNS = ROOT / "scenarios" / "campaigns"
-FAMILY_NAMES = ("sharp_turn", "head_on", "crossing", "double_turn", "late_turn", "crowd")
+FAMILY_NAMES = (
+    "sharp_turn", "head_on", "crossing", "double_turn", "late_turn", "crowd", "cut_in",
+    "fast_head_on",
+)  # fmt: skip
 CRUISE = 0.8  # [m/s]: the default cruise_speed the families time their geometry with
 BOX = 18.0  # [m]
 EPS = 1e-9
 NOD = [("nod_Ku0.4", 0.4), ("nod_Ku0.6", 0.6), ("nod_Ku1.2", 1.2), ("nod_Ku2.3", 2.3)]
 VARIANTS = [("snod", "snod", {}), ("goal", "goal", {})]
 VARIANTS += [(name, "nod", {"nod_Ku": ku}) for name, ku in NOD]
+PEERS_AND_ABLATIONS = [
+    ("navground_hl", "navground_hl", {}),
+    ("navground_orca", "navground_orca", {}),
+    ("snod_no_side", "snod", {"side_gain": 0.0}),
+    ("snod_no_speed", "snod", {"speed_horizon": 0.0}),
+    ("snod_no_robots", "snod", {"robot_weight": 0.0}),
+    ("snod_no_approach", "snod", {"approach_radius": 0.0}),
+]
 
 
 @pytest.fixture(scope="module")
@@ -89,6 +100,7 @@ def test_every_shipped_campaign_loads_and_expands_its_variants(name: str) -> Non
     expected = list(VARIANTS)
     if name == "sharp_turn":
         expected += [("snod_Kus6", "snod", {"Kus": 6.0}), ("snod_Kus16", "snod", {"Kus": 16.0})]
+    expected += PEERS_AND_ABLATIONS
     got = [(v.name, v.controller, v.params) for v in campaign.variants]
     assert got == expected
     assert load_campaign(name) == campaign  # a shipped campaign by name
@@ -194,6 +206,31 @@ def test_head_on_walks_straight_at_the_robot(drawn) -> None:
         assert 8.0 <= a[0] <= 14.0 and b[1] == a[1] and b[0] < a[0]
         offsets.append(a[1])
     assert min(offsets) < -0.5 and max(offsets) > 0.5 and max(map(abs, offsets)) <= 0.6
+
+
+def test_cut_in_drifts_one_way_then_turns_across_into_the_other(drawn) -> None:
+    sides = set()
+    for s in drawn["cut_in"][1]:
+        (a, corner, t_turn), (_, end, _) = _segments(s.scenario.humans[0])
+        first, second = corner - a, end - corner
+        left = s.params["side"] == "left"
+        assert first[0] < 0 and (first[1] > 0) == left  # oncoming, drifting toward `side`
+        drift = abs(math.atan2(first[1], -first[0]))
+        assert math.radians(5) - EPS <= drift <= math.radians(20) + EPS
+        assert 2.0 - EPS <= _ahead(corner[0], t_turn) <= 6.0 + EPS
+        assert (second[1] < 0) == left  # the turn goes the other way, across the path
+        assert math.radians(40) - EPS <= abs(math.atan2(second[1], -second[0]))
+        assert abs(math.atan2(second[1], -second[0])) <= math.radians(80) + EPS
+        sides.add(s.params["side"])
+    assert sides == {"left", "right"}
+
+
+def test_fast_head_on_walks_fast_within_8_cm_of_the_robots_path(drawn) -> None:
+    for s in drawn["fast_head_on"][1]:
+        human = s.scenario.humans[0]
+        ((a, b, _),) = _segments(human)
+        assert b[1] == a[1] and b[0] < a[0] and abs(a[1]) <= 0.08
+        assert 1.1 <= human.speeds[0] <= 1.8
 
 
 def test_crossing_meets_the_robot_at_60_to_120_degrees_within_1_5_s(drawn) -> None:

@@ -271,6 +271,48 @@ def late_turn(d: Draws) -> Document:
     return _one_robot([_human(d, (x0, y), [corner], math.pi + sign * angle, speed)])
 
 
+@family(
+    "cut_in",
+    "an oncoming human drifts to one side, so the robot commits to the other, then turns sharply "
+    "across its path into the side it chose when 2-6 m ahead (paper Fig. 1)",
+    speed=_SPEED,
+    offset=_u(-0.3, 0.3, "m", "y of the human's start", ge=-3.0, le=3.0),
+    start_distance=_START,
+    drift=_u(
+        _deg(5),
+        _deg(20),
+        "rad",
+        "the angle of the first leg off the robot's path",
+        ge=0.0,
+        lt=_deg(80),
+    ),
+    turn_distance=_u(2.0, 6.0, "m", "how far ahead of the robot the human turns", ge=0.5, le=8.0),
+    turn_angle=_u(
+        _deg(40), _deg(80), "rad", "how far across the robot's path it turns", gt=0.0, lt=_deg(90)
+    ),
+    side=_side("the way of the drift (left: toward +y); the turn goes the other way"),
+)
+def cut_in(d: Draws) -> Document:
+    speed, offset, x0 = d("speed"), d("offset"), d("start_distance")
+    drift, ahead, angle, sign = d("drift"), d("turn_distance"), d("turn_angle"), _sign(d("side"))
+    heading = math.pi - sign * drift  # drifting toward the robot's `side`
+    t = _turn_time(d, x0, speed * math.cos(drift), ahead)
+    corner = (x0 + speed * t * math.cos(heading), offset + speed * t * math.sin(heading))
+    return _one_robot([_human(d, (x0, offset), [corner], math.pi + sign * angle, speed)])
+
+
+@family(
+    "fast_head_on",
+    "a fast human walks straight at the robot, almost exactly on its path",
+    speed=_u(1.1, 1.8, "m/s", "the human's walking speed", gt=0.05, le=2.5),
+    offset=_u(-0.08, 0.08, "m", "y of the human's line", ge=-3.0, le=3.0),
+    start_distance=_u(8.0, 14.0, "m", "x of the human's start", ge=2.0, le=17.0),
+)
+def fast_head_on(d: Draws) -> Document:
+    speed, offset, x0 = d("speed"), d("offset"), d("start_distance")
+    return _one_robot([_human(d, (x0, offset), [], math.pi, speed)])
+
+
 def _count(values: tuple[int, ...], lo: int, hi: int, doc: str) -> FamilyParam:
     return FamilyParam(Choice(values), Domain("int", ge=lo, le=hi), "", doc)
 
