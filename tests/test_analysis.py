@@ -1,12 +1,16 @@
 """Tests of snod_mujoco.model.analysis against the paper's Lemma 1, Prop. 1, Prop. 2 and
-Fig. 4, each checked numerically through the model's own right-hand side (model.snod_rhs)."""
+Fig. 4, each checked numerically through the model's own right-hand side (model.snod_rhs);
+of model.cycles (Fig. 4's limit cycles and homoclinic loops) against independent integration;
+and of the Fig. 5 experiment's claims (loop-free network, (anti-)synchronized spiking)."""
 
 from __future__ import annotations
+
+import itertools
 
 import numpy as np
 import pytest
 
-from snod_mujoco.model import FIG3, FIG4, SnodParams, simulate, snod_rhs
+from snod_mujoco.model import FIG3, FIG4, FIG5, SnodParams, simulate, snod_rhs
 from snod_mujoco.model.analysis import (
     bifurcation_branches,
     classify_pitchfork,
@@ -19,6 +23,8 @@ from snod_mujoco.model.analysis import (
     snod_jacobian,
     z_nullcline,
 )
+from snod_mujoco.model.cycles import fig4_cycles, limit_cycle
+from snod_mujoco.model.paper import fig5_adjacency, fig5_trajectories
 
 DA = [(1.0, 2.0), (1.0, 1.0), (0.5, 1.5), (2.0, 0.7)]  # (d, a) pairs
 
@@ -192,3 +198,173 @@ def test_z_nullcline_points_have_zero_z_rate():
     for br in z_nullcline(0.7, p.snod, a=p.a, b=0.1):
         dz, _ = snod_rhs(br.z, br.u0, p.snod, A=p.a, u=0.7, b=0.1)
         assert np.abs(dz).max() < 1e-12
+
+
+# --------------------------------------------------------------------------- Fig. 4 cycles
+U_STAR = FIG4.d / FIG4.a
+
+
+def _rk4_return(cycle, u0, b, dt=0.01):
+    """The project's fixed-step RK4 (`simulate`, an independent integrator) from the cycle's
+    start for 1.2 periods: (time, us) of its next upward crossing of the section, by linear
+    interpolation between steps (error O(dt^2 z'') ~ 1e-6 s)."""
+    p = FIG4
+    n = int(np.ceil(1.2 * cycle.period / dt))
+    tr = simulate(n * dt, dt, p.snod, z0=cycle.z[0], us0=cycle.us[0], A=p.a, u=u0, b=b)
+    z, us, t = cycle.side * tr.z[0, :, 0], tr.us[0, :, 0], tr.t
+    i = np.flatnonzero((z[:-1] < 0.5) & (z[1:] >= 0.5) & (t[:-1] > 0.5 * cycle.period))[0]
+    f = (0.5 - z[i]) / (z[i + 1] - z[i])
+    return t[i] + f * dt, us[i] + f * (us[i + 1] - us[i])
+
+
+def test_fig4_limit_cycles_exist_with_their_periods_and_close():
+    """(c): two limit cycles, mirror images (z -> -z), period 101.04 s; (d): one, 24.42 s,
+    shorter (the paper: informative inputs spike faster). Each starts on its section, its
+    returns have settled, and integrated once more it comes back to its start."""
+    cycles = fig4_cycles()
+    assert sorted(cycles) == [1, 2, 3]  # (a) has none
+    up, down = cycles[2]
+    (d,) = cycles[3]
+    assert (up.side, down.side, d.side) == (1, -1, 1)
+    assert up.period == pytest.approx(101.04, abs=0.01)
+    assert d.period == pytest.approx(24.42, abs=0.01)
+    np.testing.assert_allclose(down.z, -up.z, atol=1e-9)
+    np.testing.assert_allclose(down.us, up.us, atol=1e-9)
+    for c in (up, down, d):
+        assert c.side * c.z[0] == 0.5 and c.side * (c.z[1] - c.z[0]) > 0  # rising edge
+        assert abs(c.returns[-1] - c.returns[-2]) < 1e-7 * c.period
+        assert c.closure < 1e-8  # measured 5e-11 (c), 2e-11 (d)
+        assert (c.side * c.z).max() > 0.97  # a full spike: |z| up to ~0.98
+        assert np.all(c.side * c.z > 0)  # (c): z never crosses 0 (z = 0 is invariant at b = 0)
+
+
+@pytest.mark.parametrize("k, side", [(2, 1), (3, 1)])
+def test_fig4_cycle_periods_agree_with_finer_and_independent_integration(k, side):
+    """The period against DOP853 at rtol 1e-12 (finer: measured 5e-11 relative) and against
+    the project's RK4 at dt = 0.01 s (measured 2e-8 (c), 1.2e-7 (d) relative; us at the
+    return 5e-7 from the start). Tolerances: 1e-8 and 1e-5, far inside the 1% asked for."""
+    p = FIG4
+    u0, b = p.panels[k]
+    c = next(c for c in fig4_cycles()[k] if c.side == side)
+    fine = limit_cycle(p.snod, u0=u0, a=p.a, b=b, side=side, rtol=1e-12)
+    assert fine.period == pytest.approx(c.period, rel=1e-8)
+    t_back, us_back = _rk4_return(c, u0, b)
+    assert t_back == pytest.approx(c.period, rel=1e-5)
+    assert us_back == pytest.approx(c.us[0], abs=1e-5)  # closed in the other integrator too
+
+
+def test_fig4_cycles_attract_and_are_the_only_ones_drawn():
+    """Stable: from a far start (z, us) = (0.3, 1.0) the same cycle. (d) unique: no downward
+    spike ever comes (b > 0). (a) and u0 = u0*: no cycle (a stable state; an infinite period)."""
+    p = FIG4
+    (d,) = fig4_cycles()[3]
+    far = limit_cycle(p.snod, u0=0.7, a=p.a, b=0.1, z0=0.3, us0=1.0)
+    assert far.period == pytest.approx(d.period, rel=1e-9)
+    assert far.us[0] == pytest.approx(d.us[0], abs=1e-9)
+    with pytest.raises(RuntimeError, match="no crossing within 100 s"):
+        limit_cycle(p.snod, u0=0.7, a=p.a, b=0.1, side=-1, t_max=100.0)
+    for u0, z0 in ((0.1, 0.01), (U_STAR, 0.1)):  # at u0*: one spike, then z ~ 1e-16 for good
+        with pytest.raises(RuntimeError, match="no crossing"):
+            limit_cycle(p.snod, u0=u0, a=p.a, z0=z0)
+
+
+def _densified(us, z, step=0.002):
+    """Points along the polyline (us, z) no more than `step` apart."""
+    pts, out = np.c_[us, z], [np.c_[us[:1], z[:1]]]
+    for a, s in zip(pts[:-1], np.diff(pts, axis=0), strict=True):
+        m = max(1, int(np.ceil(np.hypot(*s) / step)))
+        out.append(a + s * (np.arange(1, m + 1) / m)[:, None])
+    return np.vstack(out)
+
+
+def test_fig4b_homoclinic_loop_leaves_along_z_and_returns_along_us():
+    """At u0 = u0*, b = 0 the neutral state is a saddle-node with eigenvalues 0 (along z) and
+    -1/tau_us (along us). The loop of (b) leaves it along z (us stays < 3e-4 while |z| < 0.1),
+    spikes, and comes back within eps along z = 0 (z there ~1e-15); mirror loop for side -1."""
+    p = FIG4
+    (sn,) = [e for e in snod_equilibria(p.snod, u0=U_STAR, a=p.a) if e.z == 0.0]
+    assert sn.kind == "saddle-node"
+    np.testing.assert_allclose(sn.jacobian, [[-1.0 / p.tau_us, 0.0], [0.0, 0.0]], atol=1e-15)
+    up, down = fig4_cycles()[1]
+    assert (up.side, down.side, up.u0) == (1, -1, U_STAR)
+    np.testing.assert_allclose(down.z, -up.z, atol=1e-9)
+    peak = int(np.argmax(up.z))
+    assert up.z[peak] > 0.97 and up.us.max() > 1.5
+    leaving = np.abs(up.z[:peak]) < 0.1
+    assert leaving.sum() >= 5 and up.us[:peak][leaving].max() < 3e-4
+    assert np.hypot(up.us[-1], up.z[-1]) == pytest.approx(up.eps, rel=1e-6)
+    assert 0 < up.z[-1] < 1e-12  # back along z = 0, the stable direction
+    assert up.excursion_time > 1000.0  # most of it leaving the non-hyperbolic point
+
+
+def test_limit_cycles_approach_the_homoclinic_loop_as_u0_decreases_to_u0_star():
+    """For u0 = u0* + delta the (c)-type cycle has a period ~ 17 / delta s (measured delta * T
+    = 20.2, 18.4, 17.5 for delta = 0.2, 0.1, 0.05: it diverges), and its farthest point from
+    the loop of (b) is ~delta away (measured 1.01 .. 1.04 delta)."""
+    p = FIG4
+    loop = fig4_cycles()[1][0]
+    ref = np.vstack([_densified(loop.us, loop.z), [[0.0, 0.0]]])  # closed at the saddle
+    periods, gaps = [], []
+    for delta in (0.2, 0.1, 0.05):
+        c = limit_cycle(p.snod, u0=U_STAR + delta, a=p.a, n=801)
+        periods.append(c.period)
+        pts = np.c_[c.us, c.z]
+        gap = np.sqrt(((pts[:, None, :] - ref[None, ::2, :]) ** 2).sum(-1)).min(axis=1).max()
+        gaps.append(gap)
+        assert 15.0 < delta * c.period < 21.0
+        assert gap < 1.2 * delta
+    assert periods[0] < periods[1] < periods[2] and gaps[0] > gaps[1] > gaps[2]
+
+
+# --------------------------------------------------------------------------- Fig. 5
+@pytest.fixture(scope="module")
+def fig5_spikes():
+    """Spikes (SpikeDetector, z_on = 0.5) of Fig. 5's runs: [agreement, disagreement] x agent."""
+    return fig5_trajectories().spikes()
+
+
+def _near(t, times, lo, hi):
+    """Some s in times with lo <= t - s <= hi [s]."""
+    return any(lo <= t - s <= hi for s in times)
+
+
+def test_fig5_network_is_loop_free():
+    """a_21 = a_31 = a_32 = +-0.1, nothing else off the diagonal: the off-diagonal part is
+    nilpotent (no directed cycle), and agent 1 hears nobody."""
+    for sign in (1.0, -1.0):
+        A = fig5_adjacency(sign)
+        off = A - np.diag(np.diag(A))
+        np.testing.assert_array_equal(np.diag(A), [FIG5.a_self] * 3)
+        np.testing.assert_array_equal(off[np.tril_indices(3, -1)], [sign * FIG5.a_other] * 3)
+        assert not np.linalg.matrix_power(off, 3).any() and not off[0].any()
+
+
+def test_fig5_agent1_spikes_repeatedly_over_its_input_window(fig5_spikes):
+    for run in fig5_spikes:  # agent 1 hears nobody: the same in both networks
+        s1 = run[0]
+        assert s1.up >= 4 and s1.down == 0
+        assert all(FIG5.t_on < t < FIG5.t_off for t in s1.times)
+        assert np.all(np.diff(s1.times) > 3.0)  # distinct spikes, not a stuck opinion
+
+
+def test_fig5_agreement_agents_2_and_3_spike_in_sync_with_agent_1(fig5_spikes):
+    """a_ik = +0.1: agents 2 and 3 spike up only, together (within 1.5 s; measured <= 0.9 s),
+    each spike shortly after one of agent 1's (within 2.5 s)."""
+    s1, s2, s3 = fig5_spikes[0]
+    assert s2.total == s3.total >= 2 and s2.down == s3.down == 0
+    for a, b in zip(s2.times, s3.times, strict=True):
+        assert abs(a - b) <= 1.5
+    for t in (*s2.times, *s3.times):
+        assert _near(t, s1.times, 0.0, 2.5)  # shortly after a spike of agent 1
+
+
+def test_fig5_disagreement_agents_2_and_3_spike_in_anti_sync(fig5_spikes):
+    """a_ik = -0.1: agents 2 and 3 spike down only (against agent 1; agent 3 takes agent 2's
+    side, as the paper's Fig. 6 discussion says), never together, taking turns: 2, 3, 2, ..."""
+    s1, s2, s3 = fig5_spikes[1]
+    assert s2.up == s3.up == 0 and s2.down >= 2 and s3.down >= 2
+    assert not any(_near(t, s2.times, -3.0, 3.0) for t in s3.times)
+    order = [who for _, who in sorted([(t, 2) for t in s2.times] + [(t, 3) for t in s3.times])]
+    assert all(a != b for a, b in itertools.pairwise(order)) and order[0] == 2
+    for t in (*s2.times, *s3.times):  # in the excursion of one of agent 1's spikes
+        assert _near(t, s1.times, -0.5, 2.5)

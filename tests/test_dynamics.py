@@ -93,7 +93,7 @@ def test_rk4_multi_agent_piecewise_input_matches_solve_ivp():
             return np.r_[dz, dus]
 
         x = solve_ivp(f, [t0, t1], x, method="DOP853", rtol=1e-11, atol=1e-13).y[:, -1]
-    # One spike per agent in 60 s; measured 1e-14 at the end, well inside 1e-7.
+    # Spikes of every agent over 60 s; measured 1e-14 at the end, well inside 1e-7.
     np.testing.assert_allclose(tr.z[0, -1], x[:3], atol=1e-7)
     np.testing.assert_allclose(tr.us[0, -1], x[3:], atol=1e-7)
 

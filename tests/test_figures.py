@@ -1,5 +1,7 @@
 """`snod figures` writes the paper's Figs. 1-6 as real, non-blank PNG files; Figs. 1 and 6
-draw what their MuJoCo runs did (checked against the runs, not against expected behaviour)."""
+draw what their MuJoCo runs did (checked against the runs, not against expected behaviour);
+Figs. 2-5 draw what the analysis computed (branches, folds, cycles, spikes, the network), inside
+their axes, with the legends off the curves (checked on what matplotlib holds after drawing)."""
 
 from __future__ import annotations
 
@@ -17,6 +19,10 @@ from snod_mujoco.encounter_figures import EncounterFigure, fig1, fig6
 from snod_mujoco.encounters import EncounterRun, encounter_run
 from snod_mujoco.errors import InputError
 from snod_mujoco.events import CollisionEvent
+from snod_mujoco.figures import CYCLE_COLOUR, FIG2_KU, AnalysisFigure, fig2, fig3, fig4, fig5
+from snod_mujoco.model import FIG3, FIG4, FIG5, SnodParams
+from snod_mujoco.model import analysis as an
+from snod_mujoco.model.paper import fig5_adjacency
 from snod_mujoco.scenario import load_scenario
 from snod_mujoco.sim import run
 
@@ -224,3 +230,125 @@ def test_collisions_are_marked_on_both_panels(drawn, tmp_path):
     np.testing.assert_array_equal(fig.panels["a"]["collisions/0/robot0"], [[1.0, -2.0]])
     np.testing.assert_array_equal(fig.panels["b"]["collisions/0/robot0"], [[nod.t[k], nod.z[k, 0]]])
     assert "collisions/1/robot0" not in fig.panels["a"]
+
+
+# --------------------------------------------------------------------------- Figs. 2-5
+@pytest.fixture(scope="module")
+def analysis_figs(tmp_path_factory) -> dict[str, AnalysisFigure]:
+    """Figs. 2-5 drawn once (about 5 s; Fig. 4's cycles are cached if already computed)."""
+    out = tmp_path_factory.mktemp("analysis")
+    return {f.__name__: f(out / f"{f.__name__}.png") for f in (fig2, fig3, fig4, fig5)}
+
+
+def _inside(panel, xy):
+    """Every point of xy (n, 2) within the panel's axis limits."""
+    (x0, x1), (y0, y1) = sorted(panel.xlim), sorted(panel.ylim)
+    return bool(np.all((xy[:, 0] >= x0) & (xy[:, 0] <= x1) & (xy[:, 1] >= y0) & (xy[:, 1] <= y1)))
+
+
+def _in_box(box, xy):
+    """How many points of xy (n, 2) lie in the box (x0, y0, x1, y1)."""
+    x0, y0, x1, y1 = box
+    return int(np.sum((xy[:, 0] >= x0) & (xy[:, 0] <= x1) & (xy[:, 1] >= y0) & (xy[:, 1] <= y1)))
+
+
+def test_fig2_draws_each_ku_with_its_folds_and_a_legend_entry_per_vertical(analysis_figs):
+    a, b = analysis_figs["fig2"].panels["a"], analysis_figs["fig2"].panels["b"]
+    for k, Ku in enumerate(FIG2_KU):
+        nod = SnodParams(d=1.0, Ku=Ku, Kus=0.0)
+        sub = an.classify_pitchfork(nod, a=1.0) == "subcritical"
+        pieces = [g for g in a.data if g.startswith(f"branch/{k}/")]
+        assert sum(g.endswith("/stable") for g in pieces) == 2  # z > 0 and z < 0
+        assert sum(g.endswith("/unstable") for g in pieces) == (2 if sub else 0)
+        folds = a.data.get(f"fold/{k}")
+        if sub:  # Prop. 2's pair (u0_dag, +-z_dag), where stable meets unstable
+            want = [(s.u0, s.z) for s in an.saddle_nodes(nod, a=1.0)]
+            np.testing.assert_allclose(folds, want)
+        else:
+            assert folds is None
+        x = b.data[f"Ku/{k}"][:, 0]
+        np.testing.assert_array_equal(x, [Ku, Ku])
+        assert sum(f"$K_u$ = {Ku:.3g} of (a)" in lab for lab in b.legend) == 1
+    assert len(b.legend) == 2 + len(FIG2_KU)
+    for gid in ("p", "q"):
+        assert _inside(b, b.data[gid])
+
+
+def test_fig3_labels_a_and_b_once_and_keeps_legends_off_the_curves(analysis_figs):
+    fig = analysis_figs["fig3"]
+    titles = {name: p.title for name, p in fig.panels.items()}
+    assert [n for n, t in titles.items() if t.startswith("(A)")] == ["A"]
+    assert [n for n, t in titles.items() if t.startswith("(B)")] == ["B1"]
+    assert "K_{u2}" in titles["B2"] and "(" not in titles["B2"][:2]
+    tr = fig.results["trajectory"]
+    for i, key in enumerate(("nod_large", "nod_small", "snod")):
+        np.testing.assert_array_equal(fig.panels["A"].data[f"z/{key}"], np.c_[tr.t, tr.z[i, :, 0]])
+    for name in ("A", "B1", "B2"):
+        panel = fig.panels[name]
+        curves = [xy for g, xy in panel.data.items() if g.startswith(("branch/", "z/"))]
+        assert len(curves) >= 3 and panel.legend_box is not None
+        assert sum(_in_box(panel.legend_box, xy) for xy in curves) == 0, name
+    for j in range(2):
+        panel = fig.panels[f"B{j + 1}"]
+        assert {g.split("/")[1] for g in panel.data if g.startswith("branch/")} == {"+", "-"}
+        row = tr.z[j, :, 0]
+        np.testing.assert_allclose(panel.data["state/switch"], [[FIG3.u0, row[tr.t < 100][-1]]])
+        np.testing.assert_allclose(panel.data["state/end"], [[FIG3.u0, row[-1]]])
+        # The NOD state sits on a stable branch of its input's sign (+ before, - after).
+        for gid, sign in (("state/switch", "+"), ("state/end", "-")):
+            u0, z = panel.data[gid][0]
+            stable = [xy for g, xy in panel.data.items() if g.startswith(f"branch/{sign}/")
+                      and g.endswith("/stable")]  # fmt: skip
+            assert min(np.hypot(*(xy - (u0, z)).T).min() for xy in stable) < 0.02
+
+
+def test_fig4_draws_the_deterministic_cycles_in_yellow_inside_the_axes(analysis_figs):
+    fig = analysis_figs["fig4"]
+    cycles, counts, tr = (
+        fig.results["cycles"],
+        fig.results["spike_counts"],
+        fig.results["trajectory"],
+    )
+    for k, name in enumerate("abcd"):
+        panel, top = fig.panels[name], fig.panels[f"{name}_t"]
+        drawn = sorted(g for g in panel.data if g.startswith("cycle/"))
+        assert len(drawn) == [0, 2, 2, 1][k]  # (b) 2 homoclinic loops, (c) 2 cycles, (d) 1
+        for j, gid in enumerate(drawn):
+            orbit = cycles[k][j]
+            np.testing.assert_array_equal(panel.data[gid], np.c_[orbit.us, orbit.z])
+            assert panel.styles[gid][0] == CYCLE_COLOUR and panel.styles[gid][1] >= 4
+            assert _inside(panel, panel.data[gid])
+        traj = panel.data["trajectory"]
+        np.testing.assert_array_equal(traj, np.c_[tr.us[k, :, 0], tr.z[k, :, 0]])
+        assert _inside(panel, traj)  # not cut at us = 2 any more
+        assert _inside(top, top.data["z"]) and _inside(top, top.data["us"])
+        up, down = counts[k, 0]
+        assert f"{up} up, {down} down spikes" in top.title
+        eqs = an.snod_equilibria(FIG4.snod, u0=FIG4.panels[k][0], a=FIG4.a, b=FIG4.panels[k][1])
+        assert sum(g.startswith("eq/") for g in panel.data) == len(eqs)
+    for name in "cd":  # the cycles and the noisy runs reach us ~ 2: the axis extends past it
+        assert fig.panels[name].xlim[1] > 2.0
+    assert "101.0 s" in fig.panels["c"].title and "24.4 s" in fig.panels["d"].title
+
+
+def test_fig5_draws_the_loop_free_network_and_every_spike(analysis_figs):
+    fig = analysis_figs["fig5"]
+    tr, spikes = fig.results["trajectory"], fig.results["spikes"]
+    for k, (name, sign) in enumerate((("a", 1.0), ("b", -1.0))):
+        panel, net = fig.panels[name], fig.panels[f"net_{name}"]
+        A = fig5_adjacency(sign)
+        want = {f"edge/{i + 1}<-{j + 1}" for i in range(3) for j in range(3) if i != j and A[i, j]}
+        assert {g for g in net.data if g.startswith("edge/")} == want == {
+            "edge/2<-1", "edge/3<-1", "edge/3<-2"}  # fmt: skip
+        assert {g for g in net.data if g.startswith("node/")} == {"node/1", "node/2", "node/3"}
+        for i in range(3):
+            np.testing.assert_array_equal(panel.data[f"z/{i + 1}"], np.c_[tr.t, tr.z[k, :, i]])
+            marks = panel.data[f"spikes/{i + 1}"]
+            np.testing.assert_allclose(marks[:, 0], spikes[k][i].times)
+            assert np.all(np.abs(marks[:, 1]) > 0.5)  # at an onset z is past z_on
+            assert _inside(panel, panel.data[f"z/{i + 1}"])
+        s1 = spikes[k][0]
+        assert len(panel.data["spikes/1"]) == s1.up >= 4  # repeated spiking over b_1's window
+        counts = ", ".join(f"{s.up}↑ {s.down}↓" for s in spikes[k])
+        assert counts in panel.title
+    assert FIG5.t_end == fig.panels["a"].xlim[1]

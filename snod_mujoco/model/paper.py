@@ -19,12 +19,15 @@ __all__ = [
     "FIG3",
     "FIG4",
     "FIG5",
+    "FIG5_TOPOLOGIES",
     "Fig3Params",
     "Fig4Params",
     "Fig5Params",
     "fig3_input",
     "fig3_trajectories",
     "fig5_adjacency",
+    "fig5_input",
+    "fig5_trajectories",
 ]
 
 
@@ -98,12 +101,18 @@ class Fig3Params:
 @dataclass(frozen=True)
 class Fig5Params:
     """Fig. 5 network (paper caption): three agents, a_ii = 1, d = 1, Ku = 2.3, Kus = 16,
-    u0 = 0.9, tau_us / tau_z = 20, |a_ik| = 0.1, b_1 = b1 on [t_on, t_off] = [10, 40] only.
+    u0 = 0.9, tau_us / tau_z = 20, |a_ik| = 0.1, b_1 = b1 on [t_on, t_off] = [10, 40] s only.
 
-    As in the caption, every off-diagonal a_ik (i != k) is +-0.1 ("all"); the text also calls
-    the networks loop-free, so `fig5_adjacency(sign, "star")` gives the variant in which agents
-    2 and 3 listen only to agent 1. Both show the claimed (anti-)synchronised spikes.
-    b1 is our choice (the paper gives only b_1 > 0)."""
+    The network is the text's "loop-free" one (`fig5_adjacency`, topology "loop_free"):
+    a_21 = a_31 = a_32 = +-0.1 -- agent 1 is heard by 2 and 3, agent 2 by 3, no directed cycle.
+    It is the network the paper's Fig. 6 discussion implies: with a_ik < 0 and constant
+    |a_ik| "agent 3 prefers the opinion of agent 2", while in the robot team distance-dependent
+    weights make robot 3 follow robot 1, which needs agent 3 to hear both (a star, where 3
+    hears only 1, could not). Our choices (the paper gives only ratios and b_1 > 0):
+    tau_z = 0.2 s (so tau_us = 4 s) and b1 = 0.2, with which agent 1 spikes repeatedly
+    (5 times) over its input window; agents 2 and 3 then spike together (a_ik > 0) or
+    alternately, both against agent 1 (a_ik < 0): the synchronized and anti-synchronized
+    spiking of the text (tests/test_analysis.py)."""
 
     d: float = 1.0
     a_self: float = 1.0
@@ -111,8 +120,8 @@ class Fig5Params:
     Ku: float = 2.3
     Kus: float = 16.0
     u0: float = 0.9
-    tau_z: float = 1.0
-    tau_us: float = 20.0
+    tau_z: float = 0.2
+    tau_us: float = 4.0
     b1: float = 0.2
     t_on: float = 10.0
     t_off: float = 40.0
@@ -149,14 +158,37 @@ def fig3_trajectories(p: Fig3Params = FIG3, record_every: int = 1) -> Trajectory
     )
 
 
-def fig5_adjacency(sign: float, topology: str = "all", p: Fig5Params = FIG5) -> np.ndarray:
-    """Fig. 5 adjacency: a_ii = a_self and a_ik = sign * a_other for i != k ("all"), or only
-    a_21 = a_31 = sign * a_other ("star": agents 2 and 3 listen to agent 1)."""
+FIG5_TOPOLOGIES = ("loop_free", "star", "all")
+
+
+def fig5_adjacency(sign: float, topology: str = "loop_free", p: Fig5Params = FIG5) -> np.ndarray:
+    """Fig. 5 adjacency, a_ii = a_self and, with w = sign * a_other: "loop_free" (the figure)
+    a_21 = a_31 = a_32 = w (agent k -> agent i for k < i: a directed acyclic graph); "star"
+    a_21 = a_31 = w (agents 2 and 3 hear only agent 1); "all" every a_ik = w (i != k)."""
     w = math.copysign(p.a_other, sign)
-    if topology == "all":
-        return np.eye(3) * p.a_self + w * (1.0 - np.eye(3))
+    A = np.eye(3) * p.a_self
+    if topology == "loop_free":
+        return A + w * np.tril(np.ones((3, 3)), -1)
     if topology == "star":
-        A = np.eye(3) * p.a_self
         A[1, 0] = A[2, 0] = w
         return A
-    raise ValueError(f"fig5_adjacency: topology must be 'all' or 'star', got {topology!r}")
+    if topology == "all":
+        return A + w * (1.0 - np.eye(3))
+    raise ValueError(f"fig5_adjacency: topology must be one of {FIG5_TOPOLOGIES}, got {topology!r}")
+
+
+def fig5_input(p: Fig5Params = FIG5) -> PiecewiseConstant:
+    """Fig. 5's input: b = (b1, 0, 0) on [t_on, t_off) [s], zero elsewhere."""
+    return PiecewiseConstant([0.0, p.t_on, p.t_off], [[0.0] * 3, [p.b1, 0.0, 0.0], [0.0] * 3])
+
+
+def fig5_trajectories(
+    p: Fig5Params = FIG5, topology: str = "loop_free", record_every: int = 1
+) -> Trajectory:
+    """The Fig. 5 experiment: a batch of two three-agent networks, (agreement a_ik = +a_other,
+    disagreement a_ik = -a_other), from z0, us = 0, under `fig5_input`; dt = 0.01 [s]."""
+    A = np.stack([fig5_adjacency(s, topology, p) for s in (1.0, -1.0)])
+    return simulate(
+        p.t_end, 0.01, p.snod, z0=np.array(p.z0), A=A, u=p.u0, b=fig5_input(p),
+        record_every=record_every,
+    )  # fmt: skip
