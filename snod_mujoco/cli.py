@@ -7,6 +7,7 @@
     snod compare [SCENARIO ...] [--seed N] [--markdown]
     snod campaign CAMPAIGN.toml [--workers N] [--backend local|ray] [--out DIR] ...
     snod campaign export CAMPAIGN.toml INDEX  |  snod campaign summary DIR
+    snod map [--grid N] [--t-end S] [--workers N] [--backend local|ray] [--out DIR] ...
 
 Bad input prints one line `error: <file>: <field>: <what is wrong>` and exits with 2.
 """
@@ -58,6 +59,9 @@ def _parser() -> argparse.ArgumentParser:
     from snod_mujoco.campaign.cli import add_parser as add_campaign
 
     add_campaign(sub)
+    from snod_mujoco.maps.cli import add_parser as add_map
+
+    add_map(sub)
     return p
 
 
@@ -80,6 +84,10 @@ def main(argv: Sequence[str] | None = None) -> int:
             from snod_mujoco.campaign.cli import main as campaign_main
 
             return campaign_main(args)
+        if args.command == "map":
+            from snod_mujoco.maps.cli import main as map_main
+
+            return map_main(args)
         if args.command == "compare":
             from snod_mujoco.compare import comparison, format_table
 
