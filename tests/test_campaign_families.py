@@ -57,6 +57,7 @@ PEERS_AND_ABLATIONS = [
     ("navground_hl", "navground_hl", {}),
     ("navground_orca", "navground_orca", {}),
     ("snod_no_side", "snod", {"side_gain": 0.0}),
+    ("snod_proxy", "snod", {"side_gain": 0.0, "human_gain": 1.0}),
     ("snod_no_speed", "snod", {"speed_horizon": 0.0}),
     ("snod_no_robots", "snod", {"robot_weight": 0.0}),
     ("snod_no_approach", "snod", {"approach_radius": 0.0}),
@@ -111,7 +112,8 @@ def test_variant_apply_sets_the_controller_and_its_params(drawn) -> None:
     scenario = samples[5].scenario
     nod = campaign.variant("nod_Ku0.6").apply(scenario)
     assert nod.controller == "nod" and nod.controller_params.nod_Ku == 0.6
-    assert dataclasses.replace(nod.controller_params, nod_Ku=2.3) == scenario.controller_params
+    default = scenario.controller_params.nod_Ku
+    assert dataclasses.replace(nod.controller_params, nod_Ku=default) == scenario.controller_params
     back = dataclasses.replace(nod, controller=scenario.controller)
     assert dataclasses.replace(back, controller_params=scenario.controller_params) == scenario
     kus = campaign.variant("snod_Kus16").apply(scenario)

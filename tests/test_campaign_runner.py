@@ -27,6 +27,7 @@ from snod_mujoco.campaign.results import (
     wilson_interval,
     write_parquet_atomic,
 )
+from snod_mujoco.control import ControllerParams
 from snod_mujoco.errors import InputError
 
 TINY = """\
@@ -162,7 +163,7 @@ def test_rows_are_complete_sorted_and_flatten_the_metrics(reference, tiny) -> No
                 if not isinstance(v, list | dict) and name not in ("wall_time", "seed"):
                     assert row[name] == (float(v) if type(v) is int else v), name
         assert json.loads(row["controller_params"])["nod_Ku"] == (
-            0.6 if row["controller"] == "nod" else 2.3
+            0.6 if row["controller"] == "nod" else ControllerParams().nod_Ku
         )
     assert len({r["success"] for r in reference}) == 2  # the tiny campaign is not trivial
 

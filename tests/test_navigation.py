@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import math
 from pathlib import Path
 
 import numpy as np
@@ -11,8 +12,8 @@ import pytest
 
 from snod_mujoco import cli
 from snod_mujoco.control import controller_names
-from snod_mujoco.scenario import load_scenario, scenario_names
-from snod_mujoco.sim import run
+from snod_mujoco.scenario import load_scenario, parse_scenario, scenario_names
+from snod_mujoco.sim import Episode, run
 
 _cache: dict[tuple[str, str], dict] = {}
 
@@ -171,4 +172,28 @@ def test_snod_compare_tabulates_every_controller(capsys: pytest.CaptureFixture[s
     assert cli.main(["compare", "head_on", "--markdown"]) == 0
     rows = [r for r in capsys.readouterr().out.splitlines() if r.startswith("| head_on")]
     by_controller = {r.split("|")[2].strip(): r.split("|")[3].strip() for r in rows}
-    assert by_controller == {"snod": "yes", "nod": "no", "goal": "no"}  # as in the README table
+    # The table says what the runs did: head_on's goal-only robot runs into the human.
+    want = {c: "yes" if metrics("head_on", c)["success"] else "no" for c in ("snod", "nod", "goal")}
+    assert by_controller == want and want["snod"] == "yes" and want["goal"] == "no"
+
+
+@pytest.mark.parametrize("controller", ["snod", "nod", "goal"])
+def test_the_goal_approach_stops_a_robot_orbiting_its_goal(controller: str) -> None:
+    """A robot started 0.45 m beside its goal, heading across it: at constant speed the heading
+    term saturates and it circles the goal outside the 0.3 m tolerance for ever; slowing down
+    with the distance and the heading error turns it on the spot and it arrives."""
+    doc = {
+        "world": "open",
+        "duration": 20.0,
+        "robots": [{"start": [0.0, 0.0], "heading": math.pi / 2, "goal": [0.45, 0.0]}],
+    }
+    base = parse_scenario(doc, "orbit.toml", "orbit")
+    runs = {}
+    for radius in (0.0, base.controller_params.approach_radius):
+        cp = dataclasses.replace(base.controller_params, approach_radius=radius)
+        sc = dataclasses.replace(base, controller_params=cp)
+        runs[radius] = Episode(sc, controller).run().metrics["robots"][0]
+    orbit, approach = runs[0.0], runs[base.controller_params.approach_radius]
+    assert not orbit["reached_goal"] and orbit["path_length"] > 10.0  # 20 s of circling
+    assert approach["reached_goal"] and approach["time_to_goal"] < 3.0
+    assert approach["path_length"] < 0.5

@@ -52,14 +52,11 @@ def opinion_inputs(obs: Observations, p: ControllerParams, net: NetworkParams) -
     pos, heading, speed, radius = obs.position, obs.heading, obs.speed, obs.radius
     goals = obs.goal
     humans, h_vel, eta_h = obs.human_position, obs.human_velocity, obs.eta_h
-    # Sum of the radii of robot i and human j [m], from the sensed centre and surface distances.
-    r_sum = [
-        [rho - s for rho, s in zip(a, c, strict=True)]
-        for a, c in zip(obs.rho, obs.rho_surface, strict=True)
-    ]
     args = (p.att_time, p.att_power, p.att_gap, p.side_shift)
     robot_args = (p.att_time, p.att_power, p.robot_gap, p.side_shift)
-    v = [(sp * math.cos(th), sp * math.sin(th)) for sp, th in zip(speed, heading, strict=True)]
+    robots_move = p.robot_weight > 0.0 and n > 1
+    if robots_move:
+        v = [(sp * math.cos(th), sp * math.sin(th)) for sp, th in zip(speed, heading, strict=True)]
     for i in range(n):
         xi, yi = pos[i]
         th, cruise = heading[i], p.cruise_speed
@@ -68,15 +65,19 @@ def opinion_inputs(obs: Observations, p: ControllerParams, net: NetworkParams) -
         t_goal = math.hypot(gx, gy) / cruise  # [s] to the goal, where the robot will stop
         worst, worst_j, evidence = 0.0, -1, 0.0
         movers = []
+        # Sum of the radii of robot i and each human [m], from the sensed centre and surface
+        # distances.
+        r_sum = [a - c for a, c in zip(obs.rho[i], obs.rho_surface[i], strict=True)]
         for j, (x, y) in enumerate(humans):
             vx, vy = h_vel[j]
-            m = mover_risk(x - xi, y - yi, vx, vy, r_sum[i][j], th, tg, cruise, *args, t_goal)
+            rx, ry = x - xi, y - yi
+            m = mover_risk(rx, ry, vx, vy, r_sum[j], th, tg, cruise, *args, t_goal)
             evidence += m.risk * m.risk * m.side
-            movers.append((x - xi, y - yi, vx, vy, r_sum[i][j]))
+            movers.append((rx, ry, vx, vy, r_sum[j]))
             if m.risk > worst:
                 worst, worst_j = m.risk, j
         riskiest_human = worst
-        if p.robot_weight > 0.0:
+        if robots_move:
             for k in range(n):
                 if k == i:
                     continue

@@ -22,7 +22,9 @@ class ControllerParams:
     Kus: float = param(6.0, ge=0)  # slow-regulator gain
     tau_z: float = param(0.15, gt=0)  # opinion time constant [s]
     tau_us: float = param(1.5, gt=0)  # slow regulator time constant [s] (10 tau_z)
-    nod_Ku: float = param(2.3, ge=0)  # the NOD baseline's Ku (> d^3 / 3a: subcritical)
+    # The NOD baseline's Ku: the best of the campaign sweep {0.4, 0.6, 1.2, 2.3} (README, results:
+    # 98.8 % mean success over the eight families); the paper's 2.3 locks its decisions.
+    nod_Ku: float = param(0.4, ge=0)
     # Additive white noise on z [sqrt(s)]: tau_z dz = f dt + noise dW, i.e. each control
     # period z += (noise / tau_z) sqrt(dt) xi.
     noise: float = param(0.0, ge=0)

@@ -164,5 +164,9 @@ def speed_factor(
                 score = min(score, max(gap, 0.0))
         scores.append((f, score))
     best = max(score for _, score in scores)
-    good = [f for f, score in scores if score >= best - SPEED_TOLERANCE]
-    return min(good, key=lambda f: abs(f - 1.0))  # first of equals: the slower
+    # The candidate nearest to 1 within the tolerance of the best; first of equals: the slower.
+    choice, distance = 1.0, math.inf
+    for f, score in scores:
+        if score >= best - SPEED_TOLERANCE and abs(f - 1.0) < distance:
+            choice, distance = f, abs(f - 1.0)
+    return choice

@@ -10,8 +10,9 @@ from snod_mujoco.model import SnodParams
 
 @register
 class NodController(OpinionController):
-    """Nonlinear opinion dynamics: u_s stays 0, so a large Ku can lock an opinion in
-    (paper Prop. 2 and Fig. 4)."""
+    """Nonlinear opinion dynamics: u_s stays 0, so a large Ku can lock an opinion in (paper
+    Prop. 2 and Fig. 3). The default nod_Ku (0.4) is the best of the campaign sweep: a fair
+    baseline, not the paper's locking 2.3."""
 
     name = "nod"
     summary = "NOD: the same attention and coupling, no u_s (Kus = 0, Ku = nod_Ku)"
