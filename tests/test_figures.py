@@ -33,6 +33,7 @@ NAMES = [
     "fig4_phase_portraits",
     "fig5_three_agents",
     "fig6_robot_teams",
+    "freqmap_cdc2025",
 ]
 
 
