@@ -13,7 +13,6 @@ Progress (points done, rate, time left) goes to stderr through `campaign.progres
 from __future__ import annotations
 
 import contextlib
-import logging
 import math
 import multiprocessing
 import time
@@ -102,20 +101,9 @@ def _run_ray(
     spec: MapSpec, batches: Sequence[tuple[int, int]], workers: int, address: str | None,
     sink: Sink,
 ) -> None:  # fmt: skip
-    try:
-        import ray
-    except ImportError:
-        raise InputError(
-            "ray", "backend", "install the 'ray' extra: pip install -e '.[ray]'"
-        ) from None
-    started = not ray.is_initialized()
-    if started:
-        quiet = {"logging_level": logging.ERROR, "log_to_driver": False}
-        if address:
-            ray.init(address=address, **quiet)
-        else:  # Ray nices its workers to 15: on a shared machine they would starve
-            ray.init(num_cpus=workers, include_dashboard=False,
-                     _system_config={"worker_niceness": 0}, **quiet)  # fmt: skip
+    from snod_mujoco.campaign.run import start_ray
+
+    ray, started = start_ray(workers, address)
     refs: list = []
     try:
         remote = ray.remote(max_retries=1)(run_batch)
