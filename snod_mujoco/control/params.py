@@ -14,7 +14,7 @@ from snod_mujoco.model.params import SnodParams
 class ControllerParams:
     """Parameters of the opinion controllers (the README's parameter table says why each)."""
 
-    # Opinion dynamics (paper eq. (5)): Fig. 6's d, a_self, Ku; Fig. 5's Kus and tau_us / tau_z.
+    # Opinion dynamics (paper eq. (5)): Fig. 5's d, a_self, Ku; Fig. 4's Kus and tau_us / tau_z.
     d: float = param(1.0, gt=0)  # damping
     a_self: float = param(1.0, gt=0)  # self-reinforcement a_ii; u0* = d / a_self
     u0: float = param(0.7, ge=0)  # basal attention, below u0* so a lone robot never spikes
