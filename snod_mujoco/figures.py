@@ -381,12 +381,11 @@ def fig5(path: pathlib.Path) -> AnalysisFigure:
 
 
 def write_figures(out_dir: str | pathlib.Path) -> list[pathlib.Path]:
-    """Write the paper's Figs. 1-6 as fig1_*.png ... fig6_*.png into out_dir (created if
-    needed), then the authors' CDC-2025 spike-frequency map over (u0, b) with b*(u0) on a
-    100 x 100 grid (`snod map` draws the full one) as freqmap_cdc2025.png; returns their paths,
-    in that order. Figs. 1 and 6 run MuJoCo (about 2 s), the map about 1.5 s."""
+    """Write Figs. 1-6 as fig1_*.png ... fig6_*.png into out_dir (created if needed), then the
+    CDC-2025 map on 100 x 100 points as freqmap_cdc2025.png; returns the paths in that order."""
     _plt()  # fail early, with the InputError, before creating anything
     from snod_mujoco import encounter_figures as enc  # MuJoCo, only when drawing
+    from snod_mujoco.maps.output import cdc2025_figure
 
     out = pathlib.Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
@@ -397,12 +396,5 @@ def write_figures(out_dir: str | pathlib.Path) -> list[pathlib.Path]:
         fig4(out / "fig4_phase_portraits.png").path,
         fig5(out / "fig5_three_agents.png").path,
         enc.fig6(out / "fig6_robot_teams.png").path,
-        _freqmap(out / "freqmap_cdc2025.png"),
+        cdc2025_figure(out / "freqmap_cdc2025.png"),
     ]
-
-
-def _freqmap(path: pathlib.Path) -> pathlib.Path:
-    """The CDC-2025 frequency map on a 100 x 100 grid (RK4 dt 0.2 s, checked in bench_map)."""
-    from snod_mujoco.maps import MapSpec, frequency_map, plot_map
-
-    return plot_map(frequency_map(MapSpec(n_u0=100, n_b=100, dt=0.2), progress=False), path)

@@ -26,7 +26,6 @@ import dataclasses
 import fcntl
 import hashlib
 import json
-import logging
 import multiprocessing
 import os
 import signal
@@ -239,30 +238,11 @@ def _retry_or_fail(queue: list, task: Task, tries: int, err: BaseException, sink
         sink(task, err)
 
 
-def start_ray(workers: int, address: str | None) -> tuple[Any, bool]:
-    """Ray, initialised on a local instance of `workers` CPUs or joined to the cluster at
-    `address` unless it already is; returns (the ray module, whether this call started it, so
-    the caller shuts it down). InputError (field `backend`) when Ray is not installed."""
-    try:
-        import ray
-    except ImportError:
-        raise InputError(
-            "ray", "backend", "install the 'ray' extra: pip install -e '.[ray]'"
-        ) from None
-    started = not ray.is_initialized()
-    if started:
-        quiet = {"logging_level": logging.ERROR, "log_to_driver": False}
-        if address:
-            ray.init(address=address, **quiet)
-        else:  # Ray nices its workers to 15: on a shared machine they would starve
-            ray.init(num_cpus=workers, include_dashboard=False,
-                     _system_config={"worker_niceness": 0}, **quiet)  # fmt: skip
-    return ray, started
-
-
 def _run_ray(tasks: Sequence[Task], workers: int, address: str | None, sink: Sink) -> None:
     """Tasks as Ray tasks on a local instance of `workers` CPUs, or on the cluster at
     `address`; Ray retries a task that raises or whose worker dies."""
+    from snod_mujoco.campaign.cluster import start_ray
+
     ray, started = start_ray(workers, address)
     try:
         remote = ray.remote(max_retries=TASK_ATTEMPTS - 1, retry_exceptions=True)(run_task)

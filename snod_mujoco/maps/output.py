@@ -25,7 +25,7 @@ from pathlib import Path
 import numpy as np
 
 from snod_mujoco.maps.grid import MapSpec
-from snod_mujoco.maps.run import FrequencyMap
+from snod_mujoco.maps.run import FrequencyMap, frequency_map
 from snod_mujoco.model.params import SnodParams
 from snod_mujoco.model.threshold import ONSET_KINDS, onset_threshold
 
@@ -144,3 +144,10 @@ def plot_map(fmap: FrequencyMap, path: str | os.PathLike) -> Path:
     fig.savefig(path, dpi=150)
     plt.close(fig)
     return path
+
+
+def cdc2025_figure(path: str | os.PathLike, grid: int = 100) -> Path:
+    """The CDC-2025 frequency map on a grid x grid grid (RK4 dt 0.2 s, the step bench_map
+    checks) drawn to `path`, for `snod figures` (about 1.5 s at 100 x 100)."""
+    spec = MapSpec(n_u0=grid, n_b=grid, dt=0.2)
+    return plot_map(frequency_map(spec, progress=False), path)

@@ -101,7 +101,7 @@ def _run_ray(
     spec: MapSpec, batches: Sequence[tuple[int, int]], workers: int, address: str | None,
     sink: Sink,
 ) -> None:  # fmt: skip
-    from snod_mujoco.campaign.run import start_ray
+    from snod_mujoco.campaign.cluster import start_ray
 
     ray, started = start_ray(workers, address)
     refs: list = []
