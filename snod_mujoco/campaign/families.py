@@ -301,16 +301,15 @@ def cut_in(d: Draws) -> Document:
     return _one_robot([_human(d, (x0, offset), [corner], math.pi + sign * angle, speed)])
 
 
-@family(
+# head_on's generator, registered again with other defaults: fast humans, nearly exactly on the
+# robot's path (the case where a decision forms only just before contact).
+family(
     "fast_head_on",
     "a fast human walks straight at the robot, almost exactly on its path",
     speed=_u(1.1, 1.8, "m/s", "the human's walking speed", gt=0.05, le=2.5),
     offset=_u(-0.08, 0.08, "m", "y of the human's line", ge=-3.0, le=3.0),
     start_distance=_u(8.0, 14.0, "m", "x of the human's start", ge=2.0, le=17.0),
-)
-def fast_head_on(d: Draws) -> Document:
-    speed, offset, x0 = d("speed"), d("offset"), d("start_distance")
-    return _one_robot([_human(d, (x0, offset), [], math.pi, speed)])
+)(head_on)
 
 
 def _count(values: tuple[int, ...], lo: int, hi: int, doc: str) -> FamilyParam:
