@@ -190,8 +190,9 @@ def test_decision_latency_is_first_spike_after_first_risk(name: str) -> None:
     sc = load_scenario(name)
     p = sc.controller_params
     result = Episode(sc, "snod").run()
-    # At risk: the attention reaches the decision point u* = d / a_self.
-    risk = p.d / p.a_self
+    # At risk: the riskiest mover's risk reaches 1 / (1 + 2^att_power) (a collision course
+    # 2 att_time away), u = u0 + att_gain * risk.
+    risk = p.u0 + p.att_gain / (1.0 + 2.0**p.att_power)
     for i, r in enumerate(result.metrics["robots"]):
         at_risk = np.flatnonzero(result.u[:, i] >= risk)
         assert len(at_risk), r["name"]

@@ -2,12 +2,12 @@
 
 Each control period, for R robots:
 1. inputs from the observations (`control.inputs`): attention u, human proxy h, evidence b,
-   adjacency A;
+   adjacency A, the speed law's factor; a robot at its goal gets u0 and no evidence;
 2. the opinions (z_i, u_s,i) integrate multi-agent S-NOD (paper eq. (5)) over the period with
    `model.rk4_step`, inputs held (zero-order hold, as on a real robot), in steps of at most
    `ode_dt`; with `noise > 0` an Euler-Maruyama increment is added after the RK4 steps;
 3. spike onsets from the hysteresis detector;
-4. (v, omega) from the shared steering law (`control.steering`).
+4. (v, omega) from the shared steering and speed law (`control.steering`).
 
 A subclass says only which opinion model it runs (`opinion_model`): S-NOD, NOD (Kus = 0), or
 none (goal-only: z stays 0).

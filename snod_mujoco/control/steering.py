@@ -1,14 +1,16 @@
-"""The steering and speed law every controller shares: the opinion steers, risk slows.
+"""The steering and speed law every controller shares: the opinion steers, the speed law and
+the goal approach set the speed.
 
     omega_i = -k_theta wrap(theta_i - theta_goal,i) + k_z z_i
-    v_i     = cruise_speed (1 - slow_gain risk_i) g_i
+    v_i     = cruise_speed s_i g_i
 
-The opinion term is positive feedback that overrides goal regulation (`k_z > k_theta pi / 2`);
-no other term steers away from movers. The speed falls with the collision risk (`control.risk`),
-which buys the opinion time to form, and lets a crossing human go first. Within
-`approach_radius` of the goal, g_i = max(dist / approach_radius, 1/4) max(cos(heading error), 0):
-the robot slows down and turns on the spot toward a goal beside or behind it, where a constant
-speed would circle it (0.8 m/s at a yaw rate of k_theta pi / 2 orbits 0.64 m from the goal).
+The opinion term is positive feedback that overrides goal regulation up to a heading error of
+k_z |z_i| / k_theta; no other term steers away from movers. s_i is the speed law's factor
+(`control.risk.speed_factor`: yield to a crossing human, speed away from one closing from
+behind). Within `approach_radius` of the goal,
+g_i = max(dist / approach_radius, 1/4) max(cos(heading error), 0): the robot slows down and turns
+on the spot toward a goal beside or behind it, where a constant speed would circle it (0.8 m/s at
+a yaw rate of k_theta pi / 2 orbits 0.36 m from the goal, outside the 0.3 m tolerance); else 1.
 A robot within `goal_tolerance` of its goal stops, and stays stopped.
 """
 
@@ -34,7 +36,8 @@ def steer(
     """Forward speeds v [m/s] and yaw rates omega [rad/s] of R robots; updates `reached`.
 
     Args:
-        z: opinions (R,); risk: collision risk in [0, 1] (R,); position: (R, 2) [m];
+        z: opinions (R,); speed_factor: the speed law's factor s_i (R,), x cruise_speed;
+        position: (R, 2) [m];
         heading: (R,) [rad]; goals: (R, 2) [m].
         reached: goal-reached flags (R,), set here once a robot is within goal_tolerance.
     """

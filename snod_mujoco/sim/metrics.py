@@ -29,8 +29,8 @@ class SocialInputs(NamedTuple):
             positions, like the robots' positions: one physics step before each period end).
         radius_sums: r_robot + r_human per pair (R, M) [m].
         u: attention of every period (K, R); risk_attention: the attention at which a human
-            counts as a risk (the decision point u* = d / a_self, where an opinion can form),
-            None when the attention cannot reach it.
+            counts as a risk (`u0 + att_gain / (1 + 2^att_power)`: a mover at risk 1/17 by
+            default, where the robot starts to attend), None when attention carries no risk.
         min_gap, min_contact, intimate_steps, personal_steps: per robot (R,), the contact
             monitor's per-step proximity (`world.contacts.Proximity`).
     """

@@ -74,11 +74,12 @@ class MetricsObserver:
             )[:, scene.human_geom_ids, :2],
             radius_sums=episode.contacts.radius_sums,
             u=np.fromiter(itertools.chain.from_iterable(self._u), float).reshape(-1, n),
-            # At risk once the attention reaches the decision point u* = d / a_self, where an
-            # opinion can form (control.risk: the mover's risk is then (u* - u0) / att_gain).
+            # At risk once the riskiest mover's risk reaches 1/17 (control.risk: a collision
+            # course 2 att_time away, or a pass with a gap of 2 att_gap), where the robot starts
+            # to attend; decisions come well below u* (docs/design.md, metrics).
             risk_attention=(
-                params.d / params.a_self
-                if params.u0 + params.att_gain > params.d / params.a_self
+                params.u0 + params.att_gain / (1.0 + 2.0**params.att_power)
+                if params.att_gain > 0
                 else None
             ),
             min_gap=prox.min_gap,
