@@ -47,8 +47,6 @@ class MoverRisk(NamedTuple):
 
     risk: float  # in [0, 1]
     side: float  # in [-1, 1]; > 0: turning left gains clearance
-    ttc: float  # time to the CPA along the current heading [s]; inf when not approaching
-    gap: float  # CPA surface gap along the current heading [m]
 
 
 def cpa(
@@ -99,12 +97,12 @@ def mover_risk(
     hill = (att_time, att_power, att_gap)
     risk = max(_risk(t, gap, *hill), _risk(tg, gap_g, *hill))
     if risk == 0.0:
-        return MoverRisk(0.0, 0.0, t, gap)
+        return MoverRisk(0.0, 0.0)
     # The two lanes parallel to the goal line, `shift` to the left and to the right.
     dx, dy = -sg * shift, cg * shift
     left = _clear(rx - dx, ry - dy, wx, wy, radius, GAP_CAP, t_goal)
     right = _clear(rx + dx, ry + dy, wx, wy, radius, GAP_CAP, t_goal)
-    return MoverRisk(risk, (left - right) / GAP_CAP, t, gap)
+    return MoverRisk(risk, (left - right) / GAP_CAP)
 
 
 def _risk(t: float, gap: float, att_time: float, att_power: float, att_gap: float) -> float:
