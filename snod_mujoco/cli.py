@@ -1,26 +1,31 @@
 """The `snod` command: argparse front end, no logic of its own.
 
     snod run [SCENARIO] [--controller NAME] [--seed N] [--duration S]
-             [--save FILE.rrd] [--metrics FILE.json] [--no-record]
+             [--save FILE.rrd] [--metrics FILE.json] [--no-record] [--video FILE.mp4]
     snod list
+    snod scenario check FILE.toml
     snod figures [--out DIR]
     snod compare [SCENARIO ...] [--seed N] [--markdown]
     snod campaign CAMPAIGN.toml [--workers N] [--backend local|ray] [--out DIR] ...
     snod campaign export CAMPAIGN.toml INDEX  |  snod campaign summary DIR
     snod map [--grid N] [--t-end S] [--workers N] [--backend local|ray] [--out DIR] ...
 
-Bad input prints one line `error: <file>: <field>: <what is wrong>` and exits with 2.
+Bad input prints one line `error: <file>: <field>: <what is wrong>` and exits with 2; a run that
+finishes with the outcome FAILURE exits with 3 (`runner.FAILURE_STATUS`); output cut short by a
+closed pipe (`snod run | head -3`) ends quietly with 141 (128 + SIGPIPE), as Unix tools do.
 """
 
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 from collections.abc import Sequence
 from typing import NoReturn
 
+from snod_mujoco import __version__, interrupt
 from snod_mujoco.control import controller_names
-from snod_mujoco.errors import InputError, SimulationError
+from snod_mujoco.errors import InputError, OutputError, SimulationError
 
 
 class _Parser(argparse.ArgumentParser):
@@ -33,20 +38,61 @@ class _Parser(argparse.ArgumentParser):
 
 def _parser() -> argparse.ArgumentParser:
     p = _Parser(prog="snod", description=__doc__.splitlines()[0])
+    p.add_argument("--version", action="version", version=f"snod {__version__}")
     sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
 
-    run = sub.add_parser("run", help="run a scenario headless")
-    run.add_argument(
-        "scenario", nargs="?", default=None, help="a name from `snod list` or a .toml path"
+    run = sub.add_parser(
+        "run",
+        help="run a scenario headless",
+        description="Run a scenario headless: print its per-robot table, write a Rerun "
+        "recording (and, if asked, metrics and a video). Output paths are relative to the "
+        "working directory. Exit status: 0 SUCCESS, 3 FAILURE (the run finished, a robot "
+        "missed its goal or collided), 2 bad input, 1 simulation error.",
     )
-    run.add_argument("--controller", choices=controller_names(), default=None)
-    run.add_argument("--seed", type=int, default=None)
-    run.add_argument("--duration", type=float, default=None, help="simulated time [s]")
-    run.add_argument("--save", default=None, metavar="FILE.rrd", help="Rerun recording path")
-    run.add_argument("--metrics", default=None, metavar="FILE.json", help="metrics JSON path")
+    run.add_argument(
+        "scenario", nargs="?", default=None,
+        help="a name from `snod list` or a .toml path (default: sharp_turn)",
+    )  # fmt: skip
+    run.add_argument(
+        "--controller", choices=controller_names(), default=None,
+        help="default: the scenario's `controller` (snod in every shipped scenario)",
+    )  # fmt: skip
+    run.add_argument(
+        "--seed", type=int, default=None,
+        help="opinion-noise seed (default: the scenario's, 0 in the shipped ones); changes "
+        "nothing unless the scenario sets controller_params.noise > 0",
+    )  # fmt: skip
+    run.add_argument(
+        "--duration", type=float, default=None, metavar="S",
+        help="simulated time [s] (default: the scenario's `duration`, 30 s for sharp_turn)",
+    )  # fmt: skip
+    run.add_argument(
+        "--save", default=None, metavar="FILE.rrd",
+        help="Rerun recording path (default: runs/<scenario>_<controller>_seed<seed>.rrd)",
+    )  # fmt: skip
+    run.add_argument("--metrics", default=None, metavar="FILE.json",
+                     help="write the run's metrics JSON here (default: none)")  # fmt: skip
     run.add_argument("--no-record", action="store_true", help="write no Rerun recording")
+    run.add_argument(
+        "--video", default=None, metavar="FILE.mp4",
+        help="also render the run offscreen (MuJoCo, EGL or OSMesa) to an .mp4 (extra "
+        "`video`) or .gif file",
+    )  # fmt: skip
+    run.add_argument("--video-size", default="640x480", metavar="WxH",
+                     help="video frame size in pixels (default: 640x480)")  # fmt: skip
 
     sub.add_parser("list", help="list the scenarios that ship")
+
+    scn = sub.add_parser("scenario", help="scenario files: `snod scenario check FILE`")
+    scn_sub = scn.add_subparsers(dest="scenario_command", required=True, parser_class=_Parser)
+    check = scn_sub.add_parser(
+        "check",
+        help="validate a scenario without running it; print it resolved (every field)",
+        description="Validate a scenario file (or a shipped name) without running it and print "
+        "it resolved, as TOML: every field, defaults filled in. docs/scenarios.md describes "
+        "each field. Exit status 0 when valid, 2 (one error line) when not.",
+    )
+    check.add_argument("file", metavar="FILE", help="a .toml path or a name from `snod list`")
 
     fig = sub.add_parser("figures", help="write the paper's analysis figures as PNG files")
     fig.add_argument("--out", default="figures", help="output directory")
@@ -66,12 +112,26 @@ def _parser() -> argparse.ArgumentParser:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
+    if argv is None:  # the `snod` command itself, not a call from Python
+        # MuJoCo's default GL backend (GLFW) costs ~70 ms of import; nothing here renders
+        # through it (`snod_mujoco.video` opens EGL or OSMesa itself).
+        os.environ.setdefault("MUJOCO_GL", "disable")
+        # A closed pipe (`| head`) then raises inside the print below, where it is handled.
+        if hasattr(sys.stdout, "reconfigure"):
+            sys.stdout.reconfigure(line_buffering=True)
     args = _parser().parse_args(argv)
+    previous = interrupt.install()  # SIGINT, SIGTERM: one line, exit 130 / 143
     try:
+        if args.command == "scenario":
+            from snod_mujoco.scenario_check import check_report
+
+            print(check_report(args.file), end="")
+            return 0
         if args.command == "figures":
+            from snod_mujoco.campaign.progress import terminal_progress
             from snod_mujoco.figures import write_figures
 
-            for path in write_figures(args.out):
+            for path in write_figures(args.out, terminal_progress("figures", "figures")):
                 print(path)
             return 0
         if args.command == "list":
@@ -89,9 +149,14 @@ def main(argv: Sequence[str] | None = None) -> int:
 
             return map_main(args)
         if args.command == "compare":
+            from snod_mujoco.campaign.progress import terminal_progress
             from snod_mujoco.compare import comparison, format_table
+            from snod_mujoco.limits import check_seed
 
-            print(format_table(comparison(args.scenarios, args.seed), markdown=args.markdown))
+            if args.seed is not None:
+                check_seed(args.seed, "snod compare", "--seed")
+            rows = comparison(args.scenarios, args.seed, terminal_progress("compare", "runs"))
+            print(format_table(rows, markdown=args.markdown))
             return 0
         from snod_mujoco.runner import run_from_cli
 
@@ -100,8 +165,21 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f"error: {err}", file=sys.stderr)
         return 2
     except SimulationError as err:
-        print(f"error: simulation failed: {err}", file=sys.stderr)
+        kept = f" (recording of the run so far: {err.partial})" if err.partial else ""
+        print(f"error: simulation failed: {err}{kept}", file=sys.stderr)
         return 1
+    except OutputError as err:  # a write that failed after the work: the old file is intact
+        print(f"error: {err}", file=sys.stderr)
+        return 1
+    except KeyboardInterrupt as err:  # SIGINT / SIGTERM (errors.Interrupted), or Ctrl-C
+        print(interrupt.message(err), file=sys.stderr)
+        return getattr(err, "exit_status", 130)
+    except BrokenPipeError:
+        # The reader went away (`snod run | head -3`): stop quietly, like any Unix tool.
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 141  # 128 + SIGPIPE
+    finally:
+        interrupt.restore(previous)
 
 
 if __name__ == "__main__":

@@ -9,7 +9,7 @@ spike counts summed over robots. The README's results table is this command's `-
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from typing import Any
 
 from snod_mujoco.control import controller_names
@@ -41,14 +41,25 @@ def summarize(m: dict[str, Any]) -> tuple[str, ...]:
 
 
 def comparison(
-    scenarios: Sequence[str] | None = None, seed: int | None = None
+    scenarios: Sequence[str] | None = None,
+    seed: int | None = None,
+    progress: Callable[[int, int], None] | None = None,
 ) -> list[tuple[str, ...]]:
-    """Rows for every scenario (default: all shipped) under every registered controller."""
-    rows = []
-    for name in scenarios or scenario_names():
-        sc = load_scenario(name)
+    """Rows for every scenario (default: all shipped) under every registered controller.
+
+    progress: called as progress(runs done, runs in all) before the first run and after each
+    (e.g. `campaign.progress.terminal_progress`).
+    """
+    loaded = [load_scenario(name) for name in scenarios or scenario_names()]  # all, before a run
+    total = len(loaded) * len(controller_names())
+    rows: list[tuple[str, ...]] = []
+    for sc in loaded:
         for controller in controller_names():
+            if progress is not None:
+                progress(len(rows), total)
             rows.append(summarize(Episode(sc, controller).run(seed=seed).metrics))
+    if progress is not None:
+        progress(len(rows), total)
     return rows
 
 

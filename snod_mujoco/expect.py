@@ -95,7 +95,10 @@ def check(metrics: dict[str, Any], e: Expectation) -> list[str]:
         for r in robots:
             t = r["time_to_goal"]
             if t is None or t > e.max_time_to_goal:
-                problems.append(f"{r['name']}: time to goal {t}, expected <= {e.max_time_to_goal}")
+                got = "none" if t is None else f"{t:.2f} s"  # not 20.200000000000003
+                problems.append(
+                    f"{r['name']}: time to goal {got}, expected <= {e.max_time_to_goal}"
+                )
     clear = [r["min_clearance_human"] for r in robots]
     if e.min_clearance is not None:
         for r, c in zip(robots, clear, strict=True):
@@ -105,7 +108,8 @@ def check(metrics: dict[str, Any], e: Expectation) -> list[str]:
         close = _closest_before(metrics, e.close_before)
         if close is None or close > e.max_clearance:
             when = "" if e.close_before is None else f" before {e.close_before} s"
-            problems.append(f"closest approach{when} {close} m, expected <= {e.max_clearance}")
+            got = "none" if close is None else f"{close:.3f} m"
+            problems.append(f"closest approach{when} {got}, expected <= {e.max_clearance}")
     hits = sum(r["collisions"]["human"] for r in robots)
     if e.collides is not None and (hits > 0) != e.collides:
         problems.append(f"{hits} human collisions, expected {'some' if e.collides else 'none'}")

@@ -39,7 +39,7 @@ def range_problem(value: Any, metadata: Any) -> str | None:
     for x in numbers:
         if not isinstance(x, int | float) or isinstance(x, bool):
             continue
-        if not math.isfinite(x):
+        if isinstance(x, float) and not math.isfinite(x):  # (an int is finite, however big)
             return f"{x!r} is not a finite number"
         for key, ok, word in (
             ("gt", lambda b, x=x: x > b, ">"),
@@ -49,7 +49,9 @@ def range_problem(value: Any, metadata: Any) -> str | None:
         ):
             bound = metadata.get(key)
             if bound is not None and not ok(bound):
-                return f"{x!r} is out of range: must be {word} {bound}"
+                big = isinstance(x, int) and abs(x) > 2**80
+                shown = f"a {x.bit_length()}-bit integer" if big else repr(x)
+                return f"{shown} is out of range: must be {word} {bound}"
     return None
 
 

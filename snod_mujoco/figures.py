@@ -7,9 +7,8 @@ FIG2_D, FIG2_A, FIG2_KU below. Figs. 1 and 6 (robots among humans) come from MuJ
 loads neither MuJoCo nor matplotlib. matplotlib is an optional extra, imported inside the
 functions (Agg backend); the rest of the package works without it.
 
-Each figure function returns an `AnalysisFigure`: the PNG's path and, per panel, what was drawn,
-read back from matplotlib (artists by gid, axis limits, title, legend and where it sits), so
-tests check the content, not only that a file exists.
+Each figure function returns an `AnalysisFigure`: the PNG's path and what each panel drew, read
+back from matplotlib (artists by gid, limits, title, legend and where it sits) for the tests.
 """
 
 from __future__ import annotations
@@ -100,8 +99,8 @@ def _panel(ax: Any, renderer: Any) -> Panel:
         ext = leg.get_window_extent(renderer).transformed(ax.transData.inverted())
         box = (float(ext.x0), float(ext.y0), float(ext.x1), float(ext.y1))
     labels = tuple(t.get_text() for t in leg.get_texts()) if leg is not None else ()
-    return Panel(data, styles, tuple(ax.get_xlim()), tuple(ax.get_ylim()), ax.get_title(), labels,
-                 box)  # fmt: skip
+    limits = (tuple(ax.get_xlim()), tuple(ax.get_ylim()))
+    return Panel(data, styles, *limits, ax.get_title(), labels, box)
 
 
 def _finish(plt: Any, fig: Any, path: pathlib.Path, axes: dict[str, Any], dpi: int,
@@ -380,21 +379,15 @@ def fig5(path: pathlib.Path) -> AnalysisFigure:
     return _finish(plt, fig, path, named, 130, trajectory=tr, spikes=spikes)
 
 
-def write_figures(out_dir: str | pathlib.Path) -> list[pathlib.Path]:
-    """Write Figs. 1-6 as fig1_*.png ... fig6_*.png into out_dir (created if needed), then the
-    CDC-2025 map on 100 x 100 points as freqmap_cdc2025.png; returns the paths in that order."""
+def write_figures(out_dir: str | pathlib.Path, progress: Any = None) -> list[pathlib.Path]:
+    """Figs. 1-6 as fig1_*.png ... fig6_*.png, then the CDC-2025 map (100 x 100 points) as
+    freqmap_cdc2025.png, in out_dir (created); the paths. Calls `progress(done, total)`."""
     _plt()  # fail early, with the InputError, before creating anything
     from snod_mujoco import encounter_figures as enc  # MuJoCo, only when drawing
     from snod_mujoco.maps.output import cdc2025_figure
+    from snod_mujoco.outputs import write_files  # each file atomic; the folder checked first
 
-    out = pathlib.Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
-    return [
-        enc.fig1(out / "fig1_robot_vs_human.png").path,
-        fig2(out / "fig2_bifurcation.png").path,
-        fig3(out / "fig3_nod_vs_snod.png").path,
-        fig4(out / "fig4_phase_portraits.png").path,
-        fig5(out / "fig5_three_agents.png").path,
-        enc.fig6(out / "fig6_robot_teams.png").path,
-        cdc2025_figure(out / "freqmap_cdc2025.png"),
-    ]
+    jobs = [(enc.fig1, "fig1_robot_vs_human"), (fig2, "fig2_bifurcation"),
+            (fig3, "fig3_nod_vs_snod"), (fig4, "fig4_phase_portraits"), (fig5, "fig5_three_agents"),
+            (enc.fig6, "fig6_robot_teams"), (cdc2025_figure, "freqmap_cdc2025")]  # fmt: skip
+    return write_files(out_dir, [(draw, f"{name}.png") for draw, name in jobs], progress)

@@ -32,8 +32,11 @@ import numpy as np
 from snod_mujoco.errors import FieldError
 from snod_mujoco.fields import check_ranges, param
 from snod_mujoco.geometry import wrap_angle
+from snod_mujoco.limits import MAX_COORDINATE, MAX_POINTS, MAX_TIME
 
 DEFAULT_TURN_RATE = 3.0  # [rad/s]: a brisk human turn, 90 degrees in about half a second
+MAX_SPEED = 10.0  # [m/s]: faster than any human runs
+MAX_ANGLE = 1000.0  # [rad]: a heading beyond this is a mistake (write it in [-pi, pi])
 
 
 def _finite(name: str, value: float) -> float:
@@ -47,6 +50,26 @@ def _point(name: str, p: tuple[float, float] | list[float]) -> tuple[float, floa
     if len(p) != 2:
         raise FieldError(name, f"must be (x, y), got {p!r}")
     return (_finite(name, p[0]), _finite(name, p[1]))
+
+
+def _position(name: str, p: tuple[float, float] | list[float]) -> tuple[float, float]:
+    """A point (x, y) [m] within the coordinate cap."""
+    x, y = _point(name, p)
+    if abs(x) > MAX_COORDINATE or abs(y) > MAX_COORDINATE:
+        raise FieldError(name, f"({x:g}, {y:g}) is out of range: |x|, |y| <= {MAX_COORDINATE:g} m")
+    return x, y
+
+
+def _angle(name: str, value: float) -> float:
+    value = _finite(name, value)
+    if abs(value) > MAX_ANGLE:
+        raise FieldError(name, f"{value:g} is out of range: |angle| <= {MAX_ANGLE:g} rad")
+    return value
+
+
+def _count(name: str, items: tuple | list) -> None:
+    if len(items) > MAX_POINTS:
+        raise FieldError(name, f"{len(items)} entries (at most {MAX_POINTS})")
 
 
 def _heading_table(
@@ -126,22 +149,23 @@ class WaypointWalker(_Script):
 
     start: tuple[float, float]
     waypoints: tuple[tuple[float, float], ...] = ()
-    speeds: tuple[float, ...] = param((), gt=0)
-    delay: float = param(0.0, ge=0)
+    speeds: tuple[float, ...] = param((), ge=0.01, le=MAX_SPEED)
+    delay: float = param(0.0, ge=0, le=MAX_TIME)
     heading: float | None = None
-    turn_rate: float = param(DEFAULT_TURN_RATE, gt=0)
+    turn_rate: float = param(DEFAULT_TURN_RATE, ge=0.01, le=1e4)
     _seg: tuple[np.ndarray, ...] = field(init=False, repr=False, compare=False)
     _head: tuple[np.ndarray, ...] = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
-        start = _point("start", self.start)
-        wps = tuple(_point("waypoints", p) for p in self.waypoints)
+        start = _position("start", self.start)
+        _count("waypoints", self.waypoints)
+        wps = tuple(_position("waypoints", p) for p in self.waypoints)
         speeds = tuple(_finite("speeds", s) for s in self.speeds)
         if len(speeds) != len(wps):
             raise FieldError("speeds", f"{len(speeds)} entries for {len(wps)} waypoints")
         delay = _finite("delay", self.delay)
         rate = _finite("turn_rate", self.turn_rate)
-        heading = None if self.heading is None else _finite("heading", self.heading)
+        heading = None if self.heading is None else _angle("heading", self.heading)
         for name, value in (
             ("start", start),
             ("waypoints", wps),
@@ -203,22 +227,26 @@ class ConstantVelocityWalker(_Script):
 
     start: tuple[float, float]
     heading: float = 0.0
-    speed: float = param(1.0, ge=0)
-    delay: float = param(0.0, ge=0)
+    speed: float = param(1.0, ge=0, le=MAX_SPEED)
+    delay: float = param(0.0, ge=0, le=MAX_TIME)
     turns: tuple[tuple[float, float], ...] = ()
-    turn_rate: float = param(DEFAULT_TURN_RATE, gt=0)
+    turn_rate: float = param(DEFAULT_TURN_RATE, ge=0.01, le=1e4)
     _table: tuple[np.ndarray, ...] = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
-        start = _point("start", self.start)
-        heading = _finite("heading", self.heading)
+        start = _position("start", self.start)
+        heading = _angle("heading", self.heading)
         speed = _finite("speed", self.speed)
         delay = _finite("delay", self.delay)
         rate = _finite("turn_rate", self.turn_rate)
+        _count("turns", self.turns)
         turns = tuple(_point("turns", tr) for tr in self.turns)
         times = [tr[0] for tr in turns]
         if any(t < 0 for t in times) or any(b <= a for a, b in itertools.pairwise(times)):
-            raise FieldError("turns", f"times must be >= 0 and increasing, got {times}")
+            raise FieldError("turns", f"times must be >= 0 and increasing, got {times[:10]}")
+        if any(t > MAX_TIME for t in times) or any(abs(tr[1]) > MAX_ANGLE for tr in turns):
+            raise FieldError("turns", f"times must be <= {MAX_TIME:g} s and headings within "
+                             f"+-{MAX_ANGLE:g} rad")  # fmt: skip
         for name, value in (
             ("start", start),
             ("heading", heading),

@@ -27,12 +27,22 @@ from snod_mujoco.control import ControllerParams, NetworkParams, controller_name
 from snod_mujoco.errors import FieldError, InputError
 from snod_mujoco.expect import Expectation
 from snod_mujoco.fields import check_ranges, param, range_problem
+from snod_mujoco.limits import (
+    MAX_COORDINATE,
+    MAX_FILE_BYTES,
+    MAX_HUMANS,
+    MAX_ROBOTS,
+    check_rk4_steps,
+    check_seed,
+    run_periods,
+)
 from snod_mujoco.movers import MOVER_TYPES, HumanScript
 from snod_mujoco.resources import scenarios_dir
 from snod_mujoco.world.robots import DEFAULT_ROBOT, robot_folder
 from snod_mujoco.world.worlds import world_names
 
 DEFAULT_SCENARIO = "sharp_turn"
+MAX_HEADING = 1000.0  # [rad]: any larger angle is a mistake (write it in [-pi, pi])
 
 
 @dataclass(frozen=True)
@@ -57,9 +67,12 @@ class RobotPlacement:
             value = tuple(float(c) for c in getattr(self, name))
             if len(value) != 2 or not all(math.isfinite(c) for c in value):
                 raise FieldError(name, f"must be two finite numbers (x, y), got {value}")
+            if not all(abs(c) <= MAX_COORDINATE for c in value):
+                raise FieldError(name, f"{value} is out of range: |x|, |y| <= {MAX_COORDINATE:g} m")
             object.__setattr__(self, name, value)
-        if not math.isfinite(float(self.heading)):
-            raise FieldError("heading", f"must be finite, got {self.heading}")
+        if not math.isfinite(float(self.heading)) or abs(float(self.heading)) > MAX_HEADING:
+            raise FieldError("heading", f"must be finite, |heading| <= {MAX_HEADING:g} rad, "
+                             f"got {self.heading}")  # fmt: skip
         object.__setattr__(self, "heading", float(self.heading))
         try:
             robot_folder(self.model)
@@ -71,8 +84,8 @@ class RobotPlacement:
 class Physics:
     """Physics step and control period; the control period is a whole number of steps."""
 
-    timestep: float = param(0.002, gt=0, le=0.01)  # [s]
-    control_period: float = param(0.1, gt=0, le=0.5)  # [s]
+    timestep: float = param(0.002, ge=1e-4, le=0.01)  # [s]
+    control_period: float = param(0.1, ge=1e-3, le=0.5)  # [s]
 
     def __post_init__(self) -> None:
         check_ranges(self)
@@ -149,9 +162,13 @@ def _coerce(value: Any, tp: Any, file: str, where: str) -> Any:
     if tp is float:
         if isinstance(value, bool) or not isinstance(value, int | float):
             raise InputError(file, where, f"expected a number, got {type(value).__name__}")
+        try:
+            value = float(value)
+        except OverflowError:  # an integer of hundreds of digits
+            raise InputError(file, where, "is too large a number") from None
         if not math.isfinite(value):
             raise InputError(file, where, f"{value!r} is not a finite number")
-        return float(value)
+        return value
     if tp is int:
         if isinstance(value, bool) or not isinstance(value, int):
             raise InputError(file, where, f"expected an integer, got {type(value).__name__}")
@@ -186,7 +203,7 @@ def _build(cls: type, table: Mapping[str, Any], file: str, where: str) -> Any:
         return cls(**kwargs)
     except FieldError as err:  # a __post_init__ check: it names its own field
         raise err.located(file, prefix) from None
-    except (ValueError, TypeError) as err:  # any other rejection, located at the table
+    except (ValueError, TypeError, ArithmeticError) as err:  # any other rejection: the table
         raise InputError(file, where or "scenario", str(err)) from None
 
 
@@ -194,7 +211,9 @@ def _human(entry: Any, file: str, where: str) -> Any:
     if not isinstance(entry, Mapping):
         raise InputError(file, where, "expected a table")
     kind = entry.get("type")
-    if kind not in MOVER_TYPES:
+    if not isinstance(kind, str) or kind not in MOVER_TYPES:
+        if "type" not in entry:
+            raise InputError(file, f"{where}.type", "missing required field")
         valid = ", ".join(repr(k) for k in MOVER_TYPES)
         raise InputError(file, f"{where}.type", f"{kind!r} is not one of {valid}")
     rest = {k: v for k, v in entry.items() if k != "type"}
@@ -217,18 +236,21 @@ def parse_scenario(data: Mapping[str, Any], file: str, name: str) -> Scenario:
     duration = _coerce(data["duration"], float, file, "duration")
     if duration <= 0:
         raise InputError(file, "duration", f"{duration!r} is out of range: must be > 0")
-    seed = _coerce(data.get("seed", 0), int, file, "seed")
+    seed = check_seed(_coerce(data.get("seed", 0), int, file, "seed"), file, "seed")
     controller = _coerce(data.get("controller", "snod"), str, file, "controller")
     if controller not in controller_names():
         valid = ", ".join(controller_names())
         raise InputError(file, "controller", f"{controller!r} is not one of {valid}")
+    for key, most in (("robots", MAX_ROBOTS), ("humans", MAX_HUMANS)):
+        if isinstance(data.get(key), list) and len(data[key]) > most:
+            raise InputError(file, key, f"{len(data[key])} entries (at most {most})")
     robots = _coerce(data["robots"], tuple[RobotPlacement, ...], file, "robots")
     if not robots:
         raise InputError(file, "robots", "a scenario needs at least one robot")
     humans_raw = data.get("humans", [])
     if not isinstance(humans_raw, list):
         raise InputError(file, "humans", "expected an array of tables [[humans]]")
-    return Scenario(
+    scenario = Scenario(
         name=name,
         description=_coerce(data.get("description", ""), str, file, "description"),
         world=world,
@@ -245,6 +267,32 @@ def parse_scenario(data: Mapping[str, Any], file: str, name: str) -> Scenario:
         source=file,
         expect=_expectations(data.get("expect", {}), len(robots), file),
     )
+    check_scenario(scenario)
+    return scenario
+
+
+def check_scenario(s: Scenario) -> None:
+    """The checks of a scenario as a whole that need no MuJoCo (`limits`): its duration is a
+    whole number of control periods within the caps, its opinions take at most
+    `limits.MAX_RK4_STEPS` RK4 steps per period. (Placements against the world's geometry are
+    checked when the scene is built: `world.placement`.) InputError naming the field."""
+    ph = s.physics
+    run_periods(s.duration, ph.control_period, ph.substeps, s.source, "duration")
+    check_rk4_steps(ph.control_period, s.controller_params.ode_dt, s.source,
+                    "controller_params.ode_dt")  # fmt: skip
+
+
+def scenario_notes(s: Scenario) -> list[str]:
+    """Things a valid scenario does that may surprise, one sentence each (the command line
+    prints them as `note:` lines): a robot that starts within `goal_tolerance` of its goal
+    reaches it at once and stays parked for the whole run."""
+    tol = s.controller_params.goal_tolerance
+    notes = []
+    for i, r in enumerate(s.robots):
+        if math.dist(r.start, r.goal) <= tol:
+            notes.append(f"{s.source}: robots[{i}].goal: within goal_tolerance ({tol:g} m) of "
+                         "its start: the robot is parked for the whole run")  # fmt: skip
+    return notes
 
 
 def _expectations(raw: Any, n_robots: int, file: str) -> dict[str, Expectation]:
@@ -281,6 +329,10 @@ def resolve(scenario: str | None) -> Path:
     name = scenario or DEFAULT_SCENARIO
     path = Path(name)
     if path.suffix == ".toml" or path.exists():
+        if path.is_dir():
+            raise InputError(name, "scenario", "is a directory, not a scenario file")
+        if path.exists() and not path.is_file():
+            raise InputError(name, "scenario", "is not a regular file")
         if not path.is_file():
             raise InputError(name, "scenario", "no such file")
         return path
@@ -295,11 +347,22 @@ def read_toml(path: Path) -> dict[str, Any]:
     """A TOML file's document; InputError (fields "toml", "file") if it cannot be had."""
     file = str(path)
     try:
-        return tomllib.loads(path.read_text(encoding="utf-8"))
+        with path.open("rb") as fh:
+            raw = fh.read(MAX_FILE_BYTES + 1)
+        if len(raw) > MAX_FILE_BYTES:
+            raise InputError(file, "file", f"is larger than {MAX_FILE_BYTES // 2**20} MiB")
+        # utf-8-sig: a byte-order mark (some editors write one) is not part of the document.
+        return tomllib.loads(raw.decode("utf-8-sig"))
+    except InputError:
+        raise
     except tomllib.TOMLDecodeError as err:
         raise InputError(file, "toml", f"malformed TOML: {err}") from None
+    except RecursionError:
+        raise InputError(file, "toml", "malformed TOML: nested too deeply") from None
     except (OSError, UnicodeDecodeError) as err:
         raise InputError(file, "file", f"cannot read: {err}") from None
+    except ValueError as err:  # an integer of more than 4300 digits (int_max_str_digits)
+        raise InputError(file, "toml", f"malformed TOML: {err}") from None
 
 
 def load_scenario(scenario: str | None = None) -> Scenario:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import subprocess
 import sys
 from pathlib import Path
@@ -68,3 +69,30 @@ def assert_rrd_verifies(path: Path) -> None:
         timeout=60,
     )
     assert res.returncode == 0, res.stdout + res.stderr
+
+
+def toml_value(value: object) -> str:
+    """A Python value as a TOML value, inline: any mix of tables, arrays, strings, booleans,
+    integers of any size, and floats including nan and the infinities (hostile-input tests)."""
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, int):
+        return str(value)
+    if isinstance(value, float):
+        if value != value:
+            return "nan"
+        if value in (float("inf"), float("-inf")):
+            return "inf" if value > 0 else "-inf"
+        return repr(value)
+    if isinstance(value, str):
+        return json.dumps(value)  # JSON string escapes are TOML basic-string escapes
+    if isinstance(value, list | tuple):
+        return "[" + ", ".join(toml_value(v) for v in value) + "]"
+    if isinstance(value, dict):
+        return "{" + ", ".join(f"{json.dumps(k)} = {toml_value(v)}" for k, v in value.items()) + "}"
+    raise TypeError(f"no TOML for {value!r}")
+
+
+def toml_text(document: dict) -> str:
+    """A document as TOML text: one `key = value` line per top-level key, tables inline."""
+    return "".join(f"{json.dumps(k)} = {toml_value(v)}\n" for k, v in document.items())

@@ -125,7 +125,8 @@ def test_a_registered_controller_is_everywhere_without_other_edits(registered, t
     out = tmp_path / "m.json"
     code = cli.main(["run", "empty", "--controller", registered, "--no-record",
                      "--duration", "1", "--metrics", str(out)])  # fmt: skip
-    assert code == 0 and json.loads(out.read_text())["controller"] == registered
+    # One simulated second: nobody reaches a goal, so the outcome is FAILURE (exit status 3).
+    assert code == 3 and json.loads(out.read_text())["controller"] == registered
 
 
 def test_an_unknown_controller_is_an_input_error_listing_the_valid_ones() -> None:

@@ -244,7 +244,7 @@ def test_a_killed_campaign_resumes_without_losing_or_redoing_rows(
     how, long_clean, tmp_path, monkeypatch
 ) -> None:
     """SIGKILL: the parts written (one per task) survive whole. SIGTERM (the CLI, rows written
-    only at the end): the finished rows are written before the exit, status 130."""
+    only at the end): the finished rows are written before the exit, status 143."""
     path, clean = long_clean
     out = tmp_path / "out"
     rows_dir = out / "long" / "rows"
@@ -272,7 +272,7 @@ def test_a_killed_campaign_resumes_without_losing_or_redoing_rows(
     before = read_rows(out / "long")
     assert 6 <= len(before) < 2 * LONG, "killed too late to test anything"
     if how == "SIGTERM":
-        assert proc.returncode == 130 and "interrupted: the finished episodes are kept" in err
+        assert proc.returncode == 143 and "interrupted: the finished episodes are kept" in err
     done = counting(monkeypatch)
     crun.run_campaign(load_campaign(path), out_dir=out, progress=False)
     after = read_rows(out / "long")
@@ -410,7 +410,7 @@ def test_export_prints_a_scenario_that_snod_run_accepts(tiny, tmp_path, capsys) 
     scenario.write_text(capsys.readouterr().out)
     metrics = tmp_path / "m.json"
     argv = ["run", str(scenario), "--no-record", "--duration", "0.5", "--metrics", str(metrics)]
-    assert cli.main(argv) == 0
+    assert cli.main(argv) == 3  # it ran; half a second reaches no goal: outcome FAILURE
     assert json.loads(metrics.read_text())["scenario"] == "sample4"
     assert snod(["campaign", "export", str(tiny), "6"]) == 2
     assert "INDEX: 6 is not in [0, 6)" in capsys.readouterr().err

@@ -8,8 +8,10 @@ from __future__ import annotations
 import contextlib
 import dataclasses
 import io
+import os
 import subprocess
 import sys
+import threading
 
 import numpy as np
 import pytest
@@ -39,12 +41,31 @@ NAMES = [
 
 @pytest.fixture(scope="module")
 def cli_run(tmp_path_factory):
-    """Run `snod figures --out DIR` once (about 8 s); returns DIR and what it printed."""
+    """Run `snod figures --out DIR` once (about 8 s), stderr on a pseudo-terminal; returns DIR,
+    what it printed, and what the terminal showed (the progress line)."""
     out = tmp_path_factory.mktemp("figs") / "nested" / "dir"  # created by write_figures
     buf = io.StringIO()
-    with contextlib.redirect_stdout(buf):
+    master, slave = os.openpty()
+    seen: list[bytes] = []
+    reader = threading.Thread(target=_drain, args=(master, seen))
+    reader.start()
+    with open(slave, "w") as tty, contextlib.redirect_stdout(buf), contextlib.redirect_stderr(tty):
         assert main(["figures", "--out", str(out)]) == 0
-    return out, buf.getvalue()
+    reader.join(timeout=10)
+    return out, buf.getvalue(), b"".join(seen).decode()
+
+
+def _drain(fd: int, into: list[bytes]) -> None:
+    """Read a pseudo-terminal until its other end closes (so that the writer never blocks)."""
+    while True:
+        try:
+            chunk = os.read(fd, 4096)
+        except OSError:
+            break
+        if not chunk:
+            break
+        into.append(chunk)
+    os.close(fd)
 
 
 @pytest.fixture(scope="module")
@@ -66,8 +87,14 @@ def test_figure_is_a_legible_png(out_dir, name):
     assert ink > 0.03
 
 
+def test_cli_shows_progress_on_a_terminal(cli_run):
+    terminal = cli_run[2]
+    assert "\rfigures: 0/7 figures (0%)" in terminal and "figures: 7/7 figures (100%)" in terminal
+    assert str(cli_run[0]) not in terminal  # the paths go to stdout, not to the terminal
+
+
 def test_cli_prints_the_paths(cli_run):
-    out, printed = cli_run
+    out, printed, _ = cli_run
     assert printed.split() == [str(out / f"{n}.png") for n in NAMES]
 
 

@@ -144,9 +144,10 @@ def test_snod_run_writes_the_metrics_contract(tmp_path: Path) -> None:
 
 def test_duration_flag_limits_the_run(tmp_path: Path) -> None:
     out = tmp_path / "m.json"
+    # Two seconds do not reach the goal: the outcome is FAILURE, exit status 3.
     assert (
         cli.main(["run", "sharp_turn", "--no-record", "--duration", "2", "--metrics", str(out)])
-        == 0
+        == 3
     )
     m = json.loads(out.read_text())
     assert abs(m["sim_time"] - 2.0) < 1e-9 and not m["success"]

@@ -40,13 +40,14 @@ FAIL_AT = 75  # control step at which the faulty run raises (not a multiple of F
 F32 = float(np.finfo(np.float32).eps)  # rerun stores poses and positions as float32
 
 
+CAPTURED = ("t", "z", "us", "u", "gain", "v", "omega", "clearance", "xpos", "xquat", "positions")
+
+
 class Capture:
     """Observer keeping what every control period produced, as the episode produced it."""
 
     def start(self, episode: Episode) -> None:
-        self.rows: dict[str, list] = {
-            k: [] for k in ("t", "z", "us", "u", "gain", "xpos", "xquat", "positions")
-        }
+        self.rows: dict[str, list] = {k: [] for k in CAPTURED}
         self.spikes: list[tuple[float, int, int, np.ndarray, float]] = []
         self.events: list = []
 
@@ -58,6 +59,9 @@ class Capture:
             ("us", out.us),
             ("u", out.u),
             ("gain", out.gain),
+            ("v", out.v),
+            ("omega", out.omega),
+            ("clearance", episode.contacts.human_clearance()),
             ("xpos", data.xpos),
             ("xquat", data.xquat),
             ("positions", info.positions),
@@ -271,7 +275,10 @@ def test_series_have_one_row_per_control_step_equal_to_the_controller(
     np.testing.assert_array_equal(cap["t"], result.t)
     for key in ("z", "us", "u"):
         np.testing.assert_array_equal(cap[key], getattr(result, key))
-    for entity, key in zip(SERIES, ("z", "us", "u", "gain"), strict=True):
+    keys = {"opinion/z": "z", "opinion/u_s": "us", "attention/u": "u", "attention/gain": "gain",
+            "command/v": "v", "command/omega": "omega", "clearance/human": "clearance"}  # fmt: skip
+    assert set(keys) | {"opinion/h"} == set(SERIES)
+    for entity, key in keys.items():
         t, v = read_scalars(run.path, entity)
         assert len(t) == len(cap["t"]) == steps
         assert v.shape == (steps, len(ep.scene.robot_names))  # one series per robot

@@ -2,16 +2,22 @@
 
 from __future__ import annotations
 
+import dataclasses
 import json
+import tomllib
 from pathlib import Path
 
+import mujoco
 import numpy as np
 import pytest
+import rerun as rr
 from conftest import assert_rrd_verifies
 
+import snod_mujoco
 from snod_mujoco import cli
-from snod_mujoco.recording import entity_paths, read_events, read_scalars
-from snod_mujoco.scenario import load_scenario
+from snod_mujoco.control import ControlOutput
+from snod_mujoco.recording import entity_paths, read_events, read_properties, read_scalars
+from snod_mujoco.scenario import load_scenario, parse_scenario
 from snod_mujoco.sim import run
 
 
@@ -31,6 +37,42 @@ def test_series_equal_the_controller_values_one_row_per_control_step(team_run) -
         np.testing.assert_allclose(t, result.t, atol=1e-9)  # stored as integer ns
         assert v.shape == values.shape == (len(result.t), 3)  # a series per robot
         assert np.array_equal(v, values), entity
+
+
+def test_properties_hold_the_seed_every_parameter_and_the_versions(team_run) -> None:
+    path, result = team_run
+    props = read_properties(path)
+    scenario = load_scenario("team_disagree")
+    run_props = props["run"]
+    assert run_props["seed"] == result.metrics["seed"] == 0 and run_props["seed_matters"] is False
+    assert run_props["controller"] == "snod" and run_props["duration"] == scenario.duration
+    assert run_props["snod_mujoco_version"] == snod_mujoco.__version__
+    assert run_props["mujoco_version"] == mujoco.__version__
+    assert run_props["rerun_sdk_version"] == rr.__version__
+    for name, params in (("controller_params", scenario.controller_params),
+                         ("network", scenario.network), ("physics", scenario.physics)):  # fmt: skip
+        assert props[name] == {f.name: getattr(params, f.name) for f in dataclasses.fields(params)}
+    # The resolved scenario, robots and humans included, is the scenario that ran.
+    toml = props["scenario"]["toml"]
+    assert parse_scenario(tomllib.loads(toml), scenario.source, scenario.name) == scenario
+
+
+def test_clearance_and_commands_are_plotted_per_robot(team_run) -> None:
+    path, result = team_run
+    _, clear = read_scalars(path, "clearance/human")
+    assert clear.shape == (len(result.t), 3)
+    for i, r in enumerate(result.metrics["robots"]):  # the metric is the series' minimum
+        assert np.min(clear[:, i]) == r["min_clearance_human"]
+    _, v = read_scalars(path, "command/v")
+    _, omega = read_scalars(path, "command/omega")
+    params = load_scenario("team_disagree").controller_params
+    assert v.min() >= 0.0 and v.max() <= params.top_speed + 1e-12 and v.max() > 0.5
+    assert np.abs(omega).max() > 0.5  # the robots steer around the humans
+    _, h = read_scalars(path, "opinion/h")
+    if "h" in ControlOutput._fields:  # the controller reports its proxy h: plotted as it is
+        assert np.all(np.isfinite(h))
+    else:  # not reported (control/base.py ControlOutput has no h): a gap, never a made-up 0
+        assert h.shape == clear.shape and np.all(np.isnan(h))
 
 
 def test_spike_events_match_the_metrics(team_run) -> None:
@@ -107,6 +149,10 @@ def test_numerical_blow_up_names_time_and_robot_and_keeps_the_recording(
     code = cli.main(["run", str(scenario), "--save", str(rrd), "--metrics", str(metrics)])
     err = capsys.readouterr().err.strip().splitlines()
     assert code == 1 and len(err) == 1
-    assert err[0].startswith("error: simulation failed: t=") and "robot0" in err[0]
+    assert err[0].startswith("error: simulation failed: t=0.200 s") and "robot0" in err[0]
     assert not metrics.exists()  # no metrics for a run that did not finish
-    assert_rrd_verifies(rrd)  # what was simulated is a valid recording
+    # What was simulated is a valid recording, kept under a name that says so (an earlier
+    # recording at the requested path would be left as it was: tests/test_hostile_outputs.py).
+    failed = tmp_path / "b.failed.rrd"
+    assert not rrd.exists() and f"(recording of the run so far: {failed})" in err[0]
+    assert_rrd_verifies(failed)

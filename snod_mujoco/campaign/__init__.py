@@ -13,35 +13,55 @@ file. Sample i depends on the file's content and i only (`sampling` module docst
 
 from __future__ import annotations
 
-from snod_mujoco.campaign.distributions import (
-    Choice,
-    Constant,
-    Distribution,
-    Domain,
-    Normal,
-    Uniform,
-    parse_distribution,
-)
-from snod_mujoco.campaign.families import FAMILIES, Draws, Family, FamilyParam, family
-from snod_mujoco.campaign.sampling import (
-    Sample,
-    assemble,
-    dumps_document,
-    export_toml,
-    noise_seed,
-    sample,
-    sample_rng,
-    samples,
-)
-from snod_mujoco.campaign.spec import (
-    Campaign,
-    Randomized,
-    Variant,
-    campaign_names,
-    campaigns_dir,
-    load_campaign,
-    parse_campaign,
-)
+import importlib
+from typing import Any
+
+# Each public name and the submodule that defines it. They are imported on first use
+# (PEP 562), so that importing a submodule (the `snod` parser imports `cli`) costs only
+# that submodule.
+_EXPORTS = {
+    "Choice": "distributions",
+    "Constant": "distributions",
+    "Distribution": "distributions",
+    "Domain": "distributions",
+    "Normal": "distributions",
+    "Uniform": "distributions",
+    "parse_distribution": "distributions",
+    "Draws": "families",
+    "FAMILIES": "families",
+    "Family": "families",
+    "FamilyParam": "families",
+    "family": "families",
+    "Sample": "sampling",
+    "assemble": "sampling",
+    "dumps_document": "sampling",
+    "export_toml": "sampling",
+    "noise_seed": "sampling",
+    "sample": "sampling",
+    "sample_rng": "sampling",
+    "samples": "sampling",
+    "Campaign": "spec",
+    "Randomized": "spec",
+    "Variant": "spec",
+    "campaign_names": "spec",
+    "campaigns_dir": "spec",
+    "load_campaign": "spec",
+    "parse_campaign": "spec",
+}
+
+
+def __getattr__(name: str) -> Any:
+    module = _EXPORTS.get(name)
+    if module is None:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    value = getattr(importlib.import_module(f"{__name__}.{module}"), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted([*globals(), *_EXPORTS])
+
 
 __all__ = [
     "FAMILIES",

@@ -19,6 +19,8 @@ from pathlib import Path
 from typing import Any
 
 from snod_mujoco.errors import InputError
+from snod_mujoco.limits import MAX_WORKERS
+from snod_mujoco.outputs import check_folder
 
 PROG = "snod campaign"
 BACKENDS = ("local", "ray")  # = run.BACKENDS, RUNS_DIR: not imported, so that building the
@@ -123,10 +125,12 @@ def _run(args: argparse.Namespace, path: str) -> int:
     from snod_mujoco.campaign.results import CampaignChanged, read_rows, write_summary
     from snod_mujoco.campaign.run import run_campaign
 
-    if args.workers < 1:
-        raise InputError(PROG, "--workers", f"{args.workers} must be >= 1")
+    if not 1 <= args.workers <= MAX_WORKERS:
+        bound = ">= 1" if args.workers < 1 else f"<= {MAX_WORKERS}"
+        raise InputError(PROG, "--workers", f"{args.workers} must be {bound}")
     if args.samples is not None and args.samples < 1:
         raise InputError(PROG, "--samples", f"{args.samples} must be >= 1")
+    check_folder(args.out, "--out")  # before any work: a file, a read-only folder
     if args.address and args.backend != "ray":
         raise InputError(PROG, "--address", "needs --backend ray")
     campaign = load_campaign(path)
@@ -141,11 +145,12 @@ def _run(args: argparse.Namespace, path: str) -> int:
             samples=args.samples,
             fresh=args.fresh,
         )
-    except KeyboardInterrupt:
+    except KeyboardInterrupt as err:  # SIGINT, or SIGTERM (errors.Interrupted)
         folder = Path(args.out) / campaign.name
+        name = getattr(err, "signal_name", "SIGINT")
         print(f"interrupted: the finished episodes are kept in {folder}; the same command "
-              "resumes", file=sys.stderr)  # fmt: skip
-        return 130
+              f"resumes ({name})", file=sys.stderr)  # fmt: skip
+        return getattr(err, "exit_status", 130)
     except CampaignChanged as err:
         raise InputError(err.file, err.field, f"{err.what}; --fresh deletes them") from None
     except InputError as err:

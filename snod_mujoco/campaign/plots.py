@@ -21,6 +21,7 @@ from pathlib import Path
 from typing import Any
 
 from snod_mujoco.errors import InputError
+from snod_mujoco.outputs import atomic_path
 
 SUCCESS, COLLISION, FAILURE, TIME = "#2a9d8f", "#d1495b", "#8d6a9f", "#3d5a80"
 REFERENCE_STYLES = ("--", ":", "-.", (0, (5, 1, 1, 1)))
@@ -84,7 +85,8 @@ def success_collisions(groups: Sequence[dict[str, Any]], path: Path, title: str)
     n = max((g["n"] for g in groups), default=0)
     ax.set_title(f"{title}: success and human collisions ({n} episodes per variant, 95% Wilson)")
     ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.32), ncols=2, frameon=False)
-    fig.savefig(path, dpi=130)
+    with atomic_path(path) as tmp:  # a whole file or none
+        fig.savefig(tmp, dpi=130)
     return path
 
 
@@ -154,7 +156,8 @@ def ku_sweep(groups: Sequence[dict[str, Any]], path: Path, title: str) -> Path |
     handles = [h for ax in (left, right) for h in ax.get_legend_handles_labels()[0]]
     handles.sort(key=lambda h: not h.get_label().startswith("NOD"))  # NOD first, stable
     fig.legend(handles=handles, loc="outside lower center", ncols=2, frameon=False, fontsize=8)
-    fig.savefig(path, dpi=130)
+    with atomic_path(path) as tmp:  # a whole file or none
+        fig.savefig(tmp, dpi=130)
     return path
 
 

@@ -1,4 +1,5 @@
-"""Progress of a campaign on stderr: done/total, rate [episodes/s] and the time left.
+"""Progress of a long command on stderr: done/total, rate [episodes/s] and the time left
+(campaigns, maps, and, on a terminal only, `snod compare` and `snod figures`).
 
 On a terminal one line rewrites itself (carriage return, at most every 0.2 s); into a file or a
 pipe a plain line is printed every `every_s` seconds or every 10 % of the work, whichever comes
@@ -14,6 +15,7 @@ from __future__ import annotations
 import math
 import sys
 import time
+from collections.abc import Callable
 from typing import TextIO
 
 
@@ -39,6 +41,7 @@ class Progress:
         stream: where to write (default sys.stderr); a TTY gets the self-updating line.
         label: printed before the counts, e.g. the campaign name.
         every_s: seconds between two plain lines when not on a TTY.
+        unit: what is counted ("episodes", "runs", "figures").
     """
 
     def __init__(
@@ -50,6 +53,7 @@ class Progress:
         stream: TextIO | None = None,
         label: str = "",
         every_s: float = 10.0,
+        unit: str = "episodes",
     ) -> None:
         self.total = int(total)
         self.done = int(done)
@@ -58,6 +62,7 @@ class Progress:
         self.tty = bool(getattr(self.stream, "isatty", lambda: False)())
         self.label = f"{label}: " if label else ""
         self.every_s = every_s
+        self.unit = unit
         self._start_done = self.done
         self._t0 = time.perf_counter()
         self._last_print = -math.inf
@@ -77,8 +82,8 @@ class Progress:
         left = (self.total - self.done) / rate if rate > 0 else math.inf
         pct = 100.0 * self.done / self.total if self.total else 100.0
         return (
-            f"{self.label}{self.done}/{self.total} episodes ({pct:.0f}%), "
-            f"{rate:.2f} episodes/s, elapsed {_duration(elapsed)}, ETA {_duration(left)}"
+            f"{self.label}{self.done}/{self.total} {self.unit} ({pct:.0f}%), "
+            f"{rate:.2f} {self.unit}/s, elapsed {_duration(elapsed)}, ETA {_duration(left)}"
         )
 
     def _write(self, final: bool = False) -> None:
@@ -118,3 +123,26 @@ class Progress:
         if self.enabled and not self._closed and (self._printed != self.done or self.tty):
             self._write(final=True)
         self._closed = True
+
+
+def terminal_progress(
+    label: str, unit: str, stream: TextIO | None = None
+) -> Callable[[int, int], None] | None:
+    """`progress(done, total)` for a command that counts its work as it goes (`snod compare`,
+    `snod figures`): a `Progress` line on `stream` (default stderr) when it is a terminal; None,
+    i.e. silence, when it is a pipe or a file."""
+    out = sys.stderr if stream is None else stream
+    if not getattr(out, "isatty", lambda: False)():
+        return None
+    bars: list[Progress] = []
+
+    def update(done: int, total: int) -> None:
+        if not bars:
+            bars.append(Progress(total, stream=out, label=label, unit=unit))
+            bars[0].start()
+        bar = bars[0]
+        bar.update(done - bar.done)
+        if done >= total:
+            bar.close()
+
+    return update

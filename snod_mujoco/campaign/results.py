@@ -23,7 +23,6 @@ import json
 import math
 import os
 import statistics
-import tempfile
 import time
 from collections.abc import Iterable, Sequence
 from pathlib import Path
@@ -35,7 +34,7 @@ import pyarrow.parquet as pq
 
 from snod_mujoco.errors import InputError
 from snod_mujoco.events import COLLISION_KINDS
-from snod_mujoco.outputs import write_json_atomic
+from snod_mujoco.outputs import atomic_path, write_json_atomic
 
 ROWS = "rows"
 MANIFEST = "manifest.json"
@@ -148,15 +147,10 @@ def _table(rows: Sequence[dict[str, Any]]) -> pa.Table:
 
 
 def write_parquet_atomic(path: Path, rows: Sequence[dict[str, Any]]) -> None:
-    """Write rows to a Parquet file that a reader sees whole or not at all."""
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    os.close(fd)
-    try:
+    """Write rows to a Parquet file that a reader sees whole or not at all (`OutputError`,
+    field "results", when it cannot be written: a full disk)."""
+    with atomic_path(path, "results") as tmp:
         pq.write_table(_table(rows), tmp)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
 
 
 def _parts(folder: Path) -> list[Path]:
@@ -211,8 +205,9 @@ class RowStore:
         campaign_sha256, variants)."""
         folder = Path(folder)
         (folder / ROWS).mkdir(parents=True, exist_ok=True)
-        for stale in (folder / ROWS).glob(".*.tmp"):  # left by a kill during a write
-            stale.unlink(missing_ok=True)
+        for pattern in (".*.tmp", ".*.partial.parquet"):  # left by a kill during a write
+            for stale in (folder / ROWS).glob(pattern):
+                stale.unlink(missing_ok=True)
         if fresh:
             for old in [*_parts(folder), folder / MANIFEST, *folder.glob("summary.*")]:
                 old.unlink(missing_ok=True)
@@ -383,9 +378,8 @@ def write_summary(
     variants = manifest.get("variants", []) if variants is None else variants
     groups = summarise(rows, variants)
     text = summary_markdown(name, groups)
-    fd, tmp = tempfile.mkstemp(dir=folder, prefix=".summary.md.", suffix=".tmp")
-    with os.fdopen(fd, "w", encoding="utf-8") as fh:
-        fh.write(text)
-    os.replace(tmp, folder / "summary.md")
-    write_json_atomic(folder / "summary.json", _finite({"campaign": name, "groups": groups}))
+    with atomic_path(folder / "summary.md", "results") as tmp:
+        tmp.write_text(text, encoding="utf-8")
+    summary = _finite({"campaign": name, "groups": groups})
+    write_json_atomic(folder / "summary.json", summary, "results")
     return groups

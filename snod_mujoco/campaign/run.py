@@ -45,7 +45,8 @@ from snod_mujoco.campaign.results import (
     read_rows,
     write_summary,
 )
-from snod_mujoco.errors import InputError
+from snod_mujoco.errors import InputError, Interrupted
+from snod_mujoco.outputs import check_folder
 
 BACKENDS = ("local", "ray")
 RUNS_DIR = Path("runs") / "campaigns"
@@ -272,13 +273,14 @@ def _run_ray(tasks: Sequence[Task], workers: int, address: str | None, sink: Sin
 
 @contextlib.contextmanager
 def _terminate_as_interrupt() -> Iterator[None]:
-    """SIGTERM raises KeyboardInterrupt while a campaign runs, so buffered rows are written."""
+    """SIGTERM raises `errors.Interrupted` (a KeyboardInterrupt) while a campaign runs, so
+    buffered rows are written; its `exit_status` is 143."""
     if threading.current_thread() is not threading.main_thread():
         yield
         return
 
     def handler(signum, frame):
-        raise KeyboardInterrupt
+        raise Interrupted(signum)
 
     previous = signal.signal(signal.SIGTERM, handler)
     try:
@@ -332,7 +334,7 @@ def run_campaign(
     data = path.read_bytes()
     text, digest = data.decode("utf-8"), hashlib.sha256(data).hexdigest()
     names = tuple(v.name for v in campaign.variants)
-    folder = Path(out_dir) / campaign.name
+    folder = check_folder(Path(out_dir) / campaign.name, "results")  # before any work
     manifest = {"campaign": campaign.name, "file": str(path), "campaign_sha256": digest,
                 "family": _family(campaign), "samples": campaign.samples,
                 "variants": list(names)}  # fmt: skip

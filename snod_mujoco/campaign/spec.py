@@ -68,6 +68,7 @@ from snod_mujoco.campaign.families import FAMILIES
 from snod_mujoco.control import ControllerParams, controller_names
 from snod_mujoco.errors import FieldError, InputError
 from snod_mujoco.fields import range_problem
+from snod_mujoco.limits import MAX_SAMPLES, MAX_SEED
 from snod_mujoco.resources import scenarios_dir
 from snod_mujoco.scenario import Scenario, parse_scenario, read_toml
 
@@ -153,12 +154,14 @@ class Campaign:
         raise InputError(self.source, "variants", f"no variant {name!r} (valid: {valid})")
 
 
-def _int(data: Mapping[str, Any], name: str, default: int, low: int, file: str) -> int:
+def _int(data: Mapping[str, Any], name: str, default: int, low: int, high: int, file: str) -> int:
     value = data.get(name, default)
     if isinstance(value, bool) or not isinstance(value, int):
-        raise InputError(file, name, f"expected an integer, got {value!r}")
-    if value < low:
-        raise InputError(file, name, f"{value} is out of range: must be >= {low}")
+        raise InputError(file, name, f"expected an integer, got {type(value).__name__}")
+    if not low <= value <= high:
+        shown = value if abs(value).bit_length() <= 80 else f"a {value.bit_length()}-bit integer"
+        bound = f">= {low}" if value < low else f"<= {high}"
+        raise InputError(file, name, f"{shown} is out of range: must be {bound}")
     return value
 
 
@@ -317,7 +320,7 @@ def parse_campaign(data: Mapping[str, Any], file: str, name: str) -> Campaign:
     family, valid = data.get("family"), ", ".join(FAMILIES)
     if family is None:
         raise InputError(file, "family", f"missing required field (valid: {valid})")
-    if family not in FAMILIES:
+    if not isinstance(family, str) or family not in FAMILIES:
         raise InputError(file, "family", f"unknown family {family!r} (valid: {valid})")
     description = data.get("description", "")
     if not isinstance(description, str):
@@ -334,8 +337,8 @@ def parse_campaign(data: Mapping[str, Any], file: str, name: str) -> Campaign:
     return Campaign(
         name=name,
         family=family,
-        samples=_int(data, "samples", 200, 1, file),
-        seed=_int(data, "seed", 0, 0, file),
+        samples=_int(data, "samples", 200, 1, MAX_SAMPLES, file),
+        seed=_int(data, "seed", 0, 0, MAX_SEED, file),
         variants=_variants(data.get("variants"), base.get("controller_params", {}), file),
         source=file,
         description=description,

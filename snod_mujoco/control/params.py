@@ -20,8 +20,8 @@ class ControllerParams:
     u0: float = param(0.7, ge=0)  # basal attention, below u0* so a lone robot never spikes
     Ku: float = param(2.3, ge=0)  # S-NOD positive-feedback gain on z^2
     Kus: float = param(6.0, ge=0)  # slow-regulator gain
-    tau_z: float = param(0.15, gt=0)  # opinion time constant [s]
-    tau_us: float = param(1.5, gt=0)  # slow regulator time constant [s] (10 tau_z)
+    tau_z: float = param(0.15, ge=1e-3)  # opinion time constant [s], at least 1 ms
+    tau_us: float = param(1.5, ge=1e-3)  # slow regulator time constant [s] (10 tau_z)
     # The NOD baseline's Ku: the best of the campaign sweep {0.4, 0.6, 1.2, 2.3} (README, results:
     # 98.8 % mean success over the eight families); the paper's 2.3 locks its decisions.
     nod_Ku: float = param(0.4, ge=0)
@@ -30,7 +30,8 @@ class ControllerParams:
     noise: float = param(0.0, ge=0)
     # Largest RK4 step of the opinions [s]. One step per 0.1 s control period stays within
     # 0.01 of z (5 mm of path) from a 0.01 s reference on the shipped scenarios.
-    ode_dt: float = param(0.1, gt=0)
+    # At least 0.1 ms; a period takes at most limits.MAX_RK4_STEPS steps (checked per scenario).
+    ode_dt: float = param(0.1, ge=1e-4)
     # Attention u = u0 + att_gain * risk, risk from every mover's closest point of approach
     # (control/risk.py): how soon, and how close, it would pass the robot on its heading.
     att_gain: float = param(0.7, ge=0)
@@ -45,16 +46,17 @@ class ControllerParams:
     human_gain: float = param(0.0, ge=0)  # weight of the proxy tan(eta_h) of the riskiest human
     proxy_max: float = param(2.0, gt=0)  # bound on |tan(eta_h)|
     side_gain: float = param(2.0, ge=0)  # evidence b toward the side that buys clearance
-    side_shift: float = param(0.8, gt=0)  # lane shift the side is judged at [m]
+    side_shift: float = param(0.8, gt=0, le=10)  # lane shift the side is judged at [m]
     # Steering.
-    cruise_speed: float = param(0.8, gt=0)  # [m/s]
-    k_theta: float = param(1.4, ge=0)  # heading regulation gain [1/s]
-    k_z: float = param(2.5, ge=0)  # opinion steering gain [rad/s]
+    # Physical ranges: a wheeled robot, not a projectile (the wheels' limits cap the rest).
+    cruise_speed: float = param(0.8, ge=0.01, le=10)  # [m/s]
+    k_theta: float = param(1.4, ge=0, le=100)  # heading regulation gain [1/s]
+    k_z: float = param(2.5, ge=0, le=100)  # opinion steering gain [rad/s]
     goal_tolerance: float = param(0.3, gt=0)  # stop when this close to the goal [m]
     # Speed law (control/steering.py), the same for every controller: slow down with the risk,
     # and near the goal with the heading error, so a robot cannot orbit its goal.
     speed_horizon: float = param(5.0, ge=0)  # movers met within this time set the speed [s]
-    top_speed: float = param(1.2, gt=0)  # fastest forward speed the law may pick [m/s]
+    top_speed: float = param(1.2, ge=0.01, le=10)  # fastest forward speed the law may pick [m/s]
     approach_radius: float = param(1.5, ge=0)  # slow down within this distance of the goal [m]
     # Decision spikes (docs/design.md).
     z_on: float = param(0.5, gt=0)

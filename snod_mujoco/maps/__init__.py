@@ -10,9 +10,39 @@ checked against is `snod_mujoco.model.threshold`. Imports numpy only; pyarrow, m
 ray when used.
 """
 
-from snod_mujoco.maps.grid import CDC2025, MapSpec, PointResult, integrate_points
-from snod_mujoco.maps.output import plot_map, read_map, write_map
-from snod_mujoco.maps.run import BACKENDS, FrequencyMap, frequency_map, run_batch
+import importlib
+from typing import Any
+
+# Each public name and the submodule that defines it. They are imported on first use
+# (PEP 562), so that importing a submodule (the `snod` parser imports `cli`) costs only
+# that submodule.
+_EXPORTS = {
+    "CDC2025": "grid",
+    "MapSpec": "grid",
+    "PointResult": "grid",
+    "integrate_points": "grid",
+    "plot_map": "output",
+    "read_map": "output",
+    "write_map": "output",
+    "BACKENDS": "run",
+    "FrequencyMap": "run",
+    "frequency_map": "run",
+    "run_batch": "run",
+}
+
+
+def __getattr__(name: str) -> Any:
+    module = _EXPORTS.get(name)
+    if module is None:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    value = getattr(importlib.import_module(f"{__name__}.{module}"), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted([*globals(), *_EXPORTS])
+
 
 __all__ = [
     "BACKENDS",

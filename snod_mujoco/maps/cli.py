@@ -14,12 +14,14 @@ many u0 columns start spiking within one grid cell of the analytic b*(u0). Bad i
 from __future__ import annotations
 
 import argparse
+import math
 import os
 import sys
-from pathlib import Path
 from typing import Any
 
 from snod_mujoco.errors import InputError
+from snod_mujoco.limits import MAX_MAP_GRID, MAX_MAP_STEPS, MAX_WORKERS
+from snod_mujoco.outputs import check_folder
 
 PROG = "snod map"
 BACKENDS = ("local", "ray")  # = maps.run.BACKENDS; not imported, so building the parser is cheap
@@ -57,17 +59,24 @@ def main(args: argparse.Namespace) -> int:
     from snod_mujoco.maps.run import frequency_map
 
     workers = (os.cpu_count() or 1) if args.workers is None else args.workers
-    if args.grid < 2:
-        raise InputError(PROG, "--grid", f"{args.grid} must be >= 2")
-    if workers < 1:
-        raise InputError(PROG, "--workers", f"{workers} must be >= 1")
+    if not 2 <= args.grid <= MAX_MAP_GRID:
+        bound = ">= 2" if args.grid < 2 else f"<= {MAX_MAP_GRID}"
+        raise InputError(PROG, "--grid", f"{args.grid} must be {bound}")
+    if not 1 <= workers <= MAX_WORKERS:
+        bound = ">= 1" if workers < 1 else f"<= {MAX_WORKERS}"
+        raise InputError(PROG, "--workers", f"{workers} must be {bound}")
     if args.address and args.backend != "ray":
         raise InputError(PROG, "--address", "needs --backend ray")
     for flag, (lo, hi) in (("--u0", args.u0), ("--b", args.b)):
-        if not lo < hi:
-            raise InputError(PROG, flag, f"LO={lo:g} must be below HI={hi:g}")
-    if not (args.t_end > 0 and args.dt > 0):
-        raise InputError(PROG, "--t-end" if args.t_end <= 0 else "--dt", "must be > 0")
+        if not (math.isfinite(lo) and math.isfinite(hi) and lo < hi):
+            raise InputError(PROG, flag, f"LO={lo:g} must be below HI={hi:g}, both finite")
+    for flag, value in (("--t-end", args.t_end), ("--dt", args.dt)):
+        if not (math.isfinite(value) and value > 0):
+            raise InputError(PROG, flag, f"{value:g} must be a finite number > 0")
+    if args.t_end / args.dt > MAX_MAP_STEPS:
+        raise InputError(PROG, "--t-end", f"{args.t_end:g} s is {args.t_end / args.dt:.3g} "
+                         f"steps of --dt (at most {MAX_MAP_STEPS})")  # fmt: skip
+    out = check_folder(args.out, "--out")  # before the work
     try:
         spec = MapSpec(u0_range=tuple(args.u0), b_range=tuple(args.b), n_u0=args.grid,
                        n_b=args.grid, t_end=args.t_end, dt=args.dt)  # fmt: skip
@@ -77,15 +86,15 @@ def main(args: argparse.Namespace) -> int:
     try:
         fmap = frequency_map(spec, workers=workers, backend=args.backend,
                              address=args.address, progress=not args.no_progress)  # fmt: skip
-    except KeyboardInterrupt:
-        print("interrupted: nothing written", file=sys.stderr)
-        return 130
+    except KeyboardInterrupt as err:  # SIGINT, or SIGTERM (errors.Interrupted)
+        name = getattr(err, "signal_name", "SIGINT")
+        print(f"interrupted: {name}: nothing written", file=sys.stderr)
+        return getattr(err, "exit_status", 130)
     except InputError as err:
         flags = {"workers": "--workers", "backend": "--backend"}
         if err.field in flags:
             raise InputError(err.file, flags[err.field], err.what) from None
         raise
-    out = Path(args.out)
     path = write_map(fmap, out / "freqmap.parquet")
     n = spec.size
     print(f"map: {spec.n_u0} x {spec.n_b} points, t in [0, {spec.t_end:g}] s, dt {spec.dt:g} s: "

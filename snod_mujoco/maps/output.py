@@ -28,6 +28,7 @@ from snod_mujoco.maps.grid import MapSpec
 from snod_mujoco.maps.run import FrequencyMap, frequency_map
 from snod_mujoco.model.params import SnodParams
 from snod_mujoco.model.threshold import ONSET_KINDS, onset_threshold
+from snod_mujoco.outputs import atomic_path
 
 __all__ = ["plot_map", "read_map", "write_map"]
 
@@ -141,7 +142,8 @@ def plot_map(fmap: FrequencyMap, path: str | os.PathLike) -> Path:
     ax.grid(False)
     ax.legend(loc="upper right", fontsize=8)
     fig.tight_layout()
-    fig.savefig(path, dpi=150)
+    with atomic_path(path) as tmp:  # a whole file or none
+        fig.savefig(tmp, dpi=150)
     plt.close(fig)
     return path
 

@@ -22,7 +22,14 @@ Entity layout (the world is Z-up, lengths in [m], timeline `sim_time` in [s]):
     opinion/u_s                           slow regulator u_s, one series per robot
     attention/u                           attention u, one series per robot
     attention/gain                        effective gain u - u_s + Ku z^2, one series per robot
+    opinion/h                             human-opinion proxy h (where the controller reports it)
+    clearance/human                       surface gap to the nearest human [m], per robot
+    command/v, command/omega              forward speed [m/s] and yaw rate [rad/s] commands
     events/log                            text: "robot1: spike down (right) at 6.20 s", collisions
+
+Properties (`properties.run_properties`, read back with `read_properties`): `run` (scenario,
+controller, seed, duration, versions), `controller_params`, `network`, `physics`, and
+`scenario` (the resolved scenario as TOML).
 
 Faults: `close()` (idempotent, meant for a `finally`) writes what is buffered and the file's
 footer, so a run that stops on an exception leaves a valid recording of what was simulated. A
@@ -37,19 +44,25 @@ Geoms drawn are the ones MuJoCo's viewer shows by default (groups 0-2, not trans
 model's collision-only geoms (group 3) do not hide its visual ones; a body with nothing else
 visible is drawn from its other geoms. Height-field and SDF geoms are not drawn.
 
-The default blueprint puts a 3D scene view (slightly oblique top view, paths and event markers
-accumulating up to the time cursor) beside time-series panels of z, u_s, u and the gain, and
-the event log.
+The default blueprint puts a 3D scene view (a steep view framed on the region the agents use,
+`sim.framing`; paths and event markers accumulating up to the time cursor) above the event
+log, beside time-series panels of z, u_s, u and the gain, and of the clearance, v, omega and h.
 
 Modules: `layout` (timeline, series, colours, MuJoCo geoms as Rerun archetypes), `writer` (the
 `Recording` a run logs into), `events` (spike and collision markers and log lines), `observer`
-(`RecordingObserver`, which feeds a `Recording` from an `sim.Episode`), `reader` (reading a
-recording back, for tests and analysis).
+(`RecordingObserver`, which feeds a `Recording` from an `sim.Episode`), `properties` (the
+recording's properties), `reader` (reading a recording back, for tests and analysis).
 """
 
 from snod_mujoco.recording.layout import SERIES, TIMELINE, robot_color
 from snod_mujoco.recording.observer import RecordingObserver
-from snod_mujoco.recording.reader import entity_paths, read_column, read_events, read_scalars
+from snod_mujoco.recording.reader import (
+    entity_paths,
+    read_column,
+    read_events,
+    read_properties,
+    read_scalars,
+)
 from snod_mujoco.recording.writer import Recording
 
 __all__ = [
@@ -60,6 +73,7 @@ __all__ = [
     "entity_paths",
     "read_column",
     "read_events",
+    "read_properties",
     "read_scalars",
     "robot_color",
 ]

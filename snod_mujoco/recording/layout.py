@@ -9,8 +9,20 @@ import numpy as np
 import rerun as rr
 import rerun.blueprint as rrb
 
+from snod_mujoco.sim.framing import Region
+
 TIMELINE = "sim_time"
-SERIES = ("opinion/z", "opinion/u_s", "attention/u", "attention/gain")  # rows of _scalars
+# The per-robot time series (one entity each, one series per robot), in the writer's row order.
+SERIES = (
+    "opinion/z",  # opinion z (left > 0, right < 0)
+    "opinion/u_s",  # slow regulator u_s
+    "attention/u",  # attention u
+    "attention/gain",  # effective gain u - u_s + Ku z^2
+    "opinion/h",  # human-opinion proxy h inside the coupling sum
+    "clearance/human",  # surface gap to the nearest human [m]
+    "command/v",  # forward speed command [m/s]
+    "command/omega",  # yaw rate command [rad/s]
+)
 # Okabe-Ito colour-blind-safe palette: distinct for up to 7 robots, then it repeats.
 ROBOT_COLORS = np.array(
     [
@@ -27,6 +39,9 @@ ROBOT_COLORS = np.array(
 HUMAN_PATH_COLOR = np.array([90, 90, 90], dtype=np.uint8)
 COLLISION_COLOR = np.array([220, 20, 60], dtype=np.uint8)
 PATH_HEIGHT = 0.01  # [m] paths and markers float just above the floor so they stay visible
+TAN_HALF_FOV = float(np.tan(np.radians(55.0) / 2))  # Rerun's 3D view: vertical field of view
+VIEW_ASPECT = 1.3  # width / height of the 3D view in the default layout, about
+VIEW_TILT = 25.0  # [deg] from straight down: body heights (robots vs humans) stay visible
 _MJ_VIEWER_GROUPS = 3  # MuJoCo's viewer shows geom groups 0, 1, 2 by default
 
 
@@ -45,8 +60,16 @@ def path_part(name: str) -> str:
 
 
 def geom_rgba(model: mujoco.MjModel, g: int) -> np.ndarray:
+    """The geom's colour (RGBA uint8); a textured material counts as its texture's mean colour
+    (Rerun draws no MuJoCo textures: a white checker floor would be drawn plain white)."""
     mat = model.geom_matid[g]
-    rgba = model.mat_rgba[mat] if mat >= 0 else model.geom_rgba[g]
+    rgba = np.array(model.mat_rgba[mat] if mat >= 0 else model.geom_rgba[g])  # float32, a copy
+    tex = model.mat_texid[mat, mujoco.mjtTextureRole.mjTEXROLE_RGB] if mat >= 0 else -1
+    if tex >= 0 and model.tex_nchannel[tex] >= 3:
+        adr, n = model.tex_adr[tex], model.tex_height[tex] * model.tex_width[tex]
+        texels = model.tex_data[adr : adr + n * model.tex_nchannel[tex]]
+        mean = texels.reshape(n, model.tex_nchannel[tex])[:, :3].mean(axis=0) / 255.0
+        rgba[:3] *= mean.astype(rgba.dtype)
     return np.round(np.clip(rgba, 0.0, 1.0) * 255).astype(np.uint8)
 
 
@@ -158,28 +181,34 @@ def scene_box(xy: np.ndarray) -> tuple[np.ndarray, float]:
     return center, max(float(np.max(hi - lo)) * 0.5 + 2.0, 3.0)
 
 
-def blueprint(center: np.ndarray, half: float) -> rrb.Blueprint:
-    """The default layout: the 3D scene (framed on the region [m] around `center` with
-    half-size `half`) beside the z / u_s / u / gain plots and the event log."""
+def blueprint(region: Region, playback_speed: float = 1.0) -> rrb.Blueprint:
+    """The default layout: the 3D scene framed on `region` (the floor rectangle [m] the agents
+    use) above the event log; beside it the opinion plots (z, u_s, u, gain) and the plots of
+    what the robot does (clearance to the nearest human, v, omega, the proxy h). The time
+    panel plays at `playback_speed` times real time."""
     history = rrb.VisibleTimeRange(
         TIMELINE,
         start=rrb.TimeRangeBoundary.infinite(),
         end=rrb.TimeRangeBoundary.cursor_relative(),
     )
+    center = np.array([region.center[0], region.center[1], 0.0])
+    hx, hy = (float(v) for v in region.half)
+    # A steep view from -y (x to the right, as on a map), the region filling the view: Rerun's
+    # vertical field of view is about 55 degrees and the view about 1.5 times wider than high.
+    distance = max(hx / (TAN_HALF_FOV * VIEW_ASPECT), hy / TAN_HALF_FOV) * 1.05
+    tilt = np.radians(VIEW_TILT)
     scene_view = rrb.Spatial3DView(
         name="Scene (paths and events up to the time cursor)",
         origin="world",
         time_ranges=[history],  # transforms stay latest-at, so bodies are drawn once
         line_grid=rrb.LineGrid3D(visible=True, spacing=1.0),
-        # Oblique top view of the encounter region: the floor reads like a map, yet body
-        # heights (robots vs humans) stay visible.
         eye_controls=rrb.EyeControls3D(
-            position=center + np.array([0.0, -0.9 * half, 1.8 * half]),
+            position=center + distance * np.array([0.0, -np.sin(tilt), np.cos(tilt)]),
             look_target=center,
             eye_up=[0.0, 0.0, 1.0],
         ),
     )
-    plots = rrb.Vertical(
+    opinion = rrb.Vertical(
         rrb.TimeSeriesView(
             name="Opinion z (left > 0, right < 0), dots: spikes",
             origin="opinion",
@@ -188,11 +217,19 @@ def blueprint(center: np.ndarray, half: float) -> rrb.Blueprint:
         rrb.TimeSeriesView(name="Slow regulator u_s", origin="opinion/u_s"),
         rrb.TimeSeriesView(name="Attention u", origin="attention/u"),
         rrb.TimeSeriesView(name="Effective gain u - u_s + Ku z^2", origin="attention/gain"),
-        rrb.TextLogView(name="Events", origin="events"),
-        row_shares=[3, 2, 2, 2, 2],
+        row_shares=[3, 2, 2, 2],
     )
+    acts = rrb.Vertical(
+        rrb.TimeSeriesView(name="Clearance to the nearest human [m]", origin="clearance/human"),
+        rrb.TimeSeriesView(name="Speed command v [m/s]", origin="command/v"),
+        rrb.TimeSeriesView(name="Yaw rate command omega [rad/s]", origin="command/omega"),
+        rrb.TimeSeriesView(name="Human-opinion proxy h", origin="opinion/h"),
+        row_shares=[3, 2, 2, 2],
+    )
+    left = rrb.Vertical(scene_view, rrb.TextLogView(name="Events", origin="events"),
+                        row_shares=[4, 1])  # fmt: skip
     return rrb.Blueprint(
-        rrb.Horizontal(scene_view, plots, column_shares=[3, 2]),
-        rrb.TimePanel(timeline=TIMELINE),
+        rrb.Horizontal(left, opinion, acts, column_shares=[5, 3, 3]),
+        rrb.TimePanel(timeline=TIMELINE, playback_speed=playback_speed),
         collapse_panels=True,
     )

@@ -7,7 +7,9 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from snod_mujoco.recording.properties import run_properties
 from snod_mujoco.recording.writer import Recording
+from snod_mujoco.sim.framing import agent_region
 
 if TYPE_CHECKING:
     from snod_mujoco.sim.episode import Episode, StepInfo
@@ -22,11 +24,15 @@ class RecordingObserver:
     Args:
         path: the .rrd file.
         flush_every: control steps buffered per write (see `Recording`).
+        playback_speed: the viewer's initial playback speed (1: real time).
     """
 
-    def __init__(self, path: str | os.PathLike, flush_every: int = 500) -> None:
+    def __init__(
+        self, path: str | os.PathLike, flush_every: int = 500, playback_speed: float = 1.0
+    ) -> None:
         self.path = path
         self.flush_every = flush_every
+        self.playback_speed = playback_speed
         self.recording: Recording | None = None
 
     def start(self, episode: Episode) -> None:
@@ -36,12 +42,22 @@ class RecordingObserver:
             scenario=episode.scenario.name,
             controller=episode.controller_name,
             flush_every=self.flush_every,
+            properties=run_properties(episode),
+            region=agent_region(episode.scene, episode.duration),
+            playback_speed=self.playback_speed,
         )
 
     def step(self, episode: Episode, info: StepInfo) -> None:
         rec, out = self.recording, info.output
         assert rec is not None
-        rec.log_step(info.t, episode.scene.data, out.z, out.us, out.u, out.gain)
+        # The clearance the metrics use (MuJoCo geometry at the end of the period); h where the
+        # controller reports it (`ControlOutput.h`), else a gap in its plot.
+        h = getattr(out, "h", None)
+        rec.log_step(
+            info.t, episode.scene.data, out.z, out.us, out.u, out.gain,
+            h=h if h is not None and len(h) else None,
+            clearance=episode.contacts.human_clearance(), v=out.v, omega=out.omega,
+        )  # fmt: skip
         for i in np.flatnonzero(out.spikes):
             rec.log_spike(info.t, int(i), int(out.spikes[i]), info.positions[i])
         names = episode.scene.robot_names

@@ -66,3 +66,17 @@ def read_events(path: str | os.PathLike) -> list[tuple[float, str, str]]:
     t, texts = read_column(path, "events/log", "TextLog:text")
     _, levels = read_column(path, "events/log", "TextLog:level")
     return [(float(ti), lv[0], tx[0]) for ti, lv, tx in zip(t, levels, texts, strict=True)]
+
+
+def read_properties(path: str | os.PathLike) -> dict[str, dict[str, Any]]:
+    """The recording's properties, {name: {key: value}} (`recording.properties`), without
+    Rerun's own (`RecordingInfo`)."""
+    out: dict[str, dict[str, Any]] = {}
+    for ent, _, batch in _chunks(path):
+        if not ent.startswith("/__properties/"):
+            continue
+        row = batch.to_pylist()[-1]
+        values = {k: v[0] if isinstance(v, list) and len(v) == 1 else v for k, v in row.items()}
+        values.pop("rerun.controls.RowId", None)
+        out.setdefault(ent.removeprefix("/__properties/"), {}).update(values)
+    return out

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
@@ -27,6 +28,7 @@ from snod_mujoco.recording.layout import (
     robot_color,
     scene_box,
 )
+from snod_mujoco.sim.framing import Region
 
 
 class Recording:
@@ -39,6 +41,11 @@ class Recording:
             to robot i, f"{human_names[j]}/..." to human j; fixed bodies are world geometry.
         app_id: Rerun application id.
         scenario, controller: shown as the recording's name and properties.
+        properties: more recording properties, {name: {key: value}} (values: numbers,
+            strings, booleans), e.g. `recording.properties.run_properties(episode)`.
+        region: the floor region the 3D view frames (`sim.framing.Region`, [m]); default:
+            around the robots, humans and goals at the start.
+        playback_speed: the viewer's initial playback speed (1: real time).
         flush_every: control steps buffered before they are written to the file. Each write
             costs ~5 ms (one `send_columns` per entity), so larger values are cheaper per step;
             a hard kill loses at most the unwritten steps.
@@ -60,6 +67,9 @@ class Recording:
         controller: str = "",
         flush_every: int = 500,
         recording_id: str | None = None,
+        properties: Mapping[str, Mapping[str, Any]] | None = None,
+        region: Region | None = None,
+        playback_speed: float = 1.0,
     ) -> None:
         self.path = Path(path)
         problem = output_path_problem(self.path, ".rrd")
@@ -82,7 +92,7 @@ class Recording:
         # float32, as Rerun stores poses: converting here is cheaper than at write time.
         self._pos = np.empty((flush_every, model.nbody, 3), dtype=np.float32)
         self._quat = np.empty((flush_every, model.nbody, 4), dtype=np.float32)
-        self._scalars = np.empty((flush_every, 4, R))  # z, u_s, u, gain
+        self._scalars = np.empty((flush_every, len(SERIES), R))  # one row per SERIES entry
         self._last_pos: np.ndarray | None = None  # last step's body positions, joins chunks
         self._last_z = np.zeros(R)  # z of the last flushed step, for spike markers
         self._spikes: list[Spike] = []
@@ -90,7 +100,10 @@ class Recording:
         self.steps = 0
         kin = self._initial_kinematics(model, scene)
         agents = np.concatenate((self._robot_roots, self._human_roots))
-        center, half = scene_box(np.concatenate((kin.xpos[agents, :2], goals)))
+        if region is None:
+            center, half = scene_box(np.concatenate((kin.xpos[agents, :2], goals)))
+            region = Region(center[:2], np.array([half, half]))
+        half = float(np.max(region.half))
         # Folders this call creates, removed again if the file cannot be written.
         self._made_dirs = [
             p for p in (self.path.parent, *self.path.parent.parents) if not p.exists()
@@ -103,7 +116,7 @@ class Recording:
         self._rec = rr.RecordingStream(app_id, recording_id=recording_id)
         self._rec.set_log_time_enabled(False)  # sim_time is the only meaningful clock
         try:
-            self._rec.save(self.path, default_blueprint=blueprint(center, half))
+            self._rec.save(self.path, default_blueprint=blueprint(region, playback_speed))
             self._closed = False
             name = " / ".join(s for s in (scenario, controller) if s)
             if name:
@@ -111,6 +124,8 @@ class Recording:
                 self._rec.send_property(
                     "run", rr.AnyValues(scenario=scenario, controller=controller)
                 )
+            for key, values in (properties or {}).items():
+                self._rec.send_property(key, rr.AnyValues(**values))
             self._log_static(model, kin, goals, half)
         except Exception as err:
             self._closed = False
@@ -247,7 +262,10 @@ class Recording:
 
     # ---------------------------------------------------------------- per step
 
-    def log_step(self, t: float, data: Any, z: Any, us: Any, u: Any, gain: Any) -> None:
+    def log_step(
+        self, t: float, data: Any, z: Any, us: Any, u: Any, gain: Any, *,
+        h: Any = None, clearance: Any = None, v: Any = None, omega: Any = None,
+    ) -> None:  # fmt: skip
         """Buffer one control step (a few us: numpy copies only; the file is written in chunks).
 
         Args:
@@ -256,6 +274,10 @@ class Recording:
                 as mj_step leaves them (computed at the start of its last physics step).
             z, us, u, gain: arrays (R,) of the controller's opinion, slow regulator, attention
                 and effective gain u - u_s + Ku z^2 (dimensionless).
+            h: (R,) the human-opinion proxy inside the coupling sum (dimensionless).
+            clearance: (R,) surface gap to the nearest human [m] (inf: no human).
+            v, omega: (R,) the commands, forward speed [m/s] and yaw rate [rad/s].
+            Any of the four left out (None) is a gap (NaN) in its plot.
         """
         if self._closed:
             raise RuntimeError("log_step on a closed Recording")
@@ -263,7 +285,11 @@ class Recording:
         self._t[k] = t
         self._pos[k] = data.xpos
         self._quat[k] = data.xquat
-        self._scalars[k] = (z, us, u, gain)
+        row = self._scalars[k]
+        row[:4] = (z, us, u, gain)
+        for q, values in ((4, h), (5, clearance), (6, v), (7, omega)):
+            row[q] = np.nan if values is None else values
+        row[5][np.isinf(row[5])] = np.nan  # no human: no clearance to plot
         self._n = k + 1
         self.steps += 1
         if self._n == self._cap:

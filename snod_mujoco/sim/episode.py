@@ -27,16 +27,21 @@ from typing import NamedTuple
 
 import numpy as np
 
+from snod_mujoco import interrupt
 from snod_mujoco.control import ControlOutput, make_controller
-from snod_mujoco.errors import SimulationError
+from snod_mujoco.errors import InputError, OutputError, SimulationError, SnodError
 from snod_mujoco.events import CollisionEvent
+from snod_mujoco.limits import check_rk4_steps, check_seed, run_periods
+from snod_mujoco.outputs import OutputSet, output_path_problem, rrd_problem
 from snod_mujoco.scenario import Scenario
 from snod_mujoco.sim.observers import HistoryObserver, MetricsObserver, Observer
 from snod_mujoco.world.actuation import Actuation
 from snod_mujoco.world.contacts import ContactMonitor
 from snod_mujoco.world.mocap import HumanDriver
+from snod_mujoco.world.placement import check_placements
+from snod_mujoco.world.robots import DEFAULT_ROBOT
 from snod_mujoco.world.scene import Scene, build_scene
-from snod_mujoco.world.sensing import Sensing
+from snod_mujoco.world.sensing import Observations, Sensing
 from snod_mujoco.world.stepping import Stepper
 
 
@@ -49,6 +54,7 @@ class StepInfo(NamedTuple):
         output: the controller's commands and opinion state for the period.
         events: collision onsets during the period, in time order.
         positions: robot positions at t (R, 2) [m], ground truth (MuJoCo body poses).
+        obs: the observations the controller decided from (at the start of the period).
     """
 
     k: int
@@ -56,6 +62,7 @@ class StepInfo(NamedTuple):
     output: ControlOutput
     events: list[CollisionEvent]
     positions: np.ndarray
+    obs: Observations
 
 
 @dataclass
@@ -72,24 +79,62 @@ class RunResult:
 
 
 def _check_commands(t: float, out: ControlOutput, robots: list[str]) -> None:
-    """Raise SimulationError naming the robot whose opinion state or command is not finite."""
+    """Raise SimulationError naming the robot whose opinion state or command is not finite.
+
+    t: the end of the period [s]: the opinions were integrated up to it (the time reported)."""
     isfinite = math.isfinite
     for i, row in enumerate(zip(out.z, out.us, out.v, out.omega, strict=True)):
         if not all(isfinite(x) for x in row):
             z, us, v, w = (float(x) for x in row)
             raise SimulationError(
-                t, robots[i], f"controller blew up: z={z}, u_s={us}, v={v}, omega={w}"
-            )
+                t, robots[i], f"controller blew up (opinions integrated to this time): z={z}, "
+                f"u_s={us}, v={v}, omega={w}",
+            )  # fmt: skip
+
+
+class _WriteErrors:
+    """An observer that writes a file, its writer's own errors (Rerun raises RuntimeError for a
+    full disk) reported as `OutputError` naming the file."""
+
+    def __init__(self, observer: Observer, path: str) -> None:
+        self.observer, self.path = observer, path
+
+    def _call(self, method: str, *args: object) -> None:
+        try:
+            getattr(self.observer, method)(*args)
+        except (RuntimeError, OSError) as err:
+            if isinstance(err, SnodError):
+                raise
+            raise OutputError(self.path, "path", f"write failed: {err}") from None
+
+    def start(self, episode: Episode) -> None:
+        self._call("start", episode)
+
+    def step(self, episode: Episode, info: StepInfo) -> None:
+        self._call("step", episode, info)
+
+    def close(self, episode: Episode) -> None:
+        self._call("close", episode)
 
 
 def make_scene(scenario: Scenario) -> Scene:
-    """Assemble the MuJoCo scene of a scenario."""
-    return build_scene(
-        world=scenario.world,
-        robots=scenario.robots,
-        humans=scenario.humans,
-        timestep=scenario.physics.timestep,
-    )
+    """Assemble the MuJoCo scene of a scenario. A robot model (a folder of the user's) or world
+    that MuJoCo cannot compile, or that lacks an element its robot.toml names, is an InputError
+    located at the first robot with a model of its own (else at `world`)."""
+    try:
+        return build_scene(
+            world=scenario.world,
+            robots=scenario.robots,
+            humans=scenario.humans,
+            timestep=scenario.physics.timestep,
+        )
+    except SnodError:
+        raise
+    except Exception as err:  # MuJoCo's ValueError / FatalError, a KeyError for a name
+        own = [i for i, r in enumerate(scenario.robots) if r.model != DEFAULT_ROBOT]
+        field = f"robots[{own[0]}].model" if own else "world"
+        what = f"MuJoCo cannot build the scene: {type(err).__name__}: {err}"
+        raise InputError(scenario.source or scenario.name, field, what) from None
 
 
 class Episode:
@@ -119,7 +164,11 @@ class Episode:
 
     def _use(self, scenario: Scenario, controller: str | None) -> None:
         """Take the scenario's controller, parameters and network (the world is built)."""
+        check_placements(self.scene, scenario)  # InputError: a robot in a wall, on another...
+        check_rk4_steps(self.dt, scenario.controller_params.ode_dt, scenario.source,
+                        "controller_params.ode_dt")  # fmt: skip
         self.scenario = scenario
+        self.duration = scenario.duration  # [s]; Episode.run sets the duration of its run
         self.controller_name = controller or scenario.controller
         self.controller = make_controller(
             self.controller_name,
@@ -148,7 +197,7 @@ class Episode:
 
     def reset(self, seed: int | None = None) -> None:
         """Back to t = 0. seed: the opinion-noise seed (default: the scenario's)."""
-        self.seed = self.scenario.seed if seed is None else int(seed)
+        self.seed = self.scenario.seed if seed is None else check_seed(seed, "Episode", "seed")
         self.scene.reset()
         self.sensing.reset()
         self.contacts.reset()
@@ -166,15 +215,20 @@ class Episode:
     def step(self) -> StepInfo:
         """Advance one control period: sense, decide, actuate, step the physics."""
         t = self.k * self.dt  # multiply, not accumulate: no round-off drift
-        out = self.controller.step(t, self.sensing.observe())
-        _check_commands(t, out, self.scene.robot_names)
-        self.actuation.apply(out.v, out.omega)
+        obs = self.sensing.observe()
+        out = self.controller.step(t, obs)
+        t_end = (self.k + 1) * self.dt  # where the controller's opinions now are
+        _check_commands(t_end, out, self.scene.robot_names)
+        try:
+            self.actuation.apply(out.v, out.omega)
+        except ValueError as err:  # finite commands whose wheel speeds overflow
+            raise SimulationError(t, "", f"wheel commands overflow: {err}") from None
         events = self.stepper.step(self.substeps)
         self.steps += self.substeps
         self.k += 1
         self.t = self.k * self.dt
         self.stepper.check_finite(self.t)
-        return StepInfo(self.k - 1, self.t, out, events, self.positions)  # positional: cheap
+        return StepInfo(self.k - 1, self.t, out, events, self.positions, obs)  # positional: cheap
 
     def run(
         self,
@@ -184,50 +238,87 @@ class Episode:
         save: str | os.PathLike | None = None,
         observers: Sequence[Observer] = (),
         stop_at_goal: bool = False,
+        outputs: OutputSet | None = None,
     ) -> RunResult:
         """Reset, then simulate headless.
 
         Args:
             seed: opinion-noise seed (default: the scenario's).
-            duration: simulated time limit [s] (default: the scenario's).
+            duration: simulated time limit [s] (default: the scenario's): a whole number of
+                control periods within `limits` (InputError, field "duration", otherwise).
             save: write a Rerun recording of the run to this .rrd path (None: no recording).
+                It is written to a temporary file beside the path and renamed onto it once
+                closed and verified (`outputs.OutputSet`): a run that raises leaves an earlier
+                file at the path as it was, and keeps its own recording as
+                `<stem>.failed.rrd` (SimulationError) or `<stem>.interrupted.rrd` (SIGINT or
+                SIGTERM under `interrupt.install`), named in the error's `partial`.
             observers: more observers, called after the metrics and history of every period.
             stop_at_goal: end the run as soon as every robot has reached its goal (default: run
                 the whole duration, so that a human walking into a parked robot, or a robot that
                 leaves its goal, still counts).
+            outputs: the caller's `OutputSet` to put the recording in, renamed into place with
+                the caller's other outputs when the caller commits (default: the run's own,
+                committed before returning; an `OutputError` if the file cannot be completed).
+
+        Raises:
+            errors.Interrupted: a signal noted by `snod_mujoco.interrupt`, raised at the start
+                of the next control period (`time`: the simulated time reached).
         """
         duration = self.scenario.duration if duration is None else duration
+        source = self.scenario.source or self.scenario.name
+        periods = run_periods(duration, self.dt, self.substeps, source, "duration")
         wall0 = time.perf_counter()
         self.reset(seed)
+        self.duration = duration  # [s] of this run, for observers (the recording's properties)
         metrics, history = MetricsObserver(), HistoryObserver()
         watchers: list[Observer] = [metrics, history, *observers]
+        outs = outputs if outputs is not None or save is None else OutputSet()
+        temp = None
         if save is not None:
             from snod_mujoco.recording import RecordingObserver  # rerun only when recording
 
-            watchers.append(RecordingObserver(save))
+            problem = output_path_problem(save, ".rrd")
+            if problem is not None:
+                raise InputError(str(save), "path", problem)
+            assert outs is not None
+            temp = outs.reserve(save, "path", keep_partial=True, verify=rrd_problem)
+            watchers.append(_WriteErrors(RecordingObserver(temp), str(save)))
         started: list[Observer] = []
         try:
-            for w in watchers:
-                w.start(self)
-                started.append(w)
-            for _ in range(round(duration / self.dt)):
-                info = self.step()
-                for w in watchers:
-                    w.step(self, info)
-                if stop_at_goal and all(info.output.reached):
-                    break
-        finally:
-            for w in started:
-                w.close(self)
-        return RunResult(
-            metrics=metrics.to_dict(self, wall_time=time.perf_counter() - wall0),
-            t=history.array("t"),
-            positions=history.array("positions"),
-            z=history.array("z"),
-            us=history.array("us"),
-            u=history.array("u"),
-            events=list(self.contacts.events),
-        )
+            with interrupt.deferred():  # SIGINT / SIGTERM: stop at the next period
+                try:
+                    for w in watchers:
+                        w.start(self)
+                        started.append(w)
+                    for _ in range(periods):
+                        interrupt.check(self.t)
+                        info = self.step()
+                        for w in watchers:
+                            w.step(self, info)
+                        if stop_at_goal and all(info.output.reached):
+                            break
+                    interrupt.check(self.t)
+                finally:
+                    for w in started:
+                        w.close(self)
+            result = RunResult(
+                metrics=metrics.to_dict(self, wall_time=time.perf_counter() - wall0),
+                t=history.array("t"),
+                positions=history.array("positions"),
+                z=history.array("z"),
+                us=history.array("us"),
+                u=history.array("u"),
+                events=list(self.contacts.events),
+            )
+        except BaseException as err:
+            if outs is not None and outputs is None:
+                outs.abort(err)  # keeps a failed or interrupted run's recording
+            if isinstance(err, InputError) and temp is not None and err.file == str(temp):
+                raise InputError(str(save), err.field, err.what) from None
+            raise
+        if outs is not None and outputs is None:
+            outs.commit()
+        return result
 
 
 def run(
@@ -237,9 +328,12 @@ def run(
     seed: int | None = None,
     duration: float | None = None,
     save: str | os.PathLike | None = None,
+    observers: Sequence[Observer] = (),
     stop_at_goal: bool = False,
+    outputs: OutputSet | None = None,
 ) -> RunResult:
     """Build an `Episode` of the scenario and run it once (see `Episode.run`)."""
     return Episode(scenario, controller).run(
-        seed=seed, duration=duration, save=save, stop_at_goal=stop_at_goal
-    )
+        seed=seed, duration=duration, save=save, observers=observers,
+        stop_at_goal=stop_at_goal, outputs=outputs,
+    )  # fmt: skip

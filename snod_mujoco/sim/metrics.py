@@ -291,6 +291,15 @@ def _num(x: float | None, fmt: str = ".2f") -> str:
     return "-" if x is None else format(x, fmt)
 
 
+# What the columns of `summary_table` mean (printed under it by `snod run`).
+TABLE_LEGEND = (
+    "  goal: reached its goal; t_goal: time to goal [s]; path: path length [m]; clear: closest\n"
+    "  surface gap to a human [m], each control period (step: each physics step); hum/rob/wall:\n"
+    "  collisions (contact onsets) with humans/robots/walls; up/down: decision spikes, pass\n"
+    "  left/right"
+)
+
+
 def summary_table(metrics: dict[str, Any]) -> str:
     """A short human-readable table of one run's metrics (`step`: the clearance minimised over
     every physics step, when the metrics have it)."""

@@ -99,15 +99,19 @@ class Stepper:
 
         When allowed (`coarse`, contacts watched, scripted humans): coarse if neither a contact
         nor a human within `PERSONAL_ZONE` of a chassis is possible within the n steps, near if
-        only the latter is; fine otherwise.
+        only the latter is; fine otherwise. A MuJoCo fatal error (e.g. more contacts than its
+        arena holds) is a `SimulationError` at the time reached.
         """
-        if self.coarse and self._can_coarse and n > 1:
-            possible = self._contact_possible(n)
-            if possible is False:
-                return self._step_coarse(n)
-            if possible is None and self._can_near:
-                return self._step_near(n)
-        return self._step_fine(n)
+        try:
+            if self.coarse and self._can_coarse and n > 1:
+                possible = self._contact_possible(n)
+                if possible is False:
+                    return self._step_coarse(n)
+                if possible is None and self._can_near:
+                    return self._step_near(n)
+            return self._step_fine(n)
+        except mujoco.FatalError as err:
+            raise SimulationError(float(self._d.time), "", f"MuJoCo error: {err}") from None
 
     def _contact_possible(self, n: int) -> bool | None:
         """Could any chassis touch anything during the next n steps (True)? If not, could it

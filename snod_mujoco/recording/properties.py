@@ -1,0 +1,60 @@
+"""The recording's properties: everything needed to say what run a file holds and to redo it.
+
+Shown in the viewer's recording panel (and by `rerun rrd stats`); read back with
+`recording.read_properties`. Names and contents:
+
+    run                 scenario, description, source, controller, seed, duration [s], noise,
+                        whether the seed matters (noise > 0), versions (snod-mujoco, MuJoCo,
+                        rerun-sdk, Python)
+    controller_params   every field of `control.ControllerParams`
+    network             every field of `control.NetworkParams`
+    physics             timestep [s], control_period [s]
+    scenario            the resolved scenario as TOML (`snod scenario check`'s output): robots,
+                        humans, expectations, every default; `snod run FILE` replays it
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import platform
+from typing import TYPE_CHECKING, Any
+
+import mujoco
+import rerun as rr
+
+import snod_mujoco
+from snod_mujoco.scenario_check import scenario_toml
+
+if TYPE_CHECKING:
+    from snod_mujoco.sim.episode import Episode
+
+
+def _fields(obj: Any) -> dict[str, Any]:
+    return {f.name: getattr(obj, f.name) for f in dataclasses.fields(obj) if f.init}
+
+
+def run_properties(episode: Episode) -> dict[str, dict[str, Any]]:
+    """The properties of a run of `episode` (after its reset: seed and duration are set)."""
+    s = episode.scenario
+    noise = s.controller_params.noise
+    run = {
+        "scenario": s.name,
+        "description": s.description,
+        "source": s.source,
+        "controller": episode.controller_name,
+        "seed": episode.seed,
+        "seed_matters": noise > 0,
+        "duration": float(episode.duration),
+        "noise": noise,
+        "snod_mujoco_version": snod_mujoco.__version__,
+        "mujoco_version": mujoco.__version__,
+        "rerun_sdk_version": rr.__version__,
+        "python_version": platform.python_version(),
+    }
+    return {
+        "run": run,
+        "controller_params": _fields(s.controller_params),
+        "network": _fields(s.network),
+        "physics": _fields(s.physics),
+        "scenario": {"toml": scenario_toml(s)},
+    }

@@ -1,0 +1,131 @@
+"""Checks of a scenario's placements against its built world: what no run could make sense of.
+
+`check_placements(scene, scenario)` (called by `sim.Episode` when it builds a scene) raises
+`InputError` naming the file and the field for:
+
+- a robot start or goal outside the world's floor (the extent of its plane geoms; a world
+  without a finite floor has no extent to check);
+- two robots whose chassis overlap at the start (centres closer than the two radii);
+- a robot that starts inside a wall (MuJoCo's signed distance from its chassis to a wall geom
+  below -1 mm);
+- a goal inside a wall: a chassis centred on the goal would penetrate a wall by more than
+  `goal_tolerance`, so the robot could never get within `goal_tolerance` of it;
+- a human that starts on a robot (its pose at t = 0 overlaps a chassis): the run would open on a
+  collision that no controller caused.
+
+Accepted on purpose: humans anywhere (scripted movers pass through walls and leave the floor),
+humans on each other, a robot starting on its goal (it is parked: `scenario.scenario_notes`).
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+from typing import TYPE_CHECKING
+
+import mujoco
+import numpy as np
+
+from snod_mujoco.errors import InputError
+from snod_mujoco.world.scene import Scene
+
+if TYPE_CHECKING:
+    from snod_mujoco.scenario import Scenario
+
+_TOUCH = 1e-3  # [m]: a chassis this deep into a wall at the start is inside it
+_FAR = 1.0  # [m]: distances beyond this are not computed exactly (mj_geomDistance distmax)
+
+
+def floor_extent(scene: Scene) -> tuple[float, float, float, float] | None:
+    """(x_min, x_max, y_min, y_max) [m] of the world's plane geoms (axis-aligned), or None when
+    the world has no plane of finite size."""
+    m = scene.model
+    planes = [
+        g
+        for g in range(m.ngeom)
+        if m.geom_bodyid[g] == 0 and m.geom_type[g] == mujoco.mjtGeom.mjGEOM_PLANE
+    ]
+    boxes = []
+    for g in planes:
+        hx, hy = (float(v) for v in m.geom_size[g, :2])
+        if hx <= 0 or hy <= 0:  # size 0: an infinite plane
+            return None
+        x, y = (float(v) for v in m.geom_pos[g, :2])
+        boxes.append((x - hx, x + hx, y - hy, y + hy))
+    if not boxes:
+        return None
+    return (
+        min(b[0] for b in boxes),
+        max(b[1] for b in boxes),
+        min(b[2] for b in boxes),
+        max(b[3] for b in boxes),
+    )
+
+
+def _wall_name(m: mujoco.MjModel, g: int) -> str:
+    return m.geom(g).name or f"geom {g}"
+
+
+def _wall_overlap(
+    m: mujoco.MjModel, d: mujoco.MjData, chassis: int, walls: np.ndarray
+) -> tuple[float, int]:
+    """The most negative signed distance [m] from the chassis to a wall, and that wall."""
+    worst, which = math.inf, -1
+    for w in walls.tolist():
+        dist = mujoco.mj_geomDistance(m, d, chassis, w, _FAR, None)
+        if dist < worst:
+            worst, which = dist, w
+    return worst, which
+
+
+def check_placements(scene: Scene, scenario: Scenario) -> None:
+    """Raise InputError for the first placement that no run could make sense of (module
+    docstring). Reads the scene's model only: its data may be anywhere in a run."""
+    file, m = scenario.source, scene.model
+    extent = floor_extent(scene)
+    for i, r in enumerate(scenario.robots):
+        for name in ("start", "goal"):
+            x, y = getattr(r, name)
+            if extent is not None and not (
+                extent[0] <= x <= extent[1] and extent[2] <= y <= extent[3]
+            ):
+                raise InputError(file, f"robots[{i}].{name}", f"({x:g}, {y:g}) is outside the "
+                                 f"world's floor, x in [{extent[0]:g}, {extent[1]:g}] m, "
+                                 f"y in [{extent[2]:g}, {extent[3]:g}] m")  # fmt: skip
+    radius = scene.robot_radius.tolist()
+    for i, k in itertools.combinations(range(len(scenario.robots)), 2):
+        gap = math.dist(scenario.robots[i].start, scenario.robots[k].start)
+        if gap < radius[i] + radius[k]:
+            need = radius[i] + radius[k]
+            raise InputError(file, f"robots[{k}].start", f"overlaps robots[{i}] (centres "
+                             f"{gap:.3f} m apart, the chassis need {need:.3f} m)")  # fmt: skip
+    walls = scene.wall_geom_ids
+    tol = scenario.controller_params.goal_tolerance
+    if len(walls):
+        d = mujoco.MjData(m)  # its own data at t = 0 (qpos0: the start poses), moved below
+        mujoco.mj_kinematics(m, d)
+        chassis = scene.chassis_geom_ids.tolist()
+        for i in range(len(scenario.robots)):
+            depth, w = _wall_overlap(m, d, chassis[i], walls)
+            if depth < -_TOUCH:
+                raise InputError(file, f"robots[{i}].start", f"inside the wall "
+                                 f"{_wall_name(m, w)!r} ({-depth:.3f} m deep)")  # fmt: skip
+        q0 = scene.robot_qpos[:, 0].tolist()
+        for i, r in enumerate(scenario.robots):  # every chassis on its goal
+            d.qpos[q0[i] : q0[i] + 2] = r.goal
+        mujoco.mj_kinematics(m, d)
+        for i in range(len(scenario.robots)):
+            depth, w = _wall_overlap(m, d, chassis[i], walls)
+            if depth < -tol:
+                raise InputError(file, f"robots[{i}].goal", f"inside the wall "
+                                 f"{_wall_name(m, w)!r}: a robot there is {-depth:.3f} m deep, "
+                                 f"more than goal_tolerance {tol:g} m")  # fmt: skip
+    for j, h in enumerate(scenario.humans):
+        hx, hy, _ = h.pose_at(0.0)
+        for i, r in enumerate(scenario.robots):
+            gap = math.dist((hx, hy), r.start)
+            need = radius[i] + float(scene.human_radius[j])
+            if gap < need:
+                raise InputError(file, f"humans[{j}].start", f"on robots[{i}] at t = 0 (centres "
+                                 f"{gap:.3f} m apart, less than the {need:.3f} m of the two "
+                                 "radii)")  # fmt: skip
