@@ -129,6 +129,11 @@ DOC: dict[str, dict[str, tuple[str, str]]] = {
         "speed_horizon": ("s", "movers met within this time set the speed (0: constant speed)"),
         "top_speed": ("m/s", "fastest forward speed the speed law may pick"),
         "approach_radius": ("m", "slow down within this distance of the goal (0: off)"),
+        "alert_risk": (
+            "",
+            "risk above which a robot stops slowing for its goal, and a parked robot leaves "
+            "its goal to let a human by (1: never)",
+        ),
         "z_on": ("", "|z| above which a decision spike begins (counted once, at its onset)"),
         "z_off": ("", "|z| below which the spike detector re-arms"),
     },

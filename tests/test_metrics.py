@@ -24,10 +24,15 @@ SOCIAL = ("min_clearance_human_step", "max_overlap_human", "time_in_intimate_zon
           "decision_latency")  # fmt: skip
 
 # A goal-only robot whose goal is its start: `reached` at the first period, so it stands still.
+# The robot stays put: no attention (it never dodges) and no speed law, so that every metric
+# below is the geometry of a walker passing a fixed disc.
 PARKED = """
 world = "open"
 duration = {duration}
 controller = "goal"
+[controller_params]
+att_gain = 0.0
+speed_horizon = 0.0
 [[robots]]
 start = [0.0, 0.0]
 heading = 0.0

@@ -198,3 +198,32 @@ def test_the_goal_approach_stops_a_robot_orbiting_its_goal(controller: str) -> N
     assert not orbit["reached_goal"] and orbit["path_length"] > 10.0  # 20 s of circling
     assert approach["reached_goal"] and approach["time_to_goal"] < 3.0
     assert approach["path_length"] < 0.5
+
+
+@pytest.mark.parametrize("controller", ["snod", "nod"])
+def test_a_parked_robot_lets_a_walker_by_and_comes_back(controller: str) -> None:
+    """A human walks straight through a robot parked at its goal (humans here never give way).
+    On alert, the opinion steers the robot off its goal, the walker passes, and it parks again;
+    never on alert (`alert_risk = 1`), it stands there and is run into. (Goal-only has no
+    opinion to steer it aside: the speed law alone cannot, since its goal pulls it back.)"""
+    doc = {
+        "world": "open",
+        "duration": 16.0,
+        "robots": [{"start": [-1.0, 0.0], "heading": 0.0, "goal": [0.0, 0.0]}],
+        "humans": [
+            {"type": "walker", "start": [0.05, 9.0], "heading": -math.pi / 2, "speed": 1.0}
+        ],
+    }
+    base = parse_scenario(doc, "parked.toml", "parked")
+    runs = {}
+    for alert in (base.controller_params.alert_risk, 1.0):
+        cp = dataclasses.replace(base.controller_params, alert_risk=alert)
+        ep = Episode(dataclasses.replace(base, controller_params=cp), controller)
+        result = ep.run()
+        final = np.linalg.norm(result.positions[-1, 0] - np.array([0.0, 0.0]))
+        runs[alert] = (result.metrics["robots"][0], final)
+    (dodged, final), (stood, _) = runs[base.controller_params.alert_risk], runs[1.0]
+    assert stood["reached_goal"] and stood["collisions"]["human"] > 0
+    assert dodged["reached_goal"] and dodged["collisions"]["human"] == 0
+    assert dodged["min_clearance_human"] > 0.0
+    assert final < base.controller_params.goal_tolerance  # back at its goal [m]

@@ -75,6 +75,36 @@ def test_a_teammate_beyond_the_goal_is_no_threat() -> None:
     assert unbounded.risk > 0.5
 
 
+def test_the_goal_is_no_refuge_from_a_human_who_walks_through_it() -> None:
+    # The goal 2 m ahead, reached in 2.5 s; a human crossing from the left walks through it at
+    # 5 s, when the robot stands there: a risk, though the robot's path is clear until then (at
+    # 2.5 s the human is still 2.5 m away).
+    m = risk(2.0, 5.0, 0.0, -1.0, t_goal=2.5)
+    assert m.risk > 0.25  # met in 5 s: time factor 0.29, miss factor 1
+    # Walking through 1.5 m beyond the goal instead: the standing robot is passed wide.
+    assert risk(3.5, 5.0, 0.0, -1.0, t_goal=2.5).risk < 0.05
+    # cpa's second piece: the robot stops at t_max, the mover walks on at its own velocity.
+    t, gap = cpa(2.0, 5.0, -P.cruise_speed, -1.0, R, t_max=2.5, vx=0.0, vy=-1.0)
+    assert t == pytest.approx(5.0) and gap == pytest.approx(-R)
+
+
+def test_a_parked_robot_is_judged_standing() -> None:
+    # A robot standing (speed 0, t_goal 0): a walker coming at it is a risk, one passing 2 m
+    # off is not.
+    hill = (P.att_time, P.att_power, P.att_gap, P.side_shift)
+    at_it = mover_risk(0.0, 3.0, 0.0, -1.0, R, 0.0, 0.0, 0.0, *hill, 0.0)
+    wide = mover_risk(2.5, 3.0, 0.0, -1.0, R, 0.0, 0.0, 0.0, *hill, 0.0)
+    assert at_it.risk > 0.7 and wide.risk < 0.01  # met in 3 s: time factor 0.76
+
+
+def test_the_speed_law_runs_from_a_mover_closing_from_behind() -> None:
+    # Walking the robot's way at 1.3 m/s, 1 m behind: met in 2 s at cruise; only speeding up
+    # gets away (at top speed, not within the horizon).
+    assert speed((-1.0, 0.0, 1.3, 0.0, R)) > 1.0
+    # The same walker ahead, walking away: followed by steering, not by speed.
+    assert speed((2.0, 0.0, 0.5, 0.0, R)) == 1.0
+
+
 def speed(*movers, heading=0.0):
     return speed_factor(list(movers), heading, P.cruise_speed, P.top_speed, P.speed_horizon)
 

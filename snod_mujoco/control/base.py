@@ -37,6 +37,7 @@ class ControlOutput(NamedTuple):
     gain: Sequence[float]  # effective gain u - u_s + Ku z^2
     spikes: Sequence[int]  # +1 / -1 at a spike onset this step, else 0
     reached: Sequence[bool]  # goal reached
+    h: Sequence[float] = ()  # human opinion proxy used over the step (empty: none)
 
 
 @dataclass

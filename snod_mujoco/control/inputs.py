@@ -15,6 +15,10 @@ with risk_j and side_j from their closest point of approach (`control.risk`):
 w_j = 1 for humans, robot_weight for robots. The square on the evidence keeps far, low-risk
 movers from nudging an opinion that sits near its ultrasensitive point (docs/design.md).
 
+A robot parked at its goal is judged standing (speed 0, lanes beside its heading) and from
+humans only: its teammates see it standing and steer around it, and one may be about to park
+next to it.
+
 Signs: positive z, eta, eta_h, side are counter-clockwise, i.e. "left", for robots and humans
 alike. A human veering to its own left (eta_h > 0) pushes the robot to its left: both swerve the
 same way. Another robot is a mover with the velocity it reports (its own speed and heading
@@ -44,9 +48,15 @@ class OpinionInputs(NamedTuple):
     speed: list[float]  # forward speed factor (R,), x cruise_speed (`risk.speed_factor`)
 
 
-def opinion_inputs(obs: Observations, p: ControllerParams, net: NetworkParams) -> OpinionInputs:
+def opinion_inputs(
+    obs: Observations,
+    p: ControllerParams,
+    net: NetworkParams,
+    parked: list[bool] | None = None,
+) -> OpinionInputs:
     """Attention, proxy, evidence, adjacency and speed factor of every robot from its
-    observations."""
+    observations. A `parked` robot (at its goal) is judged standing still where it is, its lanes
+    to either side of its heading: what threatens it is a mover that will walk into it."""
     n = len(obs.heading)
     u, h, b, speed_f = [p.u0] * n, [0.0] * n, [0.0] * n, [1.0] * n
     pos, heading, speed, radius = obs.position, obs.heading, obs.speed, obs.radius
@@ -61,8 +71,13 @@ def opinion_inputs(obs: Observations, p: ControllerParams, net: NetworkParams) -
         xi, yi = pos[i]
         th, cruise = heading[i], p.cruise_speed
         gx, gy = goals[i][0] - xi, goals[i][1] - yi
-        tg = math.atan2(gy, gx)
-        t_goal = math.hypot(gx, gy) / cruise  # [s] to the goal, where the robot will stop
+        dist = math.hypot(gx, gy)
+        standing = parked is not None and parked[i] and dist < p.goal_tolerance
+        if standing:
+            tg, t_goal = th, 0.0  # it stands: its "goal line" is its heading
+        else:
+            tg = math.atan2(gy, gx)
+            t_goal = dist / cruise  # [s] to the goal, where the robot will stop
         worst, worst_j, evidence = 0.0, -1, 0.0
         movers = []
         # Sum of the radii of robot i and each human [m], from the sensed centre and surface
@@ -77,7 +92,9 @@ def opinion_inputs(obs: Observations, p: ControllerParams, net: NetworkParams) -
             if m.risk > worst:
                 worst, worst_j = m.risk, j
         riskiest_human = worst
-        if robots_move:
+        # A parked robot gives way to humans only: a teammate sees it standing and steers
+        # around it, and may be about to park beside it.
+        if robots_move and not standing:
             for k in range(n):
                 if k == i:
                     continue

@@ -2,12 +2,13 @@
 
 Each control period, for R robots:
 1. inputs from the observations (`control.inputs`): attention u, human proxy h, evidence b,
-   adjacency A, the speed law's factor; a robot at its goal gets u0 and no evidence;
+   adjacency A, the speed law's factor; a parked robot is judged standing, from humans only;
 2. the opinions (z_i, u_s,i) integrate multi-agent S-NOD (paper eq. (5)) over the period with
    `model.rk4_step`, inputs held (zero-order hold, as on a real robot), in steps of at most
    `ode_dt`; with `noise > 0` an Euler-Maruyama increment is added after the RK4 steps;
 3. spike onsets from the hysteresis detector;
-4. (v, omega) from the shared steering and speed law (`control.steering`).
+4. (v, omega) from the shared steering and speed law (`control.steering`); a robot whose risk
+   is above `alert_risk` drives at the speed law's speed, a parked one too (it dodges).
 
 A subclass says only which opinion model it runs (`opinion_model`): S-NOD, NOD (Kus = 0), or
 none (goal-only: z stays 0).
@@ -72,10 +73,7 @@ class OpinionController:
             obs: observations of all robots at time t.
         """
         p, s, model = self.params, self.state, self.model
-        u, h, b, A, speed = opinion_inputs(obs, p, self.network)
-        for i, done in enumerate(s.reached):
-            if done:  # a parked robot has nothing to decide: basal attention, no evidence
-                u[i], h[i], b[i] = p.u0, 0.0, 0.0
+        u, h, b, A, speed = opinion_inputs(obs, p, self.network, s.reached)
         if model is not None:
             for _ in range(self._ode_steps):
                 s.z, s.us = rk4_step(s.z, s.us, self._ode_dt, model, A=A, u=u, b=b, h=h)
@@ -84,8 +82,11 @@ class OpinionController:
                 xi = s.rng.standard_normal(self.n).tolist()
                 s.z = [z + kick * x for z, x in zip(s.z, xi, strict=True)]
         spikes = s.detector.update(s.z)
-        v, omega = steer(s.z, speed, obs.position, obs.heading, self._goals, s.reached, p)
+        # A robot that a mover threatens drives at the speed law's speed, even at its goal.
+        level = p.u0 + p.att_gain * p.alert_risk
+        alert = [ui > level for ui in u]
+        v, omega = steer(s.z, speed, obs.position, obs.heading, self._goals, s.reached, p, alert)
         Ku = model.Ku if model is not None else 0.0
         gain = [u[i] - s.us[i] + Ku * s.z[i] * s.z[i] for i in range(self.n)]
         # s.z and s.us are new lists every period (never changed in place); reached is.
-        return ControlOutput(v, omega, s.z, s.us, u, gain, spikes, list(s.reached))
+        return ControlOutput(v, omega, s.z, s.us, u, gain, spikes, list(s.reached), h)

@@ -58,6 +58,9 @@ class ControllerParams:
     speed_horizon: float = param(5.0, ge=0)  # movers met within this time set the speed [s]
     top_speed: float = param(1.2, ge=0.01, le=10)  # fastest forward speed the law may pick [m/s]
     approach_radius: float = param(1.5, ge=0)  # slow down within this distance of the goal [m]
+    # Risk above which a robot stops slowing for its goal, and a parked robot leaves its goal to
+    # let a human by (1: never).
+    alert_risk: float = param(0.2, ge=0, le=1)
     # Decision spikes (docs/design.md).
     z_on: float = param(0.5, gt=0)
     z_off: float = param(0.25, gt=0)

@@ -11,7 +11,10 @@ behind). Within `approach_radius` of the goal,
 g_i = max(dist / approach_radius, 1/4) max(cos(heading error), 0): the robot slows down and turns
 on the spot toward a goal beside or behind it, where a constant speed would circle it (0.8 m/s at
 a yaw rate of k_theta pi / 2 orbits 0.36 m from the goal, outside the 0.3 m tolerance); else 1.
-A robot within `goal_tolerance` of its goal stops, and stays stopped.
+A robot within `goal_tolerance` of its goal stops there (`reached` latches for the metrics).
+A robot on alert (its risk above `alert_risk`) is not slowed by the approach, which would make
+it a sitting target; a parked one on alert is steered by its opinion alone (k_z z_i, at the
+speed law's speed): it leaves its goal to let a human by, then comes back to it.
 """
 
 from __future__ import annotations
@@ -32,6 +35,7 @@ def steer(
     goals: list[list[float]],
     reached: list[bool],
     p: ControllerParams,
+    alert: list[bool] | None = None,
 ) -> tuple[list[float], list[float]]:
     """Forward speeds v [m/s] and yaw rates omega [rad/s] of R robots; updates `reached`.
 
@@ -40,6 +44,7 @@ def steer(
         position: (R, 2) [m];
         heading: (R,) [rad]; goals: (R, 2) [m].
         reached: goal-reached flags (R,), set here once a robot is within goal_tolerance.
+        alert: robots whose risk is above alert_risk (R,); None: none.
     """
     n = len(z)
     v, omega = [0.0] * n, [0.0] * n
@@ -47,12 +52,16 @@ def steer(
         dx, dy = goals[i][0] - position[i][0], goals[i][1] - position[i][1]
         dist = math.hypot(dx, dy)
         reached[i] = reached[i] or dist < p.goal_tolerance
-        if reached[i]:
-            continue
+        threat = alert is not None and alert[i]
+        if reached[i] and dist < p.goal_tolerance:
+            if threat:  # threatened where it stands: the opinion steers it aside
+                omega[i] = p.k_z * z[i]
+                v[i] = p.cruise_speed * speed_factor[i]
+            continue  # else parked
         error = wrap_angle(heading[i] - math.atan2(dy, dx))
         omega[i] = p.k_z * z[i] - p.k_theta * error
         speed = p.cruise_speed * speed_factor[i]
-        if dist < p.approach_radius:
+        if dist < p.approach_radius and not threat:
             speed *= max(dist / p.approach_radius, APPROACH_FLOOR) * max(math.cos(error), 0.0)
         v[i] = speed
     return v, omega
