@@ -141,10 +141,11 @@ def _rerun_cli() -> str | None:
     return shutil.which("rerun")
 
 
-def rrd_problem(path: str | os.PathLike) -> str | None:
+def rrd_problem(path: str | os.PathLike, full: bool = True) -> str | None:
     """What is wrong with a written recording, or None: it must end with Rerun's stream footer
-    (a recording whose last write failed or never happened has none) and pass `rerun rrd
-    verify` (skipped where the Rerun CLI is not installed)."""
+    (a recording whose last write failed or never happened has none) and, when `full`, pass
+    `rerun rrd verify` (skipped where the Rerun CLI is not installed). The footer check reads 20
+    bytes; the full one decodes the file in a subprocess (about 35 ms for a 30 s run)."""
     path = Path(path)
     try:
         with path.open("rb") as fh:
@@ -156,7 +157,7 @@ def rrd_problem(path: str | os.PathLike) -> str | None:
                 return "the recording is incomplete: no footer (a write failed: a full disk?)"
     except OSError as err:
         return f"cannot read the recording back: {err.strerror or err}"
-    exe = _rerun_cli()
+    exe = _rerun_cli() if full else None
     if exe is None:
         return None
     try:
@@ -169,6 +170,11 @@ def rrd_problem(path: str | os.PathLike) -> str | None:
         lines = (done.stderr + done.stdout).strip().splitlines() or ["no output"]
         return f"`rerun rrd verify` rejects the recording: {lines[-1]}"
     return None
+
+
+def rrd_footer_problem(path: str | os.PathLike) -> str | None:
+    """`rrd_problem` without `rerun rrd verify`: is the recording complete (its footer written)?"""
+    return rrd_problem(path, full=False)
 
 
 def _fsync(path: Path) -> None:

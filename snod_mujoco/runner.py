@@ -57,21 +57,27 @@ def run_from_cli(args: argparse.Namespace) -> int:
     for note in scenario_notes(scenario):
         print(f"note: {note}", file=sys.stderr)
     observers = []
-    if getattr(args, "video", None):
-        from snod_mujoco.video import VideoObserver  # MuJoCo's rendering, only for a video
+    video = getattr(args, "video", None)
+    if video:
+        from snod_mujoco.video import VideoObserver, video_problem  # rendering: only for a video
 
         size = _video_size(args.video_size)
-        try:
-            observers.append(VideoObserver(args.video, size=size))
-        except InputError as err:
-            raise InputError(err.file, "--video", err.what) from None
+        problem = video_problem(video)
+        if problem is not None:
+            raise InputError(video, "--video", problem)
 
     # Every output goes to a temporary file, renamed into place only when all are complete
     # (outputs.OutputSet): a failed or interrupted run leaves earlier files as they were.
     try:
         with OutputSet() as outs:
+            if video:
+                try:
+                    observers.append(VideoObserver(outs.reserve(video, "--video"), size=size))
+                except InputError as err:
+                    raise InputError(video, "--video", err.what) from None
             result = run(scenario, controller=controller, seed=seed, duration=args.duration,
-                         save=save, observers=observers, outputs=outs)  # fmt: skip
+                         save=save, observers=observers, outputs=outs,
+                         verify_recording=True)  # fmt: skip
             if metrics_path is not None:
                 outs.write_json(metrics_path, "--metrics", result.metrics)
     except InputError as err:
@@ -97,8 +103,8 @@ def run_from_cli(args: argparse.Namespace) -> int:
         print(f"expect:  {'ok' if not problems else 'NOT MET'} ({verdict})")
     if metrics_path is not None:
         print(f"metrics: {metrics_path}")
-    for video in observers:
-        print(f"video:   {video.path} ({video.frames} frames, {video.size[0]}x{video.size[1]})")
+    for obs in observers:
+        print(f"video:   {video} ({obs.frames} frames, {obs.size[0]}x{obs.size[1]})")
     if save is not None:
         print(f"replay:  rerun {save}    (no display: rerun --serve-web {save})")
     return 0 if result.metrics["success"] else FAILURE_STATUS

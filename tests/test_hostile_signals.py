@@ -138,3 +138,23 @@ def test_the_loop_stops_at_the_next_control_period(tmp_path) -> None:
     t, _ = read_scalars(Path(err.partial), "opinion/z")
     assert len(t) == 5
     assert interrupt.pending() is None
+
+
+def test_an_interrupted_video_leaves_the_earlier_video_as_it_was(tmp_path: Path) -> None:
+    video = tmp_path / "a.gif"
+    done = subprocess.run([sys.executable, "-m", "snod_mujoco", "run", "head_on", "--duration",
+                           "0.5", "--no-record", "--video", str(video), "--video-size", "32x32"],
+                          capture_output=True, timeout=120)  # fmt: skip
+    assert done.returncode in (0, 3), done.stderr
+    before = _digest(video)
+    proc = _start([*LONG, "--no-record", "--video", "a.gif", "--video-size", "32x32"], tmp_path)
+    deadline = time.monotonic() + 60
+    while not list(tmp_path.glob(".a.gif.*.partial.gif")) and proc.poll() is None:
+        assert time.monotonic() < deadline, "the run did not start its video"
+        time.sleep(0.05)
+    time.sleep(1.0)  # well into the run
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 130, err
+    assert _digest(video) == before  # the earlier video, untouched
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["a.gif"]  # no temporary file left

@@ -32,7 +32,7 @@ from snod_mujoco.control import ControlOutput, make_controller
 from snod_mujoco.errors import InputError, OutputError, SimulationError, SnodError
 from snod_mujoco.events import CollisionEvent
 from snod_mujoco.limits import check_rk4_steps, check_seed, run_periods
-from snod_mujoco.outputs import OutputSet, output_path_problem, rrd_problem
+from snod_mujoco.outputs import OutputSet, output_path_problem, rrd_footer_problem, rrd_problem
 from snod_mujoco.scenario import Scenario
 from snod_mujoco.sim.observers import HistoryObserver, MetricsObserver, Observer
 from snod_mujoco.world.actuation import Actuation
@@ -239,6 +239,7 @@ class Episode:
         observers: Sequence[Observer] = (),
         stop_at_goal: bool = False,
         outputs: OutputSet | None = None,
+        verify_recording: bool = False,
     ) -> RunResult:
         """Reset, then simulate headless.
 
@@ -259,6 +260,8 @@ class Episode:
             outputs: the caller's `OutputSet` to put the recording in, renamed into place with
                 the caller's other outputs when the caller commits (default: the run's own,
                 committed before returning; an `OutputError` if the file cannot be completed).
+            verify_recording: check the recording with `rerun rrd verify` before it is renamed
+                into place (`snod run` does; about 35 ms), not only its footer (the default).
 
         Raises:
             errors.Interrupted: a signal noted by `snod_mujoco.interrupt`, raised at the start
@@ -281,7 +284,8 @@ class Episode:
             if problem is not None:
                 raise InputError(str(save), "path", problem)
             assert outs is not None
-            temp = outs.reserve(save, "path", keep_partial=True, verify=rrd_problem)
+            check = rrd_problem if verify_recording else rrd_footer_problem
+            temp = outs.reserve(save, "path", keep_partial=True, verify=check)
             watchers.append(_WriteErrors(RecordingObserver(temp), str(save)))
         started: list[Observer] = []
         try:
@@ -331,9 +335,10 @@ def run(
     observers: Sequence[Observer] = (),
     stop_at_goal: bool = False,
     outputs: OutputSet | None = None,
+    verify_recording: bool = False,
 ) -> RunResult:
     """Build an `Episode` of the scenario and run it once (see `Episode.run`)."""
     return Episode(scenario, controller).run(
         seed=seed, duration=duration, save=save, observers=observers,
-        stop_at_goal=stop_at_goal, outputs=outputs,
+        stop_at_goal=stop_at_goal, outputs=outputs, verify_recording=verify_recording,
     )  # fmt: skip
