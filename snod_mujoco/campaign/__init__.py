@@ -13,8 +13,7 @@ file. Sample i depends on the file's content and i only (`sampling` module docst
 
 from __future__ import annotations
 
-import importlib
-from typing import Any
+from snod_mujoco.lazy import lazy_exports
 
 # Each public name and the submodule that defines it. They are imported on first use
 # (PEP 562), so that importing a submodule (the `snod` parser imports `cli`) costs only
@@ -50,17 +49,7 @@ _EXPORTS = {
 }
 
 
-def __getattr__(name: str) -> Any:
-    module = _EXPORTS.get(name)
-    if module is None:
-        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-    value = getattr(importlib.import_module(f"{__name__}.{module}"), name)
-    globals()[name] = value
-    return value
-
-
-def __dir__() -> list[str]:
-    return sorted([*globals(), *_EXPORTS])
+__getattr__, __dir__ = lazy_exports(__name__, _EXPORTS)
 
 
 __all__ = [
