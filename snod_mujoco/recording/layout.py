@@ -66,9 +66,13 @@ def geom_rgba(model: mujoco.MjModel, g: int) -> np.ndarray:
     rgba = np.array(model.mat_rgba[mat] if mat >= 0 else model.geom_rgba[g])  # float32, a copy
     tex = model.mat_texid[mat, mujoco.mjtTextureRole.mjTEXROLE_RGB] if mat >= 0 else -1
     if tex >= 0 and model.tex_nchannel[tex] >= 3:
-        adr, n = model.tex_adr[tex], model.tex_height[tex] * model.tex_width[tex]
-        texels = model.tex_data[adr : adr + n * model.tex_nchannel[tex]]
-        mean = texels.reshape(n, model.tex_nchannel[tex])[:, :3].mean(axis=0) / 255.0
+        h, w, c = model.tex_height[tex], model.tex_width[tex], model.tex_nchannel[tex]
+        texels = model.tex_data[model.tex_adr[tex] : model.tex_adr[tex] + h * w * c]
+        # Every `step`-th texel each way (about 64 x 64 of them): the whole texture took 4 ms a
+        # recording; a checker's squares span a multiple of the step, so both colours count.
+        step = max(1, min(h, w) // 64)
+        sample = texels.reshape(h, w, c)[::step, ::step, :3]
+        mean = sample.reshape(-1, 3).mean(axis=0) / 255.0
         rgba[:3] *= mean.astype(rgba.dtype)
     return np.round(np.clip(rgba, 0.0, 1.0) * 255).astype(np.uint8)
 

@@ -127,6 +127,8 @@ class ContactMonitor:
         self._min_contact = np.full(n, math.inf)
         self._zone_steps = np.zeros((2, n), dtype=int)
         self._steps = 0
+        self._clearance_at: tuple[float, float] | None = None  # key of the cached clearance
+        self._clearance = np.zeros(0)
 
     @property
     def radius_sums(self) -> np.ndarray:
@@ -146,6 +148,7 @@ class ContactMonitor:
         self._min_contact[:] = math.inf
         self._zone_steps[:] = 0
         self._steps = 0
+        self._clearance_at = None  # (data.time, exact_within) of the cached clearance
 
     def log_scripted(self, k0: int, n: int) -> int:
         """Mark the next n logged steps (physics steps k0 .. k0 + n - 1) as having their human
@@ -318,7 +321,12 @@ class ContactMonitor:
         cylinders whose heights overlap: horizontal centre distance - r_robot - r_human (exact
         while the robot is upright; a tilt of a few mrad changes it by well under 1 mm). This
         keeps the cost at a few µs when nobody is near. inf when there are no humans.
+        The result is kept until the next physics step (the metrics and the recording both ask
+        each period): callers must not change it.
         """
+        key = (self._data.time, exact_within)
+        if key == self._clearance_at:
+            return self._clearance
         data = self._data
         pair, _ = self._planar_gaps()
         m, distmax = self._model, exact_within + 0.5
@@ -331,4 +339,6 @@ class ContactMonitor:
                     gap = mujoco.mj_geomDistance(m, data, gc, gh, distmax, None)
                 best = min(best, gap)
             out.append(best)
-        return np.array(out, dtype=float).reshape(len(self._chassis))
+        self._clearance = np.array(out, dtype=float).reshape(len(self._chassis))
+        self._clearance_at = key
+        return self._clearance
