@@ -210,9 +210,7 @@ def test_a_parked_robot_lets_a_walker_by_and_comes_back(controller: str) -> None
         "world": "open",
         "duration": 16.0,
         "robots": [{"start": [-1.0, 0.0], "heading": 0.0, "goal": [0.0, 0.0]}],
-        "humans": [
-            {"type": "walker", "start": [0.05, 9.0], "heading": -math.pi / 2, "speed": 1.0}
-        ],
+        "humans": [{"type": "walker", "start": [0.05, 9.0], "heading": -math.pi / 2, "speed": 1.0}],
     }
     base = parse_scenario(doc, "parked.toml", "parked")
     runs = {}
