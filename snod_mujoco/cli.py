@@ -47,7 +47,9 @@ def _parser() -> argparse.ArgumentParser:
         description="Run a scenario headless: print its per-robot table, write a Rerun "
         "recording (and, if asked, metrics and a video). Output paths are relative to the "
         "working directory. Exit status: 0 SUCCESS, 3 FAILURE (the run finished, a robot "
-        "missed its goal or collided), 2 bad input, 1 simulation error.",
+        "missed its goal or collided), 2 bad input, 1 simulation or write error, 130 / 143 "
+        "interrupted by SIGINT / SIGTERM (the partial recording kept as "
+        "<stem>.interrupted.rrd).",
     )
     run.add_argument(
         "scenario", nargs="?", default=None,
