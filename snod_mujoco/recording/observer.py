@@ -52,10 +52,9 @@ class RecordingObserver:
         assert rec is not None
         # The clearance the metrics use (MuJoCo geometry at the end of the period); h where the
         # controller reports it (`ControlOutput.h`), else a gap in its plot.
-        h = getattr(out, "h", None)
         rec.log_step(
             info.t, episode.scene.data, out.z, out.us, out.u, out.gain,
-            h=h if h is not None and len(h) else None,
+            h=out.h if len(out.h) else None,
             clearance=episode.contacts.human_clearance(), v=out.v, omega=out.omega,
         )  # fmt: skip
         for i in np.flatnonzero(out.spikes):
