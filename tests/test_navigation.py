@@ -12,6 +12,7 @@ import pytest
 
 from snod_mujoco import cli
 from snod_mujoco.control import controller_names
+from snod_mujoco.control.params import ControllerParams
 from snod_mujoco.scenario import load_scenario, parse_scenario, scenario_names
 from snod_mujoco.sim import Episode, run
 
@@ -30,22 +31,63 @@ def human_collisions(m: dict) -> int:
     return sum(r["collisions"]["human"] for r in m["robots"])
 
 
-def test_sharp_turn_snod_passes_where_nod_locks() -> None:
-    """Paper Fig. 1: S-NOD reaches the goal untouched, deciding twice in opposite directions; NOD
-    (the paper's Ku) collides or never arrives (its opinion stays locked after the human's turn);
-    goal-only never decides (the speed law alone lets it give way)."""
+def test_sharp_turn_snod_passes_where_nod_lags_and_collides() -> None:
+    """Paper Fig. 1: S-NOD reaches the goal untouched; NOD (the paper's Ku) commits right as
+    fast, but its change of opinion lags the human's turn: it decides left only after the turn,
+    too late, and comes within 0.3 m (here: contact) in the first 8 s, the turn being at 5 s.
+    Goal-only never decides (the speed law alone lets it give way)."""
     snod = metrics("sharp_turn", "snod")
     assert snod["success"]
     robot = snod["robots"][0]
     assert robot["collisions"] == {"human": 0, "robot": 0, "wall": 0}
-    assert robot["min_clearance_human"] > 0.2  # a real pass, not a graze [m]
-    assert robot["spikes"]["directions"][:2] == [-1, 1]  # right, then left after the turn
+    assert robot["min_clearance_human"] > 0.8  # a real pass, not a graze [m]
+    assert robot["spikes"]["directions"][0] == -1  # right, for the oncoming human
 
     nod = metrics("sharp_turn", "nod")["robots"][0]
-    assert nod["collisions"]["human"] > 0 or not nod["reached_goal"]
+    assert nod["spikes"]["directions"][:2] == [-1, 1]  # right, then left after the turn
+    turn_time = 5.0  # [s] the human reaches its turn point (7, 0.4) at 1 m/s
+    assert nod["spikes"]["times"][1] > turn_time  # the change of opinion follows the turn
+    assert nod["min_clearance_human"] < 0.3 and nod["min_clearance_time"] < 8.0
+    assert nod["collisions"]["human"] > 0
 
     goal = metrics("sharp_turn", "goal")["robots"][0]
     assert goal["spikes"]["directions"] == []
+
+
+def _perturbed_sharp_turns() -> list:
+    """`sharp_turn` with its human 10 % slower or faster, turning 0.5 m earlier or later, and
+    walking 0.1 m nearer or farther from the robot's line (27 encounters, same turn angle)."""
+    from snod_mujoco.movers import WaypointWalker
+
+    base = load_scenario("sharp_turn")
+    (h,) = base.humans
+    (x0, y0), (turn, end) = h.start, h.waypoints
+    out = []
+    for speed in (0.9, 1.0, 1.1):
+        for dx in (-0.5, 0.0, 0.5):
+            for dy in (-0.1, 0.0, 0.1):
+                walker = WaypointWalker(
+                    start=(x0, y0 + dy),
+                    waypoints=((turn[0] + dx, turn[1] + dy), (end[0] + dx, end[1] + dy)),
+                    speeds=(speed, speed),
+                )
+                out.append(dataclasses.replace(base, humans=(walker,)))
+    return out
+
+
+def test_sharp_turn_contrast_holds_off_the_nominal_encounter() -> None:
+    """The contrast of Fig. 1 is not one lucky geometry: around it, S-NOD always arrives and
+    passes at least 0.8 m away, and NOD, lagging, comes closer than S-NOD in most encounters.
+    (Its contact itself depends on where the late left turn meets the human: 2 of these 27.)"""
+    closer = 0
+    encounters = _perturbed_sharp_turns()
+    for sc in encounters:
+        s = run(sc, controller="snod").metrics["robots"][0]
+        n = run(sc, controller="nod").metrics["robots"][0]
+        assert s["reached_goal"] and s["collisions"]["human"] == 0
+        assert s["min_clearance_human"] >= 0.8
+        closer += n["min_clearance_human"] < s["min_clearance_human"]
+    assert closer >= 2 * len(encounters) // 3, closer  # measured: 22 of 27
 
 
 def _first_directions(m: dict) -> list[int]:
@@ -157,9 +199,12 @@ def test_nod_stays_locked_after_the_encounter_while_snod_returns_to_neutral() ->
     """Paper sec. II-C: a large-Ku NOD opinion gets stuck; S-NOD's slow u_s brings it back.
 
     With Ku = 2.3 > d^3 / (3 a) the committed NOD branch survives down to u0_dag = -0.23 < the
-    basal attention 0.8, so nothing can release it; S-NOD's z and u_s decay back to 0.
+    basal attention 0.7, so nothing can release it; S-NOD's z and u_s decay back to 0. The
+    encounter is `sharp_turn` with the default inputs and the paper's Ku (the scenario's own
+    proxy input knocks NOD's opinion through zero as the human brushes past).
     """
-    sc = load_scenario("sharp_turn")
+    base = load_scenario("sharp_turn")
+    sc = dataclasses.replace(base, controller_params=ControllerParams(nod_Ku=2.3))
     nod = run(sc, controller="nod", stop_at_goal=False)
     snod = run(sc, controller="snod", stop_at_goal=False)
     late = nod.t > sc.duration - 5.0  # long after the human has gone

@@ -3,7 +3,7 @@
     python docs/img/make_media.py        # from the repository root; needs the `video` extra
 
 - docs/img/sharp_turn.gif and .mp4: `snod run sharp_turn --video ...` (MuJoCo offscreen), the
-  first 21 s (the robot is at its goal at about 20 s);
+  first 22 s (the robot is at its goal at about 21.4 s);
 - docs/img/viewer.png: the run's Rerun recording in the real viewer (headless, through
   ../shared/tools/rrd-screenshot when it is there), opened at 12x playback speed so that the
   screenshot, taken about a second after loading, shows the encounter under way.
@@ -31,8 +31,8 @@ SCREENSHOT = ROOT.parent / "shared" / "tools" / "rrd-screenshot"
 
 def main() -> None:
     episode = Episode(load_scenario("sharp_turn"))
-    episode.run(duration=21.0, observers=[VideoObserver(OUT / "sharp_turn.mp4", size=(640, 480))])
-    episode.run(duration=21.0, observers=[VideoObserver(OUT / "sharp_turn.gif", size=(400, 300),
+    episode.run(duration=22.0, observers=[VideoObserver(OUT / "sharp_turn.mp4", size=(640, 480))])
+    episode.run(duration=22.0, observers=[VideoObserver(OUT / "sharp_turn.gif", size=(400, 300),
                                                         every=2, speed=1.0)])  # fmt: skip
     if not SCREENSHOT.exists():
         print(f"no {SCREENSHOT}: viewer.png not regenerated", file=sys.stderr)
