@@ -44,6 +44,8 @@ from snod_mujoco.world.scene import Scene, build_scene
 from snod_mujoco.world.sensing import Observations, Sensing
 from snod_mujoco.world.stepping import Stepper
 
+_new_tuple = tuple.__new__  # builds a NamedTuple from all its fields, skipping the checks
+
 
 class StepInfo(NamedTuple):
     """What one control period produced, for observers.
@@ -82,6 +84,18 @@ def _check_commands(t: float, out: ControlOutput, robots: list[str]) -> None:
     """Raise SimulationError naming the robot whose opinion state or command is not finite.
 
     t: the end of the period [s]: the opinions were integrated up to it (the time reported)."""
+    # For lists of floats (what the shipped controllers return) the sum of everything is
+    # finite only if every value is (NaN and inf propagate), which is the usual case; only
+    # otherwise (or for fields of unequal lengths, which the strict zip rejects) does the
+    # per-robot scan run, which a sum of finite values that overflows passes. Arrays go
+    # straight to the scan (numpy scalars would warn on an overflowing sum).
+    a, b, c, d = out.z, out.us, out.v, out.omega
+    if (
+        type(a) is type(b) is type(c) is type(d) is list
+        and len(a) == len(b) == len(c) == len(d)
+        and math.isfinite(sum(a) + sum(b) + sum(c) + sum(d))
+    ):
+        return
     isfinite = math.isfinite
     for i, row in enumerate(zip(out.z, out.us, out.v, out.omega, strict=True)):
         if not all(isfinite(x) for x in row):
@@ -115,6 +129,16 @@ class _WriteErrors:
 
     def close(self, episode: Episode) -> None:
         self._call("close", episode)
+
+
+def _rows_view(a: np.ndarray, rows: np.ndarray) -> np.ndarray | None:
+    """Rows `rows` of `a` as a view (None unless they are evenly spaced, as robot bodies are:
+    one subtree each): copying a view costs half of fancy indexing."""
+    r = [int(i) for i in rows]
+    stride = r[1] - r[0] if len(r) > 1 else 1
+    if r and stride > 0 and r == list(range(r[0], r[-1] + 1, stride)):
+        return a[r[0] : r[-1] + 1 : stride]
+    return None
 
 
 def make_scene(scenario: Scenario) -> Scene:
@@ -160,6 +184,8 @@ class Episode:
         self.sensing = Sensing(self.scene)
         self.actuation = Actuation(self.scene)
         self._body_ids = self.scene.robot_body_ids
+        rows = _rows_view(self.scene.data.xpos, self._body_ids)
+        self._xy = rows[:, :2] if rows is not None else None
         self._use(scenario, controller)
 
     def _use(self, scenario: Scenario, controller: str | None) -> None:
@@ -209,26 +235,30 @@ class Episode:
 
     @property
     def positions(self) -> np.ndarray:
-        """Robot positions now (R, 2) [m], ground truth (a new array: fancy indexing copies)."""
-        return self.scene.data.xpos[self._body_ids, :2]
+        """Robot positions now (R, 2) [m], ground truth (a new array)."""
+        if self._xy is not None:
+            return self._xy.copy()
+        return self.scene.data.xpos[self._body_ids, :2]  # fancy indexing copies
 
     def step(self) -> StepInfo:
         """Advance one control period: sense, decide, actuate, step the physics."""
-        t = self.k * self.dt  # multiply, not accumulate: no round-off drift
+        k, dt = self.k, self.dt
+        t = k * dt  # multiply, not accumulate: no round-off drift
         obs = self.sensing.observe()
         out = self.controller.step(t, obs)
-        t_end = (self.k + 1) * self.dt  # where the controller's opinions now are
+        t_end = (k + 1) * dt  # where the controller's opinions now are
         _check_commands(t_end, out, self.scene.robot_names)
         try:
-            self.actuation.apply(out.v, out.omega)
+            self.actuation.write(out.v, out.omega)
         except ValueError as err:  # finite commands whose wheel speeds overflow
             raise SimulationError(t, "", f"wheel commands overflow: {err}") from None
         events = self.stepper.step(self.substeps)
         self.steps += self.substeps
-        self.k += 1
-        self.t = self.k * self.dt
-        self.stepper.check_finite(self.t)
-        return StepInfo(self.k - 1, self.t, out, events, self.positions, obs)  # positional: cheap
+        self.k = k + 1
+        self.t = t_end
+        self.stepper.check_finite(t_end)
+        # Every field, in order, straight into the tuple (a third of the NamedTuple's __new__).
+        return _new_tuple(StepInfo, (k, t_end, out, events, self.positions, obs))
 
     def run(
         self,
@@ -294,11 +324,13 @@ class Episode:
                     for w in watchers:
                         w.start(self)
                         started.append(w)
+                    check, step = interrupt.check, self.step
+                    observe = [w.step for w in watchers]
                     for _ in range(periods):
-                        interrupt.check(self.t)
-                        info = self.step()
-                        for w in watchers:
-                            w.step(self, info)
+                        check(self.t)
+                        info = step()
+                        for f in observe:
+                            f(self, info)
                         if stop_at_goal and all(info.output.reached):
                             break
                     interrupt.check(self.t)

@@ -16,6 +16,7 @@ import numpy as np
 from snod_mujoco.sim.metrics import SocialInputs, metrics_json, robot_metrics
 
 if TYPE_CHECKING:
+    from snod_mujoco.control import ControlOutput
     from snod_mujoco.sim.episode import Episode, StepInfo
 
 
@@ -44,18 +45,17 @@ class MetricsObserver:
         self._geoms = scene.data.geom_xpos.tobytes
         self._humans = [self._geoms()]
         self._clearance: list[np.ndarray] = []
-        self._u: list = []
-        self._spikes: list[np.ndarray] = []
-        self._reached: list[np.ndarray] = []
+        self._human_clearance = episode.contacts.human_clearance
+        # The controller's outputs, whole: u, spikes and reached are taken out at the end (one
+        # append per period instead of three).
+        self._outputs: list[ControlOutput] = []
 
     def step(self, episode: Episode, info: StepInfo) -> None:
         self._t.append(info.t)
         self._positions.append(info.positions)
         self._humans.append(self._geoms())
-        self._clearance.append(episode.contacts.human_clearance())
-        self._u.append(info.output.u)
-        self._spikes.append(info.output.spikes)
-        self._reached.append(info.output.reached)
+        self._clearance.append(self._human_clearance())
+        self._outputs.append(info.output)
 
     def close(self, episode: Episode) -> None:
         pass
@@ -64,6 +64,7 @@ class MetricsObserver:
         """The metrics JSON object of the run so far."""
         scene, params = episode.scene, episode.scenario.controller_params
         n, prox = scene.n_robots, episode.contacts.proximity()
+        outs = self._outputs
         social = SocialInputs(
             goals=np.asarray(scene.goals, dtype=float),
             goal_tolerance=params.goal_tolerance,
@@ -73,7 +74,7 @@ class MetricsObserver:
                 len(self._humans), scene.model.ngeom, 3
             )[:, scene.human_geom_ids, :2],
             radius_sums=episode.contacts.radius_sums,
-            u=np.fromiter(itertools.chain.from_iterable(self._u), float).reshape(-1, n),
+            u=np.fromiter(itertools.chain.from_iterable(o.u for o in outs), float).reshape(-1, n),
             # At risk once the riskiest mover's risk reaches 1/17 (control.risk: a collision
             # course 2 att_time away, or a pass with a gap of 2 att_gap), where the robot starts
             # to attend; decisions come well below u* (docs/design.md, metrics).
@@ -92,8 +93,8 @@ class MetricsObserver:
             np.array(self._t),
             np.array(self._positions),
             np.array(self._clearance),
-            np.array(self._spikes),
-            np.array(self._reached),
+            np.array([o.spikes for o in outs]),
+            np.array([o.reached for o in outs]),
             episode.contacts.events,
             social,
         )

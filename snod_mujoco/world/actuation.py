@@ -46,12 +46,15 @@ class Actuation:
         self._lim_min = float(self.limit.min(initial=np.inf))
         self._kv_list, self._kw_list = self._k_v.tolist(), self._k_w.tolist()
         self._limit_list = self.limit.tolist()
+        self._n = len(self.limit)
         ctrl = scene.data.ctrl
         # Usual case: the wheel actuators are ctrl[0:2R] as (left, right) pairs: one view.
         if np.array_equal(idx.ravel(), np.arange(idx.size)):
             self._ctrl, self._ctrl_idx = ctrl[: idx.size].reshape(self.limit.shape), ...
+            self._ctrl_flat: np.ndarray | None = ctrl[: idx.size]
         else:
             self._ctrl, self._ctrl_idx = ctrl, idx
+            self._ctrl_flat = None
 
     def wheel_speeds(self, v: np.ndarray, omega: np.ndarray) -> np.ndarray:
         """Clipped (left, right) wheel speeds [rad/s], shape (R, 2), for v [m/s], omega [rad/s].
@@ -87,3 +90,15 @@ class Actuation:
         wheels = self.wheel_speeds(v, omega)
         self._ctrl[self._ctrl_idx] = wheels
         return wheels
+
+    def write(self, v: Sequence[float] | np.ndarray, omega: Sequence[float] | np.ndarray) -> None:
+        """`apply` without building the returned array (the control loop's call): the same
+        values written, the same ValueError for commands that are not finite."""
+        v, omega = _floats(v), _floats(omega)
+        if len(v) != self._n or len(omega) != len(v):
+            raise ValueError(f"expected v and omega of shape ({self._n},)")
+        wheels = self._wheel_speeds(v, omega)
+        if self._ctrl_flat is not None:
+            self._ctrl_flat[:] = wheels  # list -> float64: the same values as via an array
+        else:
+            self._ctrl[self._ctrl_idx] = np.array(wheels).reshape(self.limit.shape)

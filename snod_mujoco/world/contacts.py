@@ -99,12 +99,15 @@ class ContactMonitor:
         )
         self._active: set[tuple[int, int]] = set()
         self._last_pairs: bytes | None = None  # contact geom pairs of the last scanned step
-        self._gaps: tuple[list[list[float]], float] | None = None  # see _planar_gaps
+        self._gaps: tuple[list[list[float]], float, float] | None = None  # see _planar_gaps
         size = m.geom_size
         self._r_sum = size[self._chassis, 0][:, None] + size[self._humans, 0][None, :]
         self._walls = scene.wall_geom_ids
         self._geom_flat = scene.data.geom_xpos.reshape(-1)  # a view: x, y, z of every geom
         self._chassis_at = [3 * int(g) for g in self._chassis]
+        self._chassis_list = [int(g) for g in self._chassis]
+        self._humans_list = [int(g) for g in self._humans]
+        self._walls_list = [int(g) for g in self._walls]
         self._humans_at = [3 * int(g) for g in self._humans]
         self._chassis_radius = float(size[self._chassis, 0].max()) if len(self._chassis) else 0.0
         # The largest radii give the smallest (conservative) gaps for mixed sizes.
@@ -127,7 +130,8 @@ class ContactMonitor:
         self._min_contact = np.full(n, math.inf)
         self._zone_steps = np.zeros((2, n), dtype=int)
         self._steps = 0
-        self._clearance_at: tuple[float, float] | None = None  # key of the cached clearance
+        # The cached clearance: of the state of these gaps, for this exact_within.
+        self._clearance_of: tuple[tuple | None, float] = (None, math.nan)
         self._clearance = np.zeros(0)
 
     @property
@@ -148,7 +152,7 @@ class ContactMonitor:
         self._min_contact[:] = math.inf
         self._zone_steps[:] = 0
         self._steps = 0
-        self._clearance_at = None  # (data.time, exact_within) of the cached clearance
+        self._clearance_of = (None, math.nan)
 
     def log_scripted(self, k0: int, n: int) -> int:
         """Mark the next n logged steps (physics steps k0 .. k0 + n - 1) as having their human
@@ -223,6 +227,14 @@ class ContactMonitor:
         sd = self._sd
         return any(sd[a] for a in self._touch_adr)
 
+    def untouched(self) -> None:
+        """`update()` for a step after which `touching()` is False (it returns no onset), without
+        reading the sensors again: forgets the contact state and the last state's gaps."""
+        self._gaps = None
+        self._last_pairs = None
+        if self._active:
+            self._active.clear()
+
     def _scan(self) -> list[CollisionEvent]:
         data = self._data
         geom = data.contact.geom[: data.ncon]  # (ncon, 2)
@@ -262,34 +274,45 @@ class ContactMonitor:
         self.events.extend(new)
         return new
 
-    def _planar_gaps(self) -> tuple[list[list[float]], float]:
+    def _planar_gaps(self) -> tuple[list[list[float]], float, float]:
         """Surface gaps of upright cylinders from MuJoCo's geom positions [m]: chassis i to
-        human j (R x M), and the smallest chassis-chassis gap. Plain floats: a few pairs.
+        human j (R x M), the smallest chassis-chassis gap and the smallest chassis-human gap.
+        Plain floats: a few pairs.
 
         Computed once per state: the metrics' clearance after a control period and the next
         period's coarse-stepping test ask about the same state. `update()` (after every
-        physics step) and `reset()` forget it; code that moves bodies by hand calls one of them.
+        physics step), `untouched()` and `reset()` forget it (and with it the cached
+        `human_clearance`); code that moves bodies by hand calls one of them.
         """
         if self._gaps is None:
             self._gaps = self._compute_gaps()
         return self._gaps
 
-    def _compute_gaps(self) -> tuple[list[list[float]], float]:
-        # One tolist of all geom positions beats two fancy-indexed copies (a few dozen floats).
+    def _compute_gaps(self) -> tuple[list[list[float]], float, float]:
+        # One tolist of all geom positions beats two fancy-indexed copies (a few dozen floats),
+        # and plain loops beat comprehensions and generators here (each costs a frame): this
+        # runs every control period. Pairs in the order (0, 1), (0, 2), (1, 2)..., each minimum
+        # taken by `min` over a list in that order (the same value as over a generator).
         g = self._geom_flat.tolist()
-        chassis = [(g[i], g[i + 1]) for i in self._chassis_at]
-        humans = [(g[i], g[i + 1]) for i in self._humans_at]
         hypot, r_rh, r_rr = math.hypot, self._r_robot_human, 2.0 * self._chassis_radius
-        pair = [[hypot(hx - cx, hy - cy) - r_rh for hx, hy in humans] for cx, cy in chassis]
-        robot = min(
-            (
-                hypot(bx - ax, by - ay) - r_rr
-                for i, (ax, ay) in enumerate(chassis)
-                for bx, by in chassis[i + 1 :]
-            ),
-            default=math.inf,
-        )
-        return pair, robot
+        humans = []
+        for j in self._humans_at:
+            humans.append((g[j], g[j + 1]))
+        pair: list[list[float]] = []
+        every: list[float] = []  # all chassis-human gaps, row by row
+        robots: list[float] = []  # chassis-chassis gaps
+        chassis: list[tuple[float, float]] = []
+        for i in self._chassis_at:
+            cx, cy = g[i], g[i + 1]
+            for ax, ay in chassis:
+                robots.append(hypot(cx - ax, cy - ay) - r_rr)
+            chassis.append((cx, cy))
+            row = []
+            for hx, hy in humans:
+                row.append(hypot(hx - cx, hy - cy) - r_rh)
+            pair.append(row)
+            every += row
+        return pair, min(robots) if robots else math.inf, min(every) if every else math.inf
 
     def nearest_gaps(self, wall_within: float) -> tuple[float, float, float]:
         """Smallest surface gaps [m] from any chassis to (a human, another chassis, a wall).
@@ -299,17 +322,15 @@ class ContactMonitor:
         `mj_geomDistance` up to `wall_within` [m] (reported as `wall_within` beyond it). inf
         where there is nothing of that kind.
         """
-        data = self._data
-        pair, robot = self._planar_gaps()
-        human = min((g for row in pair for g in row), default=math.inf)
+        _, robot, human = self._planar_gaps()
         wall = math.inf
-        if len(self._walls):
-            m = self._model
-            wall = min(
-                mujoco.mj_geomDistance(m, data, int(gc), int(gw), wall_within, None)
-                for gc in self._chassis
-                for gw in self._walls
-            )
+        if self._walls_list:
+            m, data, distance = self._model, self._data, mujoco.mj_geomDistance
+            walls = []
+            for gc in self._chassis_list:
+                for gw in self._walls_list:
+                    walls.append(distance(m, data, gc, gw, wall_within, None))
+            wall = min(walls)
         return human, robot, wall
 
     def human_clearance(self, exact_within: float = 1.0) -> np.ndarray:
@@ -321,24 +342,24 @@ class ContactMonitor:
         cylinders whose heights overlap: horizontal centre distance - r_robot - r_human (exact
         while the robot is upright; a tilt of a few mrad changes it by well under 1 mm). This
         keeps the cost at a few µs when nobody is near. inf when there are no humans.
-        The result is kept until the next physics step (the metrics and the recording both ask
-        each period): callers must not change it.
+        The result is kept as long as the planar gaps are (`_planar_gaps`: until the next
+        physics step; the metrics and the recording both ask each period): callers must not
+        change it.
         """
-        key = (self._data.time, exact_within)
-        if key == self._clearance_at:
+        gaps = self._planar_gaps()
+        if gaps is self._clearance_of[0] and exact_within == self._clearance_of[1]:
             return self._clearance
         data = self._data
-        pair, _ = self._planar_gaps()
         m, distmax = self._model, exact_within + 0.5
         out = []
-        for i, row in enumerate(pair):
+        for gc, row in zip(self._chassis_list, gaps[0], strict=True):
             best = math.inf
-            for j, gap in enumerate(row):
+            for gh, gap in zip(self._humans_list, row, strict=True):
                 if gap < exact_within:
-                    gc, gh = int(self._chassis[i]), int(self._humans[j])
                     gap = mujoco.mj_geomDistance(m, data, gc, gh, distmax, None)
-                best = min(best, gap)
+                if gap < best:  # min(best, gap), without the call
+                    best = gap
             out.append(best)
-        self._clearance = np.array(out, dtype=float).reshape(len(self._chassis))
-        self._clearance_at = key
+        self._clearance = np.array(out, dtype=float)
+        self._clearance_of = (gaps, exact_within)
         return self._clearance

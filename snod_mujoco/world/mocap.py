@@ -9,6 +9,7 @@ step of a stretch is observed).
 
 from __future__ import annotations
 
+from types import EllipsisType
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -16,6 +17,9 @@ import numpy as np
 if TYPE_CHECKING:
     from snod_mujoco.movers import HumanScript
     from snod_mujoco.world.scene import Scene
+
+# Where a row of poses goes in the mocap arrays: all of them (...), a slice, or body ids.
+Index = EllipsisType | slice | np.ndarray
 
 
 def _mocap_table(poses: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -56,8 +60,12 @@ class HumanDriver:
         self._inv_dt = 1.0 / scene.timestep
         self._ids = scene.human_mocap_ids
         n = len(self._ids)
-        # The usual case (humans are the only mocap bodies, in order) copies whole arrays.
-        self._slice = slice(0, n) if np.array_equal(self._ids, np.arange(n)) else self._ids
+        # The usual case (humans are the only mocap bodies, in order) copies whole arrays: an
+        # Ellipsis index is the cheapest numpy assignment.
+        in_order = np.array_equal(self._ids, np.arange(n))
+        self._slice: Index = (
+            ... if in_order and n == scene.model.nmocap else slice(0, n) if in_order else self._ids
+        )
         self._chunk = int(chunk_steps)
         self._k0 = 0
         self._pos = np.zeros((0, n, 3))
@@ -88,7 +96,7 @@ class HumanDriver:
         # quaternion needs no copy: `rows` hands None there, so the stepping loop skips it.
         self._same_quat = [False, *np.all(self._quat[1:] == self._quat[:-1], axis=(1, 2)).tolist()]
 
-    def rows(self, k: int, n: int) -> tuple[list, list, slice | np.ndarray]:
+    def rows(self, k: int, n: int) -> tuple[list, list, Index]:
         """Mocap poses of physics steps k .. k+n-1 (t = step * timestep) for a stepping loop.
 
         Returns:
@@ -112,7 +120,7 @@ class HumanDriver:
         ]
         return pos, quat, self._slice
 
-    def row_at(self, k: int, stride: int) -> tuple[np.ndarray, np.ndarray, slice | np.ndarray]:
+    def row_at(self, k: int, stride: int) -> tuple[np.ndarray, np.ndarray, Index]:
         """Mocap pose of physics step k alone: (pos (M, 3), quat (M, 4), index).
 
         For coarse stepping, which needs one pose every `stride` steps: poses are precomputed

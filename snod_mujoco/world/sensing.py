@@ -38,6 +38,7 @@ if TYPE_CHECKING:
 
 Pair = tuple[float, float]
 _NAN = math.nan
+_new_tuple = tuple.__new__  # builds a NamedTuple from all its fields, skipping the checks
 
 
 class Observations(NamedTuple):
@@ -148,50 +149,49 @@ class Sensing:
         """Velocity and heading estimates of every human from its previous sensed position."""
         if self._prev_t is not None and t > self._prev_t:
             dt = t - self._prev_t
-            vel = [
-                ((x - px) / dt, (y - py) / dt)
-                for (x, y), (px, py) in zip(humans, self._prev_h, strict=True)
-            ]
-            for j, (vx, vy) in enumerate(vel):
-                if math.hypot(vx, vy) > self._min_speed:
+            vel = []
+            hypot, atan2, min_speed = math.hypot, math.atan2, self._min_speed
+            for j, ((x, y), (px, py)) in enumerate(zip(humans, self._prev_h, strict=True)):
+                vx, vy = (x - px) / dt, (y - py) / dt
+                vel.append((vx, vy))
+                if hypot(vx, vy) > min_speed:
                     self._h_dir[j] = (vx, vy)
-                    self._h_heading[j] = math.atan2(vy, vx)
+                    self._h_heading[j] = atan2(vy, vx)
                     self._h_known[j] = True
             self._h_vel = vel
         self._prev_t, self._prev_h = t, humans
 
     def observe(self) -> Observations:
         """Observations of all robots at `data.time`."""
+        # Plain loops and C-level map/zip rather than comprehensions (each costs a frame): this
+        # runs every control period.
         n_r, n_p = self._n_r, self._n_r + self._n_h
         t = float(self._data.time)
         g = self._sd[self._idx].tolist()
         points = list(zip(g[0 : 2 * n_p : 2], g[1 : 2 * n_p : 2], strict=True))
-        axes = list(
-            zip(g[2 * n_p : 2 * (n_p + n_r) : 2], g[2 * n_p + 1 : 2 * (n_p + n_r) : 2], strict=True)
-        )
+        ex_all, ey_all = g[2 * n_p : 2 * (n_p + n_r) : 2], g[2 * n_p + 1 : 2 * (n_p + n_r) : 2]
         rest = g[2 * (n_p + n_r) :]
-        humans = points[n_r:]
+        robots, humans = points[:n_r], points[n_r:]
         self._update_humans(t, humans)
         atan2, hypot = math.atan2, math.hypot
         h_dir = self._h_dir
 
-        heading = [atan2(ey, ex) for ex, ey in axes]
         rel_h, rho, surface, eta, eta_h = [], [], [], [], []
         rel_r, dist_r, bearing_r = [], [], []
-        for i, ((xi, yi), (ex, ey)) in enumerate(zip(points[:n_r], axes, strict=True)):
+        for i, ((xi, yi), ex, ey, r_sum) in enumerate(
+            zip(robots, ex_all, ey_all, self._r_sum, strict=True)
+        ):
             norm = hypot(ex, ey)  # the axis may tilt slightly off the floor
             cx, cy = ex / norm, ey / norm
-            r_sum = self._r_sum[i]
             row_rel, row_rho, row_surface, row_eta, row_eta_h = [], [], [], [], []
-            for j, (x, y) in enumerate(humans):
+            for (x, y), r, v in zip(humans, r_sum, h_dir, strict=True):
                 dx, dy = x - xi, y - yi
                 fx, fy = dx * cx + dy * cy, dy * cx - dx * cy  # into the robot frame
                 d = hypot(dx, dy)
                 row_rel.append((fx, fy))
                 row_rho.append(d)
-                row_surface.append(d - r_sum[j])
+                row_surface.append(d - r)
                 row_eta.append(atan2(fy, fx))
-                v = h_dir[j]
                 if v is None:
                     row_eta_h.append(_NAN)
                 else:  # the angle of d minus the human's heading is pi - eta_h
@@ -203,7 +203,7 @@ class Sensing:
             eta.append(row_eta)
             eta_h.append(row_eta_h)
             row_rel_r, row_dist, row_bearing = [], [], []
-            for k, (x, y) in enumerate(points[:n_r]):
+            for k, (x, y) in enumerate(robots):
                 if k == i:
                     row_rel_r.append((_NAN, _NAN))
                     row_dist.append(_NAN)
@@ -217,24 +217,29 @@ class Sensing:
             rel_r.append(row_rel_r)
             dist_r.append(row_dist)
             bearing_r.append(row_bearing)
-        return Observations(  # positional, in field order: cheaper than keywords
-            t,  # time
-            [list(p) for p in points[:n_r]],  # position
-            heading,  # heading
-            rest[:n_r],  # speed
-            rest[n_r:],  # yaw_rate
-            self._goals,  # goal
-            [list(p) for p in humans],  # human_position
-            rel_h,  # human_rel
-            rho,  # rho
-            surface,  # rho_surface
-            eta,  # eta
-            eta_h,  # eta_h
-            list(self._h_heading),  # human_heading
-            list(self._h_known),  # human_heading_known
-            list(self._h_vel),  # human_velocity
-            rel_r,  # robot_rel
-            dist_r,  # robot_dist
-            bearing_r,  # robot_bearing
-            self._radius,  # radius
+        # Every field, in order, straight into the tuple: a third of the cost of the
+        # NamedTuple's generated __new__.
+        return _new_tuple(
+            Observations,
+            (
+                t,  # time
+                list(map(list, robots)),  # position
+                list(map(atan2, ey_all, ex_all)),  # heading
+                rest[:n_r],  # speed
+                rest[n_r:],  # yaw_rate
+                self._goals,  # goal
+                list(map(list, humans)),  # human_position
+                rel_h,  # human_rel
+                rho,  # rho
+                surface,  # rho_surface
+                eta,  # eta
+                eta_h,  # eta_h
+                self._h_heading.copy(),  # human_heading
+                self._h_known.copy(),  # human_heading_known
+                self._h_vel.copy(),  # human_velocity
+                rel_r,  # robot_rel
+                dist_r,  # robot_dist
+                bearing_r,  # robot_bearing
+                self._radius,  # radius
+            ),
         )

@@ -33,7 +33,8 @@ from snod_mujoco.world.mocap import HumanDriver
 from snod_mujoco.world.scene import Scene
 
 # State saved before a coarse stretch of steps, enough to redo it exactly (includes mocap).
-_STATE = mujoco.mjtState.mjSTATE_INTEGRATION
+# (As an int: converting the enum costs MuJoCo's bindings a third of the call.)
+_STATE = int(mujoco.mjtState.mjSTATE_INTEGRATION)
 _GAP_MARGIN = 0.02  # [m] extra room when deciding that no contact can begin
 _DOF_WARNINGS = {
     int(mujoco.mjtWarning.mjWARN_BADQPOS),
@@ -67,6 +68,7 @@ class Stepper:
         self._m, self._d = scene.model, scene.data
         self._dt = scene.timestep
         self._state = np.empty(mujoco.mj_stateSize(self._m, _STATE))
+        self._reach: dict[int, tuple[float, float, float]] = {}  # see _contact_possible
         # Speed bounds for coarse stepping: a chassis centre moves no faster than its wheel
         # rims (the chassis is coaxial with the axle midpoint, so spinning moves no surface
         # toward anything) unless something pushes it, which is a contact; 1.1x for slip.
@@ -122,13 +124,18 @@ class Stepper:
         sensor lag and rounding) cannot close. The second, wider threshold for humans (the
         personal zone) is what makes the per-step proximity metrics see every step within it.
         """
-        horizon = (n + 2) * self._dt
-        v_robot = self._v_robot
-        v_human = self._v_human if self.humans is not None else 0.0
-        reach_wall = v_robot * horizon + _GAP_MARGIN
+        reach = self._reach.get(n)
+        if reach is None:  # the thresholds of n steps (the same n every control period)
+            horizon = (n + 2) * self._dt
+            v_robot = self._v_robot
+            v_human = self._v_human if self.humans is not None else 0.0
+            reach_wall = v_robot * horizon + _GAP_MARGIN
+            reach_human = (v_robot + v_human) * horizon + _GAP_MARGIN
+            reach_robot = 2.0 * v_robot * horizon + _GAP_MARGIN
+            reach = self._reach[n] = (reach_wall, reach_human, reach_robot)
+        reach_wall, reach_human, reach_robot = reach
         human, robot, wall = self.contacts.nearest_gaps(reach_wall + 0.1)  # type: ignore[union-attr]
-        reach_human = (v_robot + v_human) * horizon + _GAP_MARGIN
-        if human <= reach_human or robot <= 2.0 * v_robot * horizon + _GAP_MARGIN:
+        if human <= reach_human or robot <= reach_robot:
             return True
         if wall <= reach_wall:
             return True
@@ -140,15 +147,15 @@ class Stepper:
         assert contacts is not None
         mujoco.mj_getState(m, d, self._state, _STATE)
         if self.humans is not None:
-            k0 = int(d.time / self._dt + 0.5)
+            k0 = int(self._state.item(0) / self._dt + 0.5)  # the state starts with data.time
             pos, quat, idx = self.humans.row_at(k0 + n - 1, stride=n)
             self._mpos[idx] = pos
             self._mquat[idx] = quat
-        mujoco.mj_step(m, d, nstep=n)
+        mujoco.mj_step(m, d, n)  # nstep, positional: a keyword costs the bindings more
         if contacts.touching():
             mujoco.mj_setState(m, d, self._state, _STATE)
             return self._step_fine(n)
-        contacts.update()  # nothing touches: returns no onset, forgets the last state's gaps
+        contacts.untouched()  # as update() would: no onset, the last state's gaps forgotten
         return []
 
     def _step_near(self, n: int) -> list[CollisionEvent]:
@@ -157,7 +164,7 @@ class Stepper:
         m, d, contacts = self._m, self._d, self.contacts
         assert contacts is not None
         mujoco.mj_getState(m, d, self._state, _STATE)
-        k0 = int(d.time / self._dt + 0.5)
+        k0 = int(self._state.item(0) / self._dt + 0.5)  # the state starts with data.time
         start = len(contacts.step_log)
         if self.humans is not None:
             pos, quat, idx = self.humans.row_at(k0 + n - 1, stride=n)
@@ -172,7 +179,7 @@ class Stepper:
             contacts.drop_log(start)
             mujoco.mj_setState(m, d, self._state, _STATE)
             return self._step_fine(n)
-        contacts.update()  # nothing touches: returns no onset, forgets the last state's gaps
+        contacts.untouched()  # as update() would: no onset, the last state's gaps forgotten
         contacts.compact()
         return []
 
@@ -192,8 +199,6 @@ class Stepper:
             # Poses for these n steps as precomputed rows: one or two small copies per step.
             k0 = int(d.time / self._dt + 0.5)
             pos, quat, idx = self.humans.rows(k0, n)
-            if isinstance(idx, slice) and idx == slice(0, m.nmocap):
-                idx = ...  # the humans are all the mocap bodies: whole-array copies
             mpos, mquat = self._mpos, self._mquat
             for p, q in zip(pos, quat, strict=True):
                 mpos[idx] = p

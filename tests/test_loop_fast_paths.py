@@ -1,0 +1,86 @@
+"""The control loop's fast paths give what their plain versions give: the commands check, the
+wheel commands written, the robot positions, and the gaps the stepping and metrics share."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from snod_mujoco.control import ControlOutput
+from snod_mujoco.errors import SimulationError
+from snod_mujoco.scenario import load_scenario
+from snod_mujoco.sim import Episode
+from snod_mujoco.sim.episode import _check_commands
+from snod_mujoco.world.actuation import Actuation
+
+
+def output(z: list[float], v: list[float]) -> ControlOutput:
+    n = len(v)
+    return ControlOutput(v, [0.0] * n, z, [0.0] * n, [0.0] * n, [0.0] * n, [0] * n, [False] * n)
+
+
+def test_the_commands_check_passes_finite_values_whose_sum_overflows():
+    _check_commands(1.0, output([1e308, 1e308], [1e308, 1e308]), ["a", "b"])
+
+
+@pytest.mark.parametrize("bad", [math.nan, math.inf, -math.inf])
+def test_the_commands_check_names_the_robot_that_blew_up(bad):
+    with pytest.raises(SimulationError, match="b: controller blew up"):
+        _check_commands(1.0, output([0.0, bad], [0.5, 0.5]), ["a", "b"])
+
+
+def test_the_commands_check_takes_arrays_too():
+    ok = output([0.1, 0.2], [0.5, 0.5])
+    _check_commands(1.0, ok._replace(z=np.array(ok.z), v=np.array(ok.v)), ["a", "b"])
+    bad = ok._replace(omega=np.array([0.0, math.nan]))
+    with pytest.raises(SimulationError, match="b: controller blew up"):
+        _check_commands(1.0, bad, ["a", "b"])
+
+
+def test_the_commands_check_still_rejects_fields_of_unequal_lengths():
+    with pytest.raises(ValueError):
+        _check_commands(1.0, output([0.0], [0.5, 0.5]), ["a", "b"])
+
+
+def test_write_puts_the_same_wheel_commands_into_ctrl_as_apply():
+    scene = Episode(load_scenario("team_agree")).scene
+    act = Actuation(scene)
+    rng = np.random.default_rng(3)
+    for _ in range(20):
+        v, w = rng.uniform(-3, 3, 3), rng.uniform(-20, 20, 3)
+        wheels = act.apply(v, w)
+        applied = scene.data.ctrl.copy()
+        scene.data.ctrl[:] = 0.0
+        act.write(v.tolist(), w.tolist())
+        assert scene.data.ctrl.tobytes() == applied.tobytes()
+        assert scene.data.ctrl[: wheels.size].tobytes() == wheels.tobytes()
+    with pytest.raises(ValueError, match="non-finite"):
+        act.write([math.nan, 0.0, 0.0], [0.0, 0.0, 0.0])
+    with pytest.raises(ValueError, match="shape"):
+        act.write([0.0], [0.0])
+
+
+def test_positions_are_a_new_array_of_the_robot_bodies_positions():
+    ep = Episode(load_scenario("team_agree"))
+    for _ in range(5):
+        ep.step()
+    p = ep.positions
+    expected = ep.scene.data.xpos[ep.scene.robot_body_ids, :2]
+    assert p.tobytes() == expected.tobytes() and p.shape == expected.shape
+    ep.step()
+    assert p.tobytes() == expected.tobytes()  # not a view: unchanged by the step
+    assert ep.positions.tobytes() != p.tobytes()
+
+
+def test_clearance_follows_the_state_and_is_kept_within_one():
+    ep = Episode(load_scenario("overtaking"))
+    seen = []
+    for _ in range(60):
+        ep.step()
+        first = ep.contacts.human_clearance()
+        assert ep.contacts.human_clearance() is first  # the same state: the cached array
+        assert ep.contacts.human_clearance(exact_within=0.5) is not first
+        seen.append(float(ep.contacts.human_clearance()[0]))
+    assert len(set(seen)) == len(seen)  # a new value after every period
