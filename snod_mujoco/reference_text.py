@@ -129,6 +129,16 @@ DOC: dict[str, dict[str, tuple[str, str]]] = {
         "speed_horizon": ("s", "movers met within this time set the speed (0: constant speed)"),
         "top_speed": ("m/s", "fastest forward speed the speed law may pick"),
         "approach_radius": ("m", "slow down within this distance of the goal (0: off)"),
+        "reverse_factor": (
+            "",
+            "fastest backing-off speed, x cruise_speed, when no forward speed keeps a human "
+            "out of reverse_gap (0: never back off)",
+        ),
+        "reverse_gap": (
+            "m",
+            "back off only when every forward speed, standing included, would let a human "
+            "closer than this (the intimate zone)",
+        ),
         "alert_risk": (
             "",
             "risk above which a robot stops slowing for its goal, and a parked robot leaves "

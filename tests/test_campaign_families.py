@@ -62,6 +62,7 @@ PEERS_AND_ABLATIONS = [
     ("snod_no_robots", "snod", {"robot_weight": 0.0}),
     ("snod_no_approach", "snod", {"approach_radius": 0.0}),
     ("snod_no_alert", "snod", {"alert_risk": 1.0}),
+    ("snod_no_reverse", "snod", {"reverse_factor": 0.0}),
 ]
 
 

@@ -4,6 +4,7 @@ SPL, jerk, decision latency (docs/design.md, metrics)."""
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 from pathlib import Path
@@ -106,7 +107,12 @@ def test_a_walker_through_a_parked_robot_is_a_collision_with_negative_clearance(
 def test_every_shipped_collision_comes_with_clearance_at_most_zero() -> None:
     hits = 0
     for name in scenario_names():
-        for r in Episode(load_scenario(name), "goal").run().metrics["robots"]:
+        # Goal-only driving forward only (no backing off): it walks into more humans.
+        sc = load_scenario(name)
+        sc = dataclasses.replace(
+            sc, controller_params=dataclasses.replace(sc.controller_params, reverse_factor=0.0)
+        )
+        for r in Episode(sc, "goal").run().metrics["robots"]:
             if r["collisions"]["human"]:
                 hits += 1
                 assert r["min_clearance_human_step"] <= 0.0 < r["max_overlap_human"], name
@@ -212,7 +218,11 @@ def test_decision_latency_is_first_spike_after_first_risk(name: str) -> None:
 
 
 def test_aggregate_over_a_team() -> None:
-    m = Episode(load_scenario("team_agree"), "goal").run().metrics
+    sc = load_scenario("team_agree")  # goal-only, forward only: it walks into the humans
+    sc = dataclasses.replace(
+        sc, controller_params=dataclasses.replace(sc.controller_params, reverse_factor=0.0)
+    )
+    m = Episode(sc, "goal").run().metrics
     robots, agg = m["robots"], m["aggregate"]
     assert agg["min_clearance_human_step"] == min(r["min_clearance_human_step"] for r in robots)
     assert agg["max_overlap_human"] == max(r["max_overlap_human"] for r in robots) > 0

@@ -8,7 +8,8 @@ import math
 import pytest
 
 from snod_mujoco.control import ControllerParams
-from snod_mujoco.control.risk import GAP_CAP, cpa, mover_risk, speed_factor
+from snod_mujoco.control.risk import GAP_CAP, cpa, mover_risk
+from snod_mujoco.control.speed import speed_factor
 
 P = ControllerParams()
 R = 0.45  # robot 0.2 m + human 0.25 m [m]
@@ -132,3 +133,49 @@ def test_gap_cap_bounds_the_side_evidence() -> None:
             m = risk(4.0, y, -0.5, vy)
             assert -1.0 <= m.side <= 1.0 and 0.0 <= m.risk <= 1.0
     assert P.att_gap < GAP_CAP
+
+
+def backing(*movers, n_humans=None, factor=P.reverse_factor):
+    """The speed law with backing off as the defaults have it."""
+    return speed_factor(list(movers), 0.0, P.cruise_speed, P.top_speed, P.speed_horizon,
+                        n_humans, factor, P.reverse_gap)  # fmt: skip
+
+
+# A human crossing from the left at 1.3 m/s, 0.6 m ahead and 1.2 m to the side: every forward
+# speed, standing included, lets it within 0.15 m or into the robot (whose front is in its
+# path); backing off lets it pass 0.6 m in front.
+CUTTING = (0.6, 1.2, 0.0, -1.3, R)
+
+
+def test_a_human_walking_into_the_robot_makes_it_back_off() -> None:
+    assert backing(CUTTING) < 0.0
+    # Forward only (reverse_factor 0): the least central of the colliding speeds, not reverse.
+    assert backing(CUTTING, factor=0.0) >= 0.0
+
+
+def test_backing_off_answers_humans_only() -> None:
+    # The same mover as another robot (n_humans = 0): robots backing away from each other would
+    # do so for good.
+    assert backing(CUTTING, n_humans=0) >= 0.0
+    assert backing(CUTTING, n_humans=1) < 0.0
+
+
+def test_no_backing_off_from_a_human_who_walks_on_at_the_robot() -> None:
+    # Head-on at 1 m/s, 3 m away: backing at cruise only delays the contact past the horizon,
+    # and it is scored over the whole CPA, so it buys nothing; and not from one who passes
+    # beside the robot when it stands (more than reverse_gap away).
+    assert backing((3.0, 0.0, -1.0, 0.0, R)) >= 0.0
+    assert backing((3.0, 1.2, -0.5, 0.0, R)) >= 0.0
+
+
+def test_speeds_that_all_touch_are_ranked_by_how_central_the_contact_is() -> None:
+    # A human coming from ahead-left, 0.8 m ahead: every forward speed ends in contact; the
+    # gaps are compared below zero (clipped at 0 they would all tie, and the tie-break would
+    # keep cruise), so the robot speeds up to come nearest to slipping past.
+    from snod_mujoco.control.speed import _scores
+
+    near = [(0.8, 0.9, -0.5, -1.0, R)]
+    scores = dict(_scores(near, (0.0, 0.5, 1.0, 1.5), P.cruise_speed, 1.0, 0.0, 10.0, 5.0))
+    assert max(scores.values()) < 0.0
+    assert len(set(scores.values())) == len(scores)  # a strict ranking, no ties at 0
+    assert backing(near[0], factor=0.0) == 1.5

@@ -66,7 +66,8 @@ def test_clearance_and_commands_are_plotted_per_robot(team_run) -> None:
     _, v = read_scalars(path, "command/v")
     _, omega = read_scalars(path, "command/omega")
     params = load_scenario("team_disagree").controller_params
-    assert v.min() >= 0.0 and v.max() <= params.top_speed + 1e-12 and v.max() > 0.5
+    slowest = -params.reverse_factor * params.cruise_speed  # backing off from a human [m/s]
+    assert v.min() >= slowest - 1e-12 and v.max() <= params.top_speed + 1e-12 and v.max() > 0.5
     assert np.abs(omega).max() > 0.5  # the robots steer around the humans
     _, h = read_scalars(path, "opinion/h")
     if "h" in ControlOutput._fields:  # the controller reports its proxy h: plotted as it is

@@ -59,7 +59,8 @@ def closed_loop(episode: Episode, coarse: bool) -> tuple[np.ndarray, list]:
 
 
 @pytest.mark.parametrize(
-    ("name", "controller"), [("team_agree", "goal"), ("corridor", "nod"), ("sharp_turn", "snod")]
+    ("name", "controller"),
+    [("team_agree", "goal"), ("corridor", "nod"), ("sharp_turn", "snod"), ("sharp_turn", "nod")],
 )
 def test_coarse_stepping_is_bit_identical_to_stepping_one_by_one(name: str, controller: str):
     episode = Episode(load_scenario(name), controller)
@@ -80,7 +81,7 @@ def test_robot_robot_contacts_are_timed_the_same(robots_head_on: str) -> None:
 
 def test_the_equivalence_cases_contain_human_and_wall_contacts() -> None:
     """So the comparisons above can fail."""
-    kinds = {e[2] for e in closed_loop(Episode(load_scenario("team_agree"), "goal"), True)[1]}
+    kinds = {e[2] for e in closed_loop(Episode(load_scenario("sharp_turn"), "nod"), True)[1]}
     kinds |= {e[2] for e in closed_loop(Episode(load_scenario("corridor"), "nod"), True)[1]}
     assert {"human", "wall"} <= kinds
 

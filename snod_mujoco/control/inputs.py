@@ -10,7 +10,7 @@ with risk_j and side_j from their closest point of approach (`control.risk`):
     h_i     = human_gain * r* * clip(tan eta_h,j*, +-proxy_max)  proxy of the riskiest human j*
                                                                 (paper sec. IV-B; off by default)
     A_ii    = a_self,  A_ik = sign * strength * exp(-dist_ik / decay)   (i != k)
-    speed_i = risk.speed_factor(movers)                         the shared speed law
+    speed_i = speed.speed_factor(movers)                        the shared speed law
 
 w_j = 1 for humans, robot_weight for robots. The square on the evidence keeps far, low-risk
 movers from nudging an opinion that sits near its ultrasensitive point (docs/design.md).
@@ -34,7 +34,8 @@ import math
 from typing import NamedTuple
 
 from snod_mujoco.control.params import ControllerParams, NetworkParams
-from snod_mujoco.control.risk import mover_risk, speed_factor
+from snod_mujoco.control.risk import mover_risk
+from snod_mujoco.control.speed import speed_factor
 from snod_mujoco.world.sensing import Observations
 
 
@@ -45,7 +46,7 @@ class OpinionInputs(NamedTuple):
     h: list[float]  # human opinion proxy inside the coupling sum (R,)
     b: list[float]  # evidence (R,)
     A: list[list[float]]  # adjacency (R x R), a_ii on the diagonal
-    speed: list[float]  # forward speed factor (R,), x cruise_speed (`risk.speed_factor`)
+    speed: list[float]  # speed factor (R,), x cruise_speed (`speed.speed_factor`)
 
 
 def opinion_inputs(
@@ -107,7 +108,10 @@ def opinion_inputs(
                 movers.append((x - xi, y - yi, vx, vy, r_ik))
                 worst = max(worst, w)
         if p.speed_horizon > 0.0:
-            speed_f[i] = speed_factor(movers, th, cruise, p.top_speed, p.speed_horizon)
+            speed_f[i] = speed_factor(
+                movers, th, cruise, p.top_speed, p.speed_horizon, len(humans),
+                p.reverse_factor, p.reverse_gap,
+            )  # fmt: skip
         u[i] += p.att_gain * worst
         b[i] = p.side_gain * min(max(evidence, -1.0), 1.0)
         # The heading of a human not yet seen moving is unknown (NaN): no proxy then.

@@ -53,11 +53,17 @@ class ControllerParams:
     k_theta: float = param(1.4, ge=0, le=100)  # heading regulation gain [1/s]
     k_z: float = param(2.5, ge=0, le=100)  # opinion steering gain [rad/s]
     goal_tolerance: float = param(0.3, gt=0)  # stop when this close to the goal [m]
-    # Speed law (control/steering.py), the same for every controller: slow down with the risk,
-    # and near the goal with the heading error, so a robot cannot orbit its goal.
+    # Speed law (control/speed.py, control/steering.py), the same for every controller: slow
+    # down with the risk, and near the goal with the heading error, so a robot cannot orbit
+    # its goal.
     speed_horizon: float = param(5.0, ge=0)  # movers met within this time set the speed [s]
     top_speed: float = param(1.2, ge=0.01, le=10)  # fastest forward speed the law may pick [m/s]
     approach_radius: float = param(1.5, ge=0)  # slow down within this distance of the goal [m]
+    # Backing off (control/speed.py): when every forward speed, standing included, would let a
+    # human within reverse_gap (the intimate zone), the robot may reverse at up to
+    # reverse_factor x cruise_speed (0: never).
+    reverse_factor: float = param(1.0, ge=0, le=1)
+    reverse_gap: float = param(0.45, ge=0)  # [m]
     # Risk above which a robot stops slowing for its goal, and a parked robot leaves its goal to
     # let a human by (1: never).
     alert_risk: float = param(0.2, ge=0, le=1)

@@ -34,7 +34,7 @@ robot passes behind a crossing human that arrives first and in front of one that
 A mover met exactly head-on, or crossing exactly on time, gives side_j = 0: the choice is then
 the opinion's own (the pitchfork breaks the tie).
 
-The speed law (`speed_factor`) is the one every controller shares; it never steers.
+The speed law built on the same CPA is `control.speed`.
 """
 
 from __future__ import annotations
@@ -143,70 +143,3 @@ def _risk(t: float, gap: float, att_time: float, att_power: float, att_gap: floa
     ratio = t / att_time
     tf = 1.0 / (1.0 + ratio**att_power) if ratio < 1e4 else 0.0
     return tf / (1.0 + min(max(gap, 0.0) / att_gap, 1e6) ** 4)
-
-
-SPEED_FACTORS = (0.0, 0.25, 0.5, 0.75, 1.0, 1.25, 1.5)  # candidate speeds, x cruise_speed
-SPEED_TOLERANCE = 0.05  # [m]: gaps this close to the best count as equally good
-STILL = 0.1  # [m/s]: a mover slower than this stands
-
-
-def speed_factor(
-    movers: list[tuple[float, float, float, float, float]],
-    heading: float,
-    cruise: float,
-    top_speed: float,
-    horizon: float,
-) -> float:
-    """The forward speed [x cruise] along `heading` that passes the movers with the most room.
-
-    The movers that count, of (rx, ry, vx, vy, radius), are those walking (faster than STILL
-    [m/s]), except those ahead walking within 25 degrees of the robot's heading, whose CPA at
-    cruise speed or standing is within `horizon` [s]: going slower does not get the robot past
-    one that stands or walks ahead its way, steering does; one closing from behind counts (only
-    speed gets away from it), and so does one that would walk into the robot if it stopped.
-    Each candidate of SPEED_FACTORS (up to `top_speed` [m/s]) is scored by its smallest CPA gap
-    over them within the horizon, clipped to [0, GAP_CAP]; the candidate nearest to 1 among
-    those within SPEED_TOLERANCE of the best wins, so the robot keeps its cruise speed unless
-    slowing down (yielding) or speeding up buys room.
-    """
-
-    c, s = math.cos(heading), math.sin(heading)
-    near = []
-    for m in movers:
-        rx, ry, vx, vy, radius = m
-        speed2 = vx * vx + vy * vy
-        # Standing movers, and those ahead walking the robot's way (within 25 degrees), are
-        # passed by steering: slowing down for them would only follow them. One walking the
-        # robot's way from behind counts: it is closing in, and only speed gets away from it.
-        if speed2 > STILL * STILL and (
-            vx * c + vy * s < 0.9 * math.sqrt(speed2) or rx * c + ry * s < 0.0
-        ):
-            # Near: met within the horizon at cruise speed, or standing (what yielding means).
-            t, _ = cpa(rx, ry, vx - cruise * c, vy - cruise * s, radius)
-            if t <= horizon or cpa(rx, ry, vx, vy, radius)[0] <= horizon:
-                near.append(m)
-    if not near:
-        return 1.0
-    scores = []
-    for f in SPEED_FACTORS:
-        v = f * cruise
-        if v > top_speed + 1e-9:
-            break
-        score = GAP_CAP
-        for rx, ry, vx, vy, radius in near:
-            # `cpa` inlined (the hot loop of the controller), the same arithmetic.
-            wx, wy = vx - v * c, vy - v * s
-            rw = rx * wx + ry * wy
-            if rw < 0.0:  # approaching; a CPA beyond the horizon is not this period's concern
-                t = -rw / (wx * wx + wy * wy)
-                if 0.0 < t <= horizon:
-                    gap = math.hypot(rx + wx * t, ry + wy * t) - radius
-                    score = min(score, max(gap, 0.0))
-        scores.append((f, score))
-    best = max(score for _, score in scores)
-    # The candidate nearest to 1 within the tolerance of the best; first of equals: the slower.
-    choice, distance = 1.0, math.inf
-    for f, score in scores:
-        if score >= best - SPEED_TOLERANCE and abs(f - 1.0) < distance:
-            choice, distance = f, abs(f - 1.0)
-    return choice

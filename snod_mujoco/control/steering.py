@@ -6,8 +6,8 @@ the goal approach set the speed.
 
 The opinion term is positive feedback that overrides goal regulation up to a heading error of
 k_z |z_i| / k_theta; no other term steers away from movers. s_i is the speed law's factor
-(`control.risk.speed_factor`: yield to a crossing human, speed away from one closing from
-behind). Within `approach_radius` of the goal,
+(`control.speed.speed_factor`: yield to a crossing human, speed away from one closing from
+behind, back off from one walking into the robot). Within `approach_radius` of the goal,
 g_i = max(dist / approach_radius, 1/4) max(cos(heading error), 0): the robot slows down and turns
 on the spot toward a goal beside or behind it, where a constant speed would circle it (0.8 m/s at
 a yaw rate of k_theta pi / 2 orbits 0.36 m from the goal, outside the 0.3 m tolerance); else 1.
