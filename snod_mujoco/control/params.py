@@ -23,7 +23,7 @@ class ControllerParams:
     tau_z: float = param(0.15, ge=1e-3)  # opinion time constant [s], at least 1 ms
     tau_us: float = param(1.5, ge=1e-3)  # slow regulator time constant [s] (10 tau_z)
     # The NOD baseline's Ku: the best of the campaign sweep {0.4, 0.6, 1.2, 2.3} (README, results:
-    # 98.8 % mean success over the eight families); the paper's 2.3 locks its decisions.
+    # 99.9 % mean success over the eight families); the paper's 2.3 locks its decisions.
     nod_Ku: float = param(0.4, ge=0)
     # Additive white noise on z [sqrt(s)]: tau_z dz = f dt + noise dW, i.e. each control
     # period z += (noise / tau_z) sqrt(dt) xi.
