@@ -104,19 +104,21 @@ def _run_ray(
     from snod_mujoco.campaign.cluster import start_ray
 
     ray, started = start_ray(workers, address)
-    refs: list = []
+    pending: list = []
     try:
         remote = ray.remote(max_retries=1)(run_batch)
         spec_ref = ray.put(spec)
-        refs = [remote.remote(spec_ref, start, stop) for start, stop in batches]
-        pending = list(refs)
+        pending = [remote.remote(spec_ref, start, stop) for start, stop in batches]
         while pending:
             done, pending = ray.wait(pending, num_returns=1, timeout=1.0)
             for ref in done:
                 sink(ray.get(ref))
     finally:
+        # Only the tasks still running (an error or an interrupt): force-cancelling finished
+        # ones crashes Ray's core worker now and then ("Tried to complete task that was not
+        # pending"), which took the whole process down with exit status 1.
         with contextlib.suppress(Exception):
-            for ref in refs:
+            for ref in pending:
                 ray.cancel(ref, force=True)
         if started:
             ray.shutdown()
