@@ -68,12 +68,14 @@ def speed_factor(
     if not near:
         return 1.0
     scores = _scores(near, SPEED_FACTORS, cruise, c, s, top_speed, horizon)
-    if reverse_factor > 0.0 and human_near and max(score for _, score in scores) < reverse_gap:
-        back = [f * reverse_factor for f in REVERSE_STEPS]
+    best = max(score for _, score in scores)
+    if reverse_factor > 0.0 and human_near and best < reverse_gap:
         # Scored without the horizon: backing away from a human who keeps walking at the robot
         # only pushes the contact past the horizon, which would look safe.
-        scores = _scores(near, back, cruise, c, s, top_speed, math.inf) + scores
-    best = max(score for _, score in scores)
+        back = _scores(near, [f * reverse_factor for f in REVERSE_STEPS], cruise, c, s,
+                       top_speed, math.inf)  # fmt: skip
+        best = max(best, *(score for _, score in back))
+        scores = back + scores
     # The candidate nearest to 1 within the tolerance of the best; first of equals: the slower.
     choice, distance = 1.0, math.inf
     for f, score in scores:

@@ -62,14 +62,16 @@ class Actuation:
         Raises:
             ValueError: if a command is not finite (a NaN must never reach the physics).
         """
-        v, omega = _floats(v), _floats(omega)
-        if len(v) != len(self.limit) or len(omega) != len(v):
-            raise ValueError(f"expected v and omega of shape ({len(self.limit)},)")
         return np.array(self._wheel_speeds(v, omega)).reshape(self.limit.shape)
 
-    def _wheel_speeds(self, v: list[float], omega: list[float]) -> list[float]:
+    def _wheel_speeds(
+        self, v: Sequence[float] | np.ndarray, omega: Sequence[float] | np.ndarray
+    ) -> list[float]:
         """`wheel_speeds` as a flat list (left0, right0, left1, ...), in plain floats: per
         element the same IEEE products and sums as numpy's, a few µs cheaper per period."""
+        v, omega = _floats(v), _floats(omega)
+        if len(v) != self._n or len(omega) != len(v):
+            raise ValueError(f"expected v and omega of shape ({self._n},)")
         out: list[float] = []
         for i, (vi, wi) in enumerate(zip(v, omega, strict=True)):
             (kvl, kvr), (kwl, kwr) = self._kv_list[i], self._kw_list[i]
@@ -94,9 +96,6 @@ class Actuation:
     def write(self, v: Sequence[float] | np.ndarray, omega: Sequence[float] | np.ndarray) -> None:
         """`apply` without building the returned array (the control loop's call): the same
         values written, the same ValueError for commands that are not finite."""
-        v, omega = _floats(v), _floats(omega)
-        if len(v) != self._n or len(omega) != len(v):
-            raise ValueError(f"expected v and omega of shape ({self._n},)")
         wheels = self._wheel_speeds(v, omega)
         if self._ctrl_flat is not None:
             self._ctrl_flat[:] = wheels  # list -> float64: the same values as via an array

@@ -217,9 +217,7 @@ class ContactMonitor:
                     return []
                 self._last_pairs = pairs
                 return self._scan()
-        self._last_pairs = None
-        if self._active:
-            self._active.clear()
+        self.untouched()
         return []
 
     def touching(self) -> bool:

@@ -62,10 +62,9 @@ class HumanDriver:
         n = len(self._ids)
         # The usual case (humans are the only mocap bodies, in order) copies whole arrays: an
         # Ellipsis index is the cheapest numpy assignment.
-        in_order = np.array_equal(self._ids, np.arange(n))
-        self._slice: Index = (
-            ... if in_order and n == scene.model.nmocap else slice(0, n) if in_order else self._ids
-        )
+        self._slice: Index = self._ids
+        if np.array_equal(self._ids, np.arange(n)):
+            self._slice = ... if n == scene.model.nmocap else slice(0, n)
         self._chunk = int(chunk_steps)
         self._k0 = 0
         self._pos = np.zeros((0, n, 3))
