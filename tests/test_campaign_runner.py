@@ -13,6 +13,7 @@ import sys
 import time
 from pathlib import Path
 
+import mujoco
 import pytest
 
 from snod_mujoco import cli
@@ -29,6 +30,7 @@ from snod_mujoco.campaign.results import (
 )
 from snod_mujoco.control import ControllerParams
 from snod_mujoco.errors import InputError
+from snod_mujoco.provenance import provenance
 
 TINY = """\
 family = "head_on"
@@ -157,7 +159,12 @@ def test_rows_are_complete_sorted_and_flatten_the_metrics(reference, tiny) -> No
         assert row["collisions_human"] == robot["collisions"]["human"]
         assert row["min_clearance_human"] == robot["min_clearance_human"]
         assert {"param.speed", "param.offset", "param.start_distance"} <= row.keys()
+        # the provenance has one column of its own: the versions and machine that made the row
+        assert json.loads(row["provenance"]) == m["provenance"] == provenance()
+        assert m["provenance"]["mujoco"] == mujoco.__version__
         for key, value in m.items():  # every other scalar of the metrics JSON is a column
+            if key == "provenance":
+                continue
             for sub, v in value.items() if isinstance(value, dict) else [("", value)]:
                 name = f"{key}.{sub}" if sub else key
                 if not isinstance(v, list | dict) and name not in ("wall_time", "seed"):

@@ -303,6 +303,8 @@ def _metrics(scenario: Scenario, peer: str, geo: Geometry, states: np.ndarray,
         sorted(events, key=lambda e: e.time),
         social,
     )
-    return metrics_json(robots, scenario=scenario.name, controller=peer, seed=scenario.seed,
-                        sim_time=periods * physics.control_period, steps=0,
-                        wall_time=0.0)  # fmt: skip
+    metrics = metrics_json(robots, scenario=scenario.name, controller=peer, seed=scenario.seed,
+                           sim_time=periods * physics.control_period, steps=0,
+                           wall_time=0.0)  # fmt: skip
+    metrics["provenance"]["navground"] = importlib.metadata.version("navground")  # its numbers
+    return metrics

@@ -68,6 +68,15 @@ def _run_options_given(args: argparse.Namespace) -> list[str]:
     return ["--" + k.replace("_", "-") for k in given]
 
 
+def _warn_versions(folder: Path) -> None:
+    """The summary's warning, on stderr, when the folder's rows come from different versions."""
+    import json
+
+    warning = json.loads((folder / "summary.json").read_text()).get("version_warning")
+    if warning:
+        print(f"warning: {folder}: {warning}", file=sys.stderr)
+
+
 def _figures(folder: Path, groups: list[dict], title: str) -> None:
     from snod_mujoco.campaign.plots import write_plots
 
@@ -115,6 +124,7 @@ def _summary(words: list[str]) -> int:
     for folder in folders:
         groups = write_summary(folder)
         print((folder / "summary.md").read_text())
+        _warn_versions(folder)
         _figures(folder, groups, folder.name)
         print(f"summary: {folder / 'summary.md'}")
     return 0
@@ -165,6 +175,7 @@ def _run(args: argparse.Namespace, path: str) -> int:
         print(f"warning: {failed} episode(s) failed: see the `error` column", file=sys.stderr)
     names = [v.name for v in campaign.variants]
     _figures(folder, write_summary(folder, rows, name=campaign.name, variants=names), campaign.name)
+    _warn_versions(folder)
     print(f"results: {folder}")
     return 0
 

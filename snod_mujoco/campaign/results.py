@@ -35,6 +35,7 @@ import pyarrow.parquet as pq
 from snod_mujoco.errors import InputError
 from snod_mujoco.events import COLLISION_KINDS
 from snod_mujoco.outputs import atomic_path, write_json_atomic
+from snod_mujoco.provenance import mismatch, provenance, versions_line
 
 ROWS = "rows"
 MANIFEST = "manifest.json"
@@ -51,7 +52,7 @@ COLUMNS: dict[str, pa.DataType] = {
     "min_clearance_human": pa.float64(),
     **{f"collisions_{kind}": pa.int64() for kind in COLLISION_KINDS},
     "spikes_up": pa.int64(), "spikes_down": pa.int64(), "first_spike_time": pa.float64(),
-    "metrics_json": pa.string(),
+    "metrics_json": pa.string(), "provenance": pa.string(),
 }  # fmt: skip
 
 
@@ -112,6 +113,8 @@ def base_row(identity: dict[str, Any], params: dict[str, Any] | None) -> dict[st
     """A row with its key and identity columns set, metrics empty (None)."""
     row: dict[str, Any] = dict.fromkeys(COLUMNS)
     row.update(identity)
+    # Who made the row: a failed one too (a worker on another machine may differ from here).
+    row["provenance"] = json.dumps(provenance(), sort_keys=True)
     for name, value in (params or {}).items():
         row[f"param.{name}"] = _scalar(value)
     return row
@@ -121,7 +124,9 @@ def episode_row(identity: dict[str, Any], params: dict, metrics: dict) -> dict[s
     """The row of a finished episode (`identity`: campaign, family, campaign_sha256, sample,
     variant, controller, variant_params, controller_params)."""
     row = base_row(identity, params)
-    row.update({k: v for k, v in _scalars(metrics).items() if k not in COLUMNS})
+    # provenance has its own column (above): the same for each row, not a dozen columns
+    flat = _scalars({k: v for k, v in metrics.items() if k != "provenance"})
+    row.update({k: v for k, v in flat.items() if k not in COLUMNS})
     row.update(metrics_columns(metrics), status="ok", error=None)
     return row
 
@@ -356,6 +361,57 @@ def summary_markdown(name: str, groups: Sequence[dict]) -> str:
     return "\n".join(head + lines) + "\n"
 
 
+def row_provenance(row: dict[str, Any]) -> dict[str, Any] | None:
+    """The provenance a row was made with (None for rows written before it was recorded)."""
+    text = row.get("provenance")
+    return json.loads(text) if text else None
+
+
+def made_with(rows: Sequence[dict[str, Any]]) -> tuple[list[dict[str, Any]], str | None]:
+    """What made `rows`: each distinct provenance with its row count, in first-seen order, and
+    a one-line warning when the rows disagree on a version (`provenance.mismatch`), else None."""
+    records: dict[str, dict[str, Any]] = {}
+    for row in rows:
+        text = row.get("provenance") or "null"
+        entry = records.setdefault(text, {"provenance": json.loads(text), "rows": 0})
+        entry["rows"] += 1
+    made = list(records.values())
+    diff = mismatch(m["provenance"] for m in made)
+    if not diff:
+        return made, None
+    counts = {}
+    for m in made:
+        for key in diff:
+            value = "unrecorded" if m["provenance"] is None else str(m["provenance"].get(key))
+            counts[key, value] = counts.get((key, value), 0) + m["rows"]
+    what = "; ".join(
+        f"{key} " + ", ".join(f"{v} ({counts[key, v]} rows)" for v in values)
+        for key, values in diff.items()
+    )
+    return made, (
+        f"the rows come from different versions: {what}. Their differences may be the "
+        "versions', not the variants' (`snod campaign verify` re-runs rows on this install)"
+    )
+
+
+def _made_with_markdown(made: Sequence[dict[str, Any]], warning: str | None) -> list[str]:
+    lines = []
+    for m in made:
+        prov = m["provenance"]
+        if prov is None:
+            lines.append(f"Made with: versions not recorded ({m['rows']} rows).")
+            continue
+        commit = prov.get("git_commit")
+        where = f" at commit {commit[:12]}{'+dirty' if commit.endswith('+dirty') else ''}"
+        lines.append(
+            f"Made with: {versions_line(prov)}{where if commit else ''}; {prov.get('platform')}, "
+            f"{prov.get('cpu')} ({m['rows']} rows)."
+        )
+    if warning:
+        lines.append(f"**Warning:** {warning}.")
+    return lines
+
+
 def _finite(obj: Any) -> Any:
     """nan and infinities -> None, everywhere in obj (JSON has no nan)."""
     return json.loads(json.dumps(obj), parse_constant=lambda _: None)
@@ -377,9 +433,12 @@ def write_summary(
     name = name or manifest.get("campaign", folder.name)
     variants = manifest.get("variants", []) if variants is None else variants
     groups = summarise(rows, variants)
-    text = summary_markdown(name, groups)
+    made, warning = made_with(rows)
+    text = summary_markdown(name, groups) + "\n" + "\n\n".join(_made_with_markdown(made, warning))
+    text += "\n"
     with atomic_path(folder / "summary.md", "results") as tmp:
         tmp.write_text(text, encoding="utf-8")
-    summary = _finite({"campaign": name, "groups": groups})
+    summary = _finite({"campaign": name, "groups": groups, "made_with": made,
+                       "version_warning": warning})  # fmt: skip
     write_json_atomic(folder / "summary.json", summary, "results")
     return groups

@@ -47,6 +47,7 @@ from snod_mujoco.campaign.results import (
 )
 from snod_mujoco.errors import InputError, Interrupted
 from snod_mujoco.outputs import check_folder
+from snod_mujoco.provenance import provenance
 
 BACKENDS = ("local", "ray")
 RUNS_DIR = Path("runs") / "campaigns"
@@ -337,7 +338,7 @@ def run_campaign(
     folder = check_folder(Path(out_dir) / campaign.name, "results")  # before any work
     manifest = {"campaign": campaign.name, "file": str(path), "campaign_sha256": digest,
                 "family": _family(campaign), "samples": campaign.samples,
-                "variants": list(names)}  # fmt: skip
+                "variants": list(names), "provenance": provenance()}  # fmt: skip
     n = campaign.samples if samples is None else min(samples, campaign.samples)
     with _folder_lock(folder):
         store = RowStore.open(folder, manifest, fresh=fresh, batch_rows=batch_rows)

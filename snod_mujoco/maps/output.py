@@ -9,8 +9,10 @@ Columns of `freqmap.parquet`, rows in grid order (u0-major):
     b_star, onset         the analytic threshold b*(u0) and its kind ("hopf", "saddle-node",
                           "unstable-rest", "never"; `model.threshold`) at the row's u0
 
-The file's metadata key `snod_map` holds the `MapSpec` as JSON (and the wall time), so
-`read_map` rebuilds the `FrequencyMap`. Writes are atomic (temporary file + os.replace).
+The file's metadata key `snod_map` holds the `MapSpec` as JSON, the wall time and the provenance
+(`snod_mujoco.provenance`: versions and machine; also in the PNG's text chunks), so `read_map`
+rebuilds the `FrequencyMap` and `read_map_provenance` says what made it. Writes are atomic
+(temporary file + os.replace).
 `plot_map` draws the map with the analytic curve over it (matplotlib, imported on use).
 """
 
@@ -29,8 +31,9 @@ from snod_mujoco.maps.run import FrequencyMap, frequency_map
 from snod_mujoco.model.params import SnodParams
 from snod_mujoco.model.threshold import ONSET_KINDS, onset_threshold
 from snod_mujoco.outputs import atomic_path
+from snod_mujoco.provenance import provenance, versions_line
 
-__all__ = ["plot_map", "read_map", "write_map"]
+__all__ = ["plot_map", "read_map", "read_map_provenance", "write_map"]
 
 META_KEY = b"snod_map"
 
@@ -68,7 +71,8 @@ def write_map(fmap: FrequencyMap, path: str | os.PathLike) -> Path:
         "b_star": np.repeat(fmap.onset.b_star, n_b),
         "onset": pa.array(np.repeat(kinds, n_b).tolist(), pa.string()),
     })  # fmt: skip
-    meta = {"spec": _spec_json(fmap.spec), "wall_time": fmap.wall_time}
+    meta = {"spec": _spec_json(fmap.spec), "wall_time": fmap.wall_time,
+            "provenance": provenance()}  # fmt: skip
     table = table.replace_schema_metadata({META_KEY: json.dumps(meta).encode()})
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
     os.close(fd)
@@ -80,6 +84,14 @@ def write_map(fmap: FrequencyMap, path: str | os.PathLike) -> Path:
         Path(tmp).unlink(missing_ok=True)
         raise
     return path
+
+
+def read_map_provenance(path: str | os.PathLike) -> dict | None:
+    """What made the map file at `path` (None for a file written before it was recorded)."""
+    import pyarrow.parquet as pq
+
+    meta = json.loads(pq.read_schema(path).metadata[META_KEY])
+    return meta.get("provenance")
 
 
 def read_map(path: str | os.PathLike) -> FrequencyMap:
@@ -143,7 +155,9 @@ def plot_map(fmap: FrequencyMap, path: str | os.PathLike) -> Path:
     ax.legend(loc="upper right", fontsize=8)
     fig.tight_layout()
     with atomic_path(path) as tmp:  # a whole file or none
-        fig.savefig(tmp, dpi=150)
+        # PNG text chunks: what made the figure (`identify -verbose`, or PIL's `.text`)
+        fig.savefig(tmp, dpi=150, metadata={"Software": versions_line(provenance()),
+                                            "Comment": json.dumps(provenance())})  # fmt: skip
     plt.close(fig)
     return path
 

@@ -11,6 +11,9 @@ Shown in the viewer's recording panel (and by `rerun rrd stats`); read back with
     physics             timestep [s], control_period [s]
     scenario            the resolved scenario as TOML (`snod scenario check`'s output): robots,
                         humans, expectations, every default; `snod run FILE` replays it
+    provenance          what made the file (`snod_mujoco.provenance`): versions of snod-mujoco
+                        (and its git commit), MuJoCo, numpy, scipy, rerun-sdk, Python; the
+                        platform, machine and CPU
 """
 
 from __future__ import annotations
@@ -23,6 +26,7 @@ import mujoco
 import rerun as rr
 
 import snod_mujoco
+from snod_mujoco.provenance import provenance
 from snod_mujoco.scenario_check import scenario_toml
 
 if TYPE_CHECKING:
@@ -51,10 +55,12 @@ def run_properties(episode: Episode) -> dict[str, dict[str, Any]]:
         "rerun_sdk_version": rr.__version__,
         "python_version": platform.python_version(),
     }
+    made = {k: str(v) for k, v in provenance().items()}  # properties hold no None
     return {
         "run": run,
         "controller_params": _fields(s.controller_params),
         "network": _fields(s.network),
         "physics": _fields(s.physics),
         "scenario": {"toml": scenario_toml(s)},
+        "provenance": {**made, "rerun_sdk": rr.__version__},
     }

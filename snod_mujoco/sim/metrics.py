@@ -17,6 +17,7 @@ from typing import Any, NamedTuple
 import numpy as np
 
 from snod_mujoco.events import COLLISION_KINDS, CollisionEvent
+from snod_mujoco.provenance import provenance
 
 
 class SocialInputs(NamedTuple):
@@ -284,6 +285,7 @@ def metrics_json(
     if robots and "spl" in robots[0]:
         out["aggregate"] = aggregate(robots)
     out["robots"] = robots
+    out["provenance"] = dict(provenance())  # a copy: a caller may add to it (a peer's version)
     return out
 
 
