@@ -5,6 +5,9 @@
                                 [--out DIR] [--samples N] [--fresh] [--no-progress]
     snod campaign export CAMPAIGN.toml INDEX     one sample as a scenario file, on stdout
     snod campaign summary DIR                    re-summarise results already in DIR
+    snod campaign verify DIR [--samples K]       re-run K samples' rows (default 3), check them
+                                                 bit-identical (exit 3 when some differ)
+    snod campaign diff DIR_A DIR_B               compare two results folders row by row
 
 A run writes `DIR/<campaign>/rows/*.parquet`, `summary.md`, `summary.json` and, with matplotlib,
 `success_collisions.png` and `ku_sweep.png`; started again with the same command it runs only
@@ -29,8 +32,11 @@ USAGE = (
     "snod campaign CAMPAIGN.toml [--workers N] [--backend {local,ray}] [--address ADDR]\n"
     "                                   [--out DIR] [--samples N] [--fresh] [--no-progress]\n"
     "       snod campaign export CAMPAIGN.toml INDEX\n"
-    "       snod campaign summary DIR"
+    "       snod campaign summary DIR\n"
+    "       snod campaign verify DIR [--samples K] [--workers N]\n"
+    "       snod campaign diff DIR_A DIR_B"
 )
+VERIFY_SAMPLES = 3  # `verify` without --samples: 3 samples x every variant
 
 
 def add_parser(subparsers: Any) -> argparse.ArgumentParser:
@@ -107,26 +113,69 @@ def _export(args: argparse.Namespace, words: list[str]) -> int:
 
 
 def _summary(words: list[str]) -> int:
-    from snod_mujoco.campaign.results import MANIFEST, ROWS, write_summary
+    from snod_mujoco.campaign.results import write_summary
 
     if len(words) != 1:
         raise InputError(PROG, "summary", "needs one DIR")
-    top = Path(words[0])
-    if not top.is_dir():
-        raise InputError(str(top), "DIR", "is not a directory")
-    if (top / ROWS).is_dir():
-        folders = [top]
-    else:  # a folder of campaign folders
-        folders = sorted(p.parent for p in top.glob(f"*/{MANIFEST}"))
-    folders = [f for f in folders if any((f / ROWS).glob("part-*.parquet"))]
-    if not folders:
-        raise InputError(str(top), "DIR", "holds no campaign results (rows/part-*.parquet)")
-    for folder in folders:
+    for folder in _campaign_folders(Path(words[0])):
         groups = write_summary(folder)
         print((folder / "summary.md").read_text())
         _warn_versions(folder)
         _figures(folder, groups, folder.name)
         print(f"summary: {folder / 'summary.md'}")
+    return 0
+
+
+def _campaign_folders(top: Path) -> list[Path]:
+    """The campaign folders at `top`: itself when it has rows, else its subfolders with a
+    manifest and rows (`InputError` when there are none)."""
+    from snod_mujoco.campaign.results import MANIFEST, ROWS
+
+    if not top.is_dir():
+        raise InputError(str(top), "DIR", "is not a directory")
+    folders = (
+        [top] if (top / ROWS).is_dir() else sorted(p.parent for p in top.glob(f"*/{MANIFEST}"))
+    )
+    folders = [f for f in folders if any((f / ROWS).glob("part-*.parquet"))]
+    if not folders:
+        raise InputError(str(top), "DIR", "holds no campaign results (rows/part-*.parquet)")
+    return folders
+
+
+def _verify(args: argparse.Namespace, words: list[str]) -> int:
+    from snod_mujoco.campaign.verify import report, verify_folder
+
+    if len(words) != 1:
+        raise InputError(PROG, "verify", "needs one DIR")
+    if not 1 <= args.workers <= MAX_WORKERS:
+        raise InputError(PROG, "--workers", f"{args.workers} must be in [1, {MAX_WORKERS}]")
+    k = VERIFY_SAMPLES if args.samples is None else args.samples
+    if k < 1:
+        raise InputError(PROG, "--samples", f"{k} must be >= 1")
+    status = 0
+    for folder in _campaign_folders(Path(words[0])):
+        verdict = verify_folder(folder, samples=k, workers=args.workers)
+        print(report(verdict), flush=True)
+        status = status if verdict.identical else 3
+    return status
+
+
+def _diff(words: list[str]) -> int:
+    from snod_mujoco.campaign.diff import compare_rows, diff_markdown
+    from snod_mujoco.campaign.results import read_rows
+
+    if len(words) != 2:
+        raise InputError(PROG, "diff", "needs DIR_A DIR_B")
+    a, b = (_campaign_folders(Path(w)) for w in words)
+    pairs = (
+        [(x, y) for x in a for y in b if x.name == y.name]
+        if len(a) + len(b) > 2
+        else [(a[0], b[0])]
+    )
+    if not pairs:
+        raise InputError(words[1], "DIR_B", f"has no campaign folder named as one in {words[0]}")
+    for x, y in pairs:
+        print(diff_markdown(f"{x} -> {y}", compare_rows(read_rows(x), read_rows(y))))
     return 0
 
 
@@ -183,11 +232,19 @@ def _run(args: argparse.Namespace, path: str) -> int:
 def main(args: argparse.Namespace) -> int:
     """Run `snod campaign ...` with parsed arguments; returns the exit status."""
     words = list(args.words)
-    if words[0] in ("export", "summary"):
+    if words[0] == "verify":
+        allowed = ("--workers", "--samples", "--no-progress")
+        extra = [flag for flag in _run_options_given(args) if flag not in allowed]
+        if extra:
+            raise InputError(PROG, extra[0], f"is not an option of `{PROG} verify`")
+        return _verify(args, words[1:])
+    if words[0] in ("export", "summary", "diff"):
         extra = _run_options_given(args)
         if extra:
             raise InputError(PROG, extra[0], f"is not an option of `{PROG} {words[0]}`")
-        return _export(args, words[1:]) if words[0] == "export" else _summary(words[1:])
+        if words[0] == "export":
+            return _export(args, words[1:])
+        return _summary(words[1:]) if words[0] == "summary" else _diff(words[1:])
     if len(words) != 1:
         raise InputError(PROG, "arguments", f"one CAMPAIGN.toml expected, got {' '.join(words)}")
     return _run(args, words[0])

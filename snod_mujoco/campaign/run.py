@@ -336,9 +336,11 @@ def run_campaign(
     text, digest = data.decode("utf-8"), hashlib.sha256(data).hexdigest()
     names = tuple(v.name for v in campaign.variants)
     folder = check_folder(Path(out_dir) / campaign.name, "results")  # before any work
+    # The file's text lets `snod campaign verify` redo rows after the file moved or changed.
     manifest = {"campaign": campaign.name, "file": str(path), "campaign_sha256": digest,
                 "family": _family(campaign), "samples": campaign.samples,
-                "variants": list(names), "provenance": provenance()}  # fmt: skip
+                "variants": list(names), "provenance": provenance(),
+                "campaign_toml": text}  # fmt: skip
     n = campaign.samples if samples is None else min(samples, campaign.samples)
     with _folder_lock(folder):
         store = RowStore.open(folder, manifest, fresh=fresh, batch_rows=batch_rows)
