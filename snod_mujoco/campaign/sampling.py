@@ -34,6 +34,13 @@ from snod_mujoco.errors import InputError
 from snod_mujoco.scenario import Scenario, parse_scenario
 
 Params = dict[str, float | int | str]
+# The physics step of every campaign sample [s] unless the file's `[base.physics]` sets one.
+# Single runs keep the scenario default (2 ms). A campaign's step is the coarsest of 2.5, 4 and
+# 5 ms that flipped no outcome of S-NOD, the best NOD and goal-only on any family's 200 samples
+# against 2 ms (docs/design.md, "Campaign physics step"; 3 ms does not divide the 0.1 s control
+# period). An exported sample writes it in its `[physics]` table, so `snod run` of the export
+# gives its row.
+CAMPAIGN_TIMESTEP = 0.002
 _TABLES = ("physics", "controller_params", "network")
 _ORDER = ("description", "world", "duration", "seed", "controller", *_TABLES, "robots", "humans")
 
@@ -103,6 +110,7 @@ def assemble(campaign: Campaign, index: int) -> tuple[dict[str, Any], Params]:
         "description": f"campaign {campaign.name}, sample {index} (family {campaign.family})",
         "seed": noise_seed(campaign, index),
         **part,
+        "physics": {"timestep": CAMPAIGN_TIMESTEP, **part.get("physics", {})},
     }
     for name, value in base.items():
         if name in _TABLES:
