@@ -1,17 +1,8 @@
-"""A campaign's results: one row per (sample, variant), a Parquet store that survives a kill,
-and the summary statistics.
+"""A campaign's results: the summary statistics of its rows, `summary.md` and `summary.json`.
 
-Folder layout (`<out>/<campaign>/`):
-
-    manifest.json      campaign name, file, sha256 of its bytes, variants (written first)
-    rows/part-*.parquet  batches of rows, each written atomically (temporary file + os.replace)
-    summary.md, summary.json
-
-A row is a flat dict (`episode_row`, `failed_row`): the (sample, variant) key, the campaign's
-identity, the run's metrics flattened (`metrics_columns`: per-robot values summed, or min/max;
-every other scalar of the metrics JSON outside `robots`, nested keys dotted), the full metrics
-JSON as `metrics_json`, and every drawn parameter as `param.<name>`. `read_rows` returns them
-sorted by (sample, variant); a row written twice (a kill during compaction) is kept once.
+The rows and their Parquet store are `campaign.store` (its names are re-exported here, where
+callers have always found them). The summary also says what made the rows
+(`made_with`: their provenance) and warns when they come from different versions.
 
 Statistics: rates with 95 % Wilson score intervals, medians with 95 % percentile-bootstrap
 intervals (fixed seed, so a summary is reproducible).
@@ -23,243 +14,34 @@ import json
 import math
 import os
 import statistics
-import time
-from collections.abc import Iterable, Sequence
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
 import numpy as np
-import pyarrow as pa
-import pyarrow.parquet as pq
 
-from snod_mujoco.errors import InputError
+from snod_mujoco.campaign.store import (
+    COLUMNS,
+    MANIFEST,
+    ROWS,
+    CampaignChanged,
+    RowStore,
+    base_row,
+    episode_row,
+    failed_row,
+    metrics_columns,
+    read_rows,
+    write_parquet_atomic,
+)
 from snod_mujoco.events import COLLISION_KINDS
 from snod_mujoco.outputs import atomic_path, write_json_atomic
-from snod_mujoco.provenance import mismatch, provenance, versions_line
+from snod_mujoco.provenance import mismatch, versions_line
 
-ROWS = "rows"
-MANIFEST = "manifest.json"
-
-# Fixed columns and their Arrow types; `param.<name>` columns follow, typed by their values.
-COLUMNS: dict[str, pa.DataType] = {
-    "campaign": pa.string(), "family": pa.string(), "campaign_sha256": pa.string(),
-    "sample": pa.int64(), "variant": pa.string(), "controller": pa.string(),
-    "variant_params": pa.string(), "controller_params": pa.string(),
-    "status": pa.string(), "error": pa.string(),
-    "seed": pa.int64(), "success": pa.bool_(), "sim_time": pa.float64(), "steps": pa.int64(),
-    "wall_time": pa.float64(), "n_robots": pa.int64(), "all_reached": pa.bool_(),
-    "time_to_goal": pa.float64(), "path_length": pa.float64(),
-    "min_clearance_human": pa.float64(),
-    **{f"collisions_{kind}": pa.int64() for kind in COLLISION_KINDS},
-    "spikes_up": pa.int64(), "spikes_down": pa.int64(), "first_spike_time": pa.float64(),
-    "metrics_json": pa.string(), "provenance": pa.string(),
-}  # fmt: skip
-
-
-class CampaignChanged(InputError):
-    """The results in a folder were written from another version of the campaign file."""
-
-
-def metrics_columns(metrics: dict[str, Any]) -> dict[str, Any]:
-    """The scalar columns of one run's metrics JSON: totals over robots, the slowest robot's
-    time to goal (None unless every robot reached its goal), the smallest clearance."""
-    robots = metrics["robots"]
-    times = [r["time_to_goal"] for r in robots]
-    clear = [r["min_clearance_human"] for r in robots if r["min_clearance_human"] is not None]
-    spikes = [t for r in robots for t in r["spikes"]["times"]]
-    return {
-        "seed": int(metrics["seed"]),
-        "success": bool(metrics["success"]),
-        "sim_time": float(metrics["sim_time"]),
-        "steps": int(metrics["steps"]),
-        "wall_time": float(metrics["wall_time"]),
-        "n_robots": len(robots),
-        "all_reached": all(r["reached_goal"] for r in robots),
-        "time_to_goal": max(times) if None not in times else None,
-        "path_length": float(sum(r["path_length"] for r in robots)),
-        "min_clearance_human": min(clear) if clear else None,
-        **{
-            f"collisions_{kind}": sum(r["collisions"][kind] for r in robots)
-            for kind in COLLISION_KINDS
-        },
-        "spikes_up": sum(r["spikes"]["up"] for r in robots),
-        "spikes_down": sum(r["spikes"]["down"] for r in robots),
-        "first_spike_time": min(spikes) if spikes else None,
-        "metrics_json": json.dumps(metrics),
-    }
-
-
-def _scalars(obj: dict[str, Any], prefix: str = "") -> dict[str, Any]:
-    """Every scalar of a JSON object outside `robots`, nested keys dotted; numbers as floats."""
-    out: dict[str, Any] = {}
-    for k, v in obj.items():
-        if isinstance(v, dict):
-            out.update(_scalars(v, f"{prefix}{k}."))
-        elif k != "robots" and not isinstance(v, list):
-            out[prefix + k] = _scalar(v)
-    return out
-
-
-def _scalar(value: Any) -> Any:
-    """A value as a column value: bool, float, str, None, or JSON text for anything else."""
-    if isinstance(value, bool | str) or value is None:
-        return value
-    if isinstance(value, int | float | np.integer | np.floating):
-        return float(value)
-    return json.dumps(value, default=float)
-
-
-def base_row(identity: dict[str, Any], params: dict[str, Any] | None) -> dict[str, Any]:
-    """A row with its key and identity columns set, metrics empty (None)."""
-    row: dict[str, Any] = dict.fromkeys(COLUMNS)
-    row.update(identity)
-    # Who made the row: a failed one too (a worker on another machine may differ from here).
-    row["provenance"] = json.dumps(provenance(), sort_keys=True)
-    for name, value in (params or {}).items():
-        row[f"param.{name}"] = _scalar(value)
-    return row
-
-
-def episode_row(identity: dict[str, Any], params: dict, metrics: dict) -> dict[str, Any]:
-    """The row of a finished episode (`identity`: campaign, family, campaign_sha256, sample,
-    variant, controller, variant_params, controller_params)."""
-    row = base_row(identity, params)
-    # provenance has its own column (above): the same for each row, not a dozen columns
-    flat = _scalars({k: v for k, v in metrics.items() if k != "provenance"})
-    row.update({k: v for k, v in flat.items() if k not in COLUMNS})
-    row.update(metrics_columns(metrics), status="ok", error=None)
-    return row
-
-
-def failed_row(identity: dict[str, Any], params: dict | None, error: BaseException) -> dict:
-    """The row of a (sample, variant) whose run raised, after its retries."""
-    row = base_row(identity, params)
-    row.update(status="failed", error=f"{type(error).__name__}: {error}")
-    return row
-
-
-def _table(rows: Sequence[dict[str, Any]]) -> pa.Table:
-    names = list(COLUMNS) + sorted({k for r in rows for k in r if k not in COLUMNS})
-    fields = []
-    for name in names:
-        dtype = COLUMNS.get(name)
-        if dtype is None:  # a param or further metric: typed by its first value
-            first = next((r[name] for r in rows if r.get(name) is not None), 0.0)
-            dtype = {bool: pa.bool_(), str: pa.string()}.get(type(first), pa.float64())
-        fields.append(pa.field(name, dtype))
-    schema = pa.schema(fields)
-    return pa.Table.from_pylist([{n: r.get(n) for n in names} for r in rows], schema=schema)
-
-
-def write_parquet_atomic(path: Path, rows: Sequence[dict[str, Any]]) -> None:
-    """Write rows to a Parquet file that a reader sees whole or not at all (`OutputError`,
-    field "results", when it cannot be written: a full disk)."""
-    with atomic_path(path, "results") as tmp:
-        pq.write_table(_table(rows), tmp)
-
-
-def _parts(folder: Path) -> list[Path]:
-    return sorted((folder / ROWS).glob("part-*.parquet"))
-
-
-def read_rows(folder: str | os.PathLike) -> list[dict[str, Any]]:
-    """Every row under `folder/rows/`, each (sample, variant) once, sorted by (sample, variant)."""
-    attempts = 5  # a part may vanish under us (another run compacting): list again
-    while True:
-        rows: dict[tuple[int, str], dict[str, Any]] = {}
-        try:
-            for part in _parts(Path(folder)):
-                for row in pq.read_table(part).to_pylist():
-                    rows.setdefault((row["sample"], row["variant"]), row)
-            return [rows[key] for key in sorted(rows)]
-        except FileNotFoundError:
-            attempts -= 1
-            if not attempts:
-                raise
-
-
-class RowStore:
-    """The rows of one campaign folder: which keys are done, and buffered atomic writes.
-
-    `RowStore.open` checks the folder against the campaign (its sha256): results of another
-    version of the file are refused (`InputError`, field `campaign`) unless `fresh`, which deletes
-    them first. Rows are written every `batch_rows` rows or `flush_s` seconds and on `close()`,
-    which also compacts the parts into one file.
-    """
-
-    def __init__(self, folder: Path, done: set, batch_rows: int, flush_s: float) -> None:
-        self.folder = folder
-        self.batch_rows = batch_rows
-        self.flush_s = flush_s
-        self.done = done  # (sample, variant) keys with a row
-        self._buffer: list[dict[str, Any]] = []
-        self._last = time.monotonic()
-        self._seq = 0
-
-    @classmethod
-    def open(
-        cls,
-        folder: str | os.PathLike,
-        manifest: dict[str, Any],
-        *,
-        fresh: bool = False,
-        batch_rows: int = 64,
-        flush_s: float = 10.0,
-    ) -> RowStore:
-        """The store of `folder` for the campaign that `manifest` describes (name, file,
-        campaign_sha256, variants)."""
-        folder = Path(folder)
-        (folder / ROWS).mkdir(parents=True, exist_ok=True)
-        for pattern in (".*.tmp", ".*.partial.parquet"):  # left by a kill during a write
-            for stale in (folder / ROWS).glob(pattern):
-                stale.unlink(missing_ok=True)
-        if fresh:
-            for old in [*_parts(folder), folder / MANIFEST, *folder.glob("summary.*")]:
-                old.unlink(missing_ok=True)
-        digest = manifest["campaign_sha256"]
-        path = folder / MANIFEST
-        old = json.loads(path.read_text()) if path.exists() else {}
-        rows = read_rows(folder)
-        digests = {old.get("campaign_sha256", digest)} | {r["campaign_sha256"] for r in rows}
-        if digests != {digest}:
-            raise CampaignChanged(
-                manifest["file"],
-                "campaign",
-                f"changed since the results in {folder} were written (their sha256 "
-                f"{sorted(digests - {digest})[0][:12]}, now {digest[:12]})",
-            )
-        write_json_atomic(path, manifest)
-        done = {(r["sample"], r["variant"]) for r in rows}
-        return cls(folder, done, batch_rows, flush_s)
-
-    def add(self, rows: Iterable[dict[str, Any]]) -> None:
-        """Buffer finished rows; write a part when the batch is full or `flush_s` has passed."""
-        for row in rows:
-            self._buffer.append(row)
-            self.done.add((row["sample"], row["variant"]))
-        full = len(self._buffer) >= self.batch_rows
-        if full or time.monotonic() - self._last >= self.flush_s:
-            self.flush()
-
-    def flush(self) -> None:
-        """Write the buffered rows as one new part (atomically)."""
-        self._last = time.monotonic()
-        if not self._buffer:
-            return
-        self._seq += 1
-        name = f"part-{time.time_ns():020d}-{os.getpid()}-{self._seq:05d}.parquet"
-        write_parquet_atomic(self.folder / ROWS / name, self._buffer)
-        self._buffer = []
-
-    def close(self, compact: bool = True) -> None:
-        """Flush, then (when `compact`) merge the parts into one file."""
-        self.flush()
-        parts = _parts(self.folder)
-        if compact and len(parts) > 1:
-            merged = self.folder / ROWS / f"part-{time.time_ns():020d}-{os.getpid()}-all.parquet"
-            write_parquet_atomic(merged, read_rows(self.folder))
-            for part in parts:  # a kill here leaves duplicates, which read_rows drops
-                part.unlink()
+__all__ = [
+    "COLUMNS", "MANIFEST", "ROWS", "CampaignChanged", "RowStore", "base_row", "bootstrap_median_ci",
+    "episode_row", "failed_row", "made_with", "metrics_columns", "read_rows", "row_provenance",
+    "summarise", "summary_markdown", "wilson_interval", "write_parquet_atomic", "write_summary",
+]  # fmt: skip
 
 
 def wilson_interval(k: int, n: int, confidence: float = 0.95) -> tuple[float, float]:
