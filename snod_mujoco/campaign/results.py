@@ -30,6 +30,7 @@ from snod_mujoco.campaign.store import (
     episode_row,
     failed_row,
     metrics_columns,
+    read_manifest,
     read_rows,
     write_parquet_atomic,
 )
@@ -39,7 +40,8 @@ from snod_mujoco.provenance import mismatch, versions_line
 
 __all__ = [
     "COLUMNS", "MANIFEST", "ROWS", "CampaignChanged", "RowStore", "base_row", "bootstrap_median_ci",
-    "episode_row", "failed_row", "made_with", "metrics_columns", "read_rows", "row_provenance",
+    "episode_row", "failed_row", "made_with", "metrics_columns", "read_manifest", "read_rows",
+    "row_provenance",
     "summarise", "summary_markdown", "wilson_interval", "write_parquet_atomic", "write_summary",
 ]  # fmt: skip
 
@@ -209,8 +211,7 @@ def write_summary(
     """Write `summary.md` and `summary.json` into `folder` (rows, name and variant order: from
     the folder's rows and manifest unless given); returns the groups."""
     folder = Path(folder)
-    manifest_path = folder / MANIFEST
-    manifest = json.loads(manifest_path.read_text()) if manifest_path.exists() else {}
+    manifest = read_manifest(folder)
     rows = read_rows(folder) if rows is None else rows
     name = name or manifest.get("campaign", folder.name)
     variants = manifest.get("variants", []) if variants is None else variants

@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import json
 import os
+import sys
 import time
 from collections.abc import Iterable, Sequence
 from pathlib import Path
@@ -35,6 +36,7 @@ from snod_mujoco.outputs import atomic_path, write_json_atomic
 from snod_mujoco.provenance import provenance
 
 ROWS = "rows"
+QUARANTINE = "quarantine"  # rows/quarantine/: damaged parts moved aside, never deleted
 MANIFEST = "manifest.json"
 
 # Fixed columns and their Arrow types; `param.<name>` columns follow, typed by their values.
@@ -159,20 +161,93 @@ def _parts(folder: Path) -> list[Path]:
     return sorted((folder / ROWS).glob("part-*.parquet"))
 
 
+class DamagedPart(InputError):
+    """A file of `rows/` that cannot be read as campaign rows (field `rows`)."""
+
+
+# The columns a part must have, with the kind of Arrow type, to be a part of campaign rows.
+_KEY_TYPES = {"campaign_sha256": pa.types.is_string, "family": pa.types.is_string,
+              "sample": pa.types.is_integer, "variant": pa.types.is_string,
+              "status": pa.types.is_string}  # fmt: skip
+
+
+def read_part(part: Path) -> list[dict[str, Any]]:
+    """The rows of one Parquet part; `DamagedPart` when it is not a readable part of campaign
+    rows (garbage bytes, truncated or empty, another schema); FileNotFoundError when gone."""
+    try:
+        table = pq.read_table(part)
+    except FileNotFoundError:
+        raise
+    except (pa.ArrowException, OSError, ValueError) as err:
+        why = " ".join(str(err).split())[:200] or type(err).__name__
+        raise DamagedPart(str(part), "rows", f"damaged Parquet part ({why})") from None
+    for name, is_type in _KEY_TYPES.items():
+        if name not in table.column_names:
+            raise DamagedPart(str(part), "rows", f"not a part of campaign rows: no {name!r} column")
+        if not is_type(table.schema.field(name).type):
+            raise DamagedPart(
+                str(part),
+                "rows",
+                f"not a part of campaign rows: {name!r} is {table.schema.field(name).type}",
+            )
+    return table.to_pylist()
+
+
 def read_rows(folder: str | os.PathLike) -> list[dict[str, Any]]:
-    """Every row under `folder/rows/`, each (sample, variant) once, sorted by (sample, variant)."""
+    """Every row under `folder/rows/`, each (sample, variant) once, sorted by (sample, variant);
+    `DamagedPart` (one line naming the part) when a part cannot be read."""
     attempts = 5  # a part may vanish under us (another run compacting): list again
     while True:
         rows: dict[tuple[int, str], dict[str, Any]] = {}
         try:
             for part in _parts(Path(folder)):
-                for row in pq.read_table(part).to_pylist():
+                for row in read_part(part):
                     rows.setdefault((row["sample"], row["variant"]), row)
             return [rows[key] for key in sorted(rows)]
         except FileNotFoundError:
             attempts -= 1
             if not attempts:
                 raise
+
+
+def quarantine_damaged(folder: Path) -> list[tuple[Path, Path, str]]:
+    """Move every damaged part of `folder/rows/` (and an unreadable manifest) into
+    `rows/quarantine/`, never deleting one; returns (old path, new path, why) for each. Their
+    rows are then missing, so a resumed campaign runs them again."""
+    moved = []
+    candidates = [(p, lambda p=p: read_part(p)) for p in _parts(folder)]
+    candidates.append((folder / MANIFEST, lambda: read_manifest(folder)))
+    for path, check in candidates:
+        try:
+            check()
+        except (DamagedPart, DamagedManifest) as err:
+            target = folder / ROWS / QUARANTINE / path.name
+            target.parent.mkdir(parents=True, exist_ok=True)
+            if target.exists():  # the same name quarantined before: keep both
+                target = target.with_name(f"{time.time_ns()}-{path.name}")
+            os.replace(path, target)
+            moved.append((path, target, err.what))
+    return moved
+
+
+class DamagedManifest(InputError):
+    """A `manifest.json` that is not a JSON object (field `manifest`)."""
+
+
+def read_manifest(folder: Path) -> dict[str, Any]:
+    """The folder's manifest ({} when there is none); `DamagedManifest` when unreadable."""
+    path = folder / MANIFEST
+    try:
+        data = json.loads(path.read_bytes())
+    except FileNotFoundError:
+        return {}
+    except (OSError, ValueError) as err:
+        raise DamagedManifest(str(path), "manifest", f"unreadable ({type(err).__name__})") from None
+    if not isinstance(data, dict):
+        raise DamagedManifest(
+            str(path), "manifest", f"holds a JSON {type(data).__name__}, not an object"
+        )
+    return data
 
 
 class RowStore:
@@ -215,7 +290,10 @@ class RowStore:
                 old.unlink(missing_ok=True)
         digest = manifest["campaign_sha256"]
         path = folder / MANIFEST
-        old = json.loads(path.read_text()) if path.exists() else {}
+        for was, now, why in quarantine_damaged(folder):  # a resume goes on without them
+            again = "written anew" if was.name == MANIFEST else "its rows will be run again"
+            print(f"note: {was}: {why}; moved to {now}, {again}", file=sys.stderr)
+        old = read_manifest(folder)
         rows = read_rows(folder)
         digests = {old.get("campaign_sha256", digest)} | {r["campaign_sha256"] for r in rows}
         if digests != {digest}:

@@ -18,13 +18,12 @@ each only if its sha256 is the one the rows were made from.
 from __future__ import annotations
 
 import hashlib
-import json
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 from snod_mujoco.campaign.diff import VariantDiff, compare_rows
-from snod_mujoco.campaign.results import MANIFEST, read_rows, row_provenance
+from snod_mujoco.campaign.results import MANIFEST, read_manifest, read_rows, row_provenance
 from snod_mujoco.errors import InputError
 from snod_mujoco.provenance import differs_from_here
 from snod_mujoco.resources import scenarios_dir
@@ -90,7 +89,7 @@ def verify_folder(folder: str | Path, *, samples: int = 3, workers: int = 1) -> 
     path = folder / MANIFEST
     if not path.is_file():
         raise InputError(str(folder), "DIR", f"has no {MANIFEST}: not a campaign folder")
-    manifest = json.loads(path.read_text(encoding="utf-8"))
+    manifest = read_manifest(folder)
     file, text = campaign_text(folder, manifest)
     stored = read_rows(folder)
     indexes = tuple(sorted({r["sample"] for r in stored})[:samples])
