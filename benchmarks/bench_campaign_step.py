@@ -1,0 +1,99 @@
+"""Campaign episodes per second at the old 2 ms physics step and at the campaigns' step, beside
+navground's rate on the same samples.
+
+    python benchmarks/bench_campaign_step.py [--samples N] [--repeats R] [--families a,b]
+
+For each family (default: every shipped campaign), the first N samples (default 6) x the
+variants S-NOD, the best NOD (Ku 0.4) and goal-only run in one process in a plain loop (every
+variant on the sample's world, `Episode.load`, no rows or files), once with
+`[physics] timestep = 0.002` and once at `CAMPAIGN_TIMESTEP`; then navground's HL runs the same
+samples (`baselines.run_peer`, kinematic, 10 Hz). Configurations alternate in rounds and the
+fastest repeat of each counts (noise only adds time). Prints episodes/s per family and overall,
+the speed-up of the campaign step over 2 ms and navground's rate as a multiple of ours.
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import time
+from pathlib import Path
+
+from snod_mujoco.baselines import navground_available, run_peer
+from snod_mujoco.campaign import load_campaign, sample
+from snod_mujoco.campaign.sampling import CAMPAIGN_TIMESTEP
+from snod_mujoco.resources import scenarios_dir
+from snod_mujoco.sim import Episode
+
+VARIANTS = (("snod", {}), ("nod", {"nod_Ku": 0.4}), ("goal", {}))
+
+
+def scenarios(family: str, n: int, step: float) -> list:
+    """The first n samples of a shipped campaign x VARIANTS, at physics step `step` [s]."""
+    campaign = load_campaign(scenarios_dir() / "campaigns" / f"{family}.toml")
+    out = []
+    for i in range(n):
+        s = sample(campaign, i).scenario
+        s = dataclasses.replace(s, physics=dataclasses.replace(s.physics, timestep=step))
+        for controller, params in VARIANTS:
+            cp = dataclasses.replace(s.controller_params, **params)
+            out.append(dataclasses.replace(s, controller=controller, controller_params=cp))
+    return out
+
+
+def run_ours(batch: list) -> float:
+    """Seconds to run `batch` back to back on one reused world."""
+    start, episode = time.perf_counter(), None
+    for s in batch:
+        episode = Episode(s) if episode is None else episode.load(s)
+        episode.run()
+    return time.perf_counter() - start
+
+
+def run_navground(batch: list) -> float:
+    start = time.perf_counter()
+    for s in batch[:: len(VARIANTS)]:  # one peer run per sample
+        run_peer(s, "navground_hl")
+    return time.perf_counter() - start
+
+
+def main() -> None:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--samples", type=int, default=6)
+    p.add_argument("--repeats", type=int, default=3)
+    p.add_argument("--families", default=None, help="comma-separated (default: all shipped)")
+    args = p.parse_args()
+    shipped = sorted(f.stem for f in Path(scenarios_dir() / "campaigns").glob("*.toml"))
+    families = args.families.split(",") if args.families else shipped
+    print(f"campaign step {CAMPAIGN_TIMESTEP * 1e3:g} ms vs 2 ms; {args.samples} samples x "
+          f"{len(VARIANTS)} variants per family; fastest of {args.repeats}")  # fmt: skip
+    print(f"{'family':14s} {'2 ms ep/s':>10s} {'step ep/s':>10s} {'speed-up':>9s} "
+          f"{'navground ep/s':>15s} {'navground/ours':>15s}")  # fmt: skip
+    totals = {"fine": 0.0, "step": 0.0, "ng": 0.0, "n": 0, "n_ng": 0}
+    for family in families:
+        fine = scenarios(family, args.samples, 0.002)
+        coarse = scenarios(family, args.samples, CAMPAIGN_TIMESTEP)
+        best = {"fine": float("inf"), "step": float("inf"), "ng": float("inf")}
+        run_ours(fine[:1]), navground_available() and run_navground(coarse[:1])  # warm: imports
+        for _ in range(args.repeats):
+            best["fine"] = min(best["fine"], run_ours(fine))
+            best["step"] = min(best["step"], run_ours(coarse))
+            if navground_available():
+                best["ng"] = min(best["ng"], run_navground(coarse))
+        n, n_ng = len(fine), args.samples
+        ng = n_ng / best["ng"] if navground_available() else float("nan")
+        ours = n / best["step"]
+        print(f"{family:14s} {n / best['fine']:10.2f} {ours:10.2f} "
+              f"{best['fine'] / best['step']:8.2f}x {ng:15.1f} {ng / ours:14.0f}x")  # fmt: skip
+        for key in ("fine", "step", "ng"):
+            totals[key] += best[key]
+        totals["n"] += n
+        totals["n_ng"] += n_ng
+    ours_fine, ours = totals["n"] / totals["fine"], totals["n"] / totals["step"]
+    ng = totals["n_ng"] / totals["ng"] if navground_available() else float("nan")
+    print(f"{'all':14s} {ours_fine:10.2f} {ours:10.2f} {ours / ours_fine:8.2f}x {ng:15.1f} "
+          f"{ng / ours:14.0f}x")  # fmt: skip
+
+
+if __name__ == "__main__":
+    main()
