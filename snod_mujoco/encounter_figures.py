@@ -5,8 +5,8 @@ opinions come from its `HistoryObserver` (the `RunResult`), human centres from M
 positions at the same period ends (as the metrics take them), collisions from MuJoCo contacts.
 
 - Fig. 1: `sharp_turn` under "nod" and "snod": (a) paths on the floor, (b) z(t).
-- Fig. 6: `team_agree` (a) and `team_disagree` (b) under "snod": paths, and (c) the robots'
-  z(t) in both runs.
+- Fig. 6: `team_agree` and `team_disagree` under "snod": paths, (a) and (b), and the robots'
+  z(t) in each run, (c) and (d).
 
 Circles every `every` seconds, filled by time (one colour scale per figure), mark the same
 instants on the floor and on the z plots; bars on the z plots are spike onsets, X collisions.
@@ -263,9 +263,9 @@ def fig6(
     """Paper Fig. 6: a team of S-NOD robots meets two oncoming humans.
 
     (a) run 0, `team_agree` (a_ik > 0), and (b) run 1, `team_disagree` (a_ik < 0): paths, one
-    colour per robot, humans black (cropped to where the robots drive), goals as stars; (c) z(t)
-    of the robots, panel "c0" for run 0 and "c1" for run 1. runs: `encounter_run("team_agree",
-    "snod")` and `("team_disagree", "snod")` unless given.
+    colour per robot, humans black (cropped to where the robots drive), goals as stars; z(t) of
+    the robots beside each, (c) for run 0 and (d) for run 1 (panels "c", "d"). runs:
+    `encounter_run("team_agree", "snod")` and `("team_disagree", "snod")` unless given.
     """
     plt = _plt()
     runs = tuple(runs or [encounter_run(s, "snod") for s in ("team_agree", "team_disagree")])
@@ -288,9 +288,9 @@ def fig6(
         ax.set(xlim=(lo[0], hi[0]), ylim=(lo[1], hi[1]))
         sign = _TEAM_SIGN.get(run.scenario, "")
         ax.set_title(f"({'ab'[k]}) {run.scenario}{sign}: {run.label} paths", fontsize=10)
-        bx = axes[f"c{k}"] = fig.add_subplot(gs[k, 1], sharex=axes.get("c0"))
+        bx = axes["cd"[k]] = fig.add_subplot(gs[k, 1], sharex=axes.get("c"))
         _opinions(bx, item, clock.norm)
-        bx.set_title(f"(c) opinions z over time, {run.scenario}", fontsize=10)
+        bx.set_title(f"({'cd'[k]}) opinions z over time, {run.scenario}", fontsize=10)
     _legend_extras(axes["a"], floor=True, spikes=True, collisions=any(r.events for r in runs))
     handles, labels = axes["a"].get_legend_handles_labels()
     fig.legend(handles, labels, loc="outside lower center", ncol=len(labels), fontsize=9)

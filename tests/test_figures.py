@@ -9,6 +9,8 @@ import contextlib
 import dataclasses
 import io
 import os
+import pathlib
+import re
 import subprocess
 import sys
 import threading
@@ -132,7 +134,7 @@ def _floor_panel(fig: EncounterFigure, k: int) -> dict[str, np.ndarray]:
 
 
 def _z_panel(fig: EncounterFigure, k: int) -> dict[str, np.ndarray]:
-    return fig.panels["b"] if len(fig.panels) == 2 else fig.panels[f"c{k}"]
+    return fig.panels["b"] if len(fig.panels) == 2 else fig.panels["cd"[k]]
 
 
 def _robots_and_humans(fig: EncounterFigure) -> list[tuple[int, EncounterRun, int, int]]:
@@ -145,7 +147,7 @@ def test_the_figures_draw_the_runs_they_name(drawn):
                                                              ("sharp_turn", "snod")]  # fmt: skip
     assert [(r.scenario, r.controller) for r in f6.runs] == [("team_agree", "snod"),
                                                              ("team_disagree", "snod")]  # fmt: skip
-    assert set(f1.panels) == {"a", "b"} and set(f6.panels) == {"a", "b", "c0", "c1"}
+    assert set(f1.panels) == {"a", "b"} and set(f6.panels) == {"a", "b", "c", "d"}
     for fig in (f1, f6):
         assert fig.path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
@@ -380,3 +382,40 @@ def test_fig5_draws_the_loop_free_network_and_every_spike(analysis_figs):
         counts = ", ".join(f"{s.up}↑ {s.down}↓" for s in spikes[k])
         assert counts in panel.title
     assert FIG5.t_end == fig.panels["a"].xlim[1]
+
+
+# --------------------------------------------------------------------------- every figure
+def _panel_labels(fig) -> list[str]:
+    """The "(x)" labels that start the titles of a Matplotlib figure's axes (every title
+    position) and its own texts (a suptitle), in drawing order."""
+    titles = [ax.get_title(loc) for ax in fig.axes for loc in ("left", "center", "right")]
+    texts = [*titles, *(t.get_text() for t in fig.texts)]
+    return [m.group(1) for t in texts if (m := re.match(r"\s*\(([A-Za-z]\d?)\)", t))]
+
+
+def test_every_figure_labels_its_panels_once_each(drawn, analysis_figs, tmp_path, monkeypatch):
+    """Read from the Matplotlib figures as they are saved: labels distinct, a, b, c, ... in
+    some order, none skipped (Fig. 6 had "(c)" twice)."""
+    from matplotlib.figure import Figure
+
+    from snod_mujoco.maps.output import cdc2025_figure
+
+    labels: dict[str, list[str]] = {}
+    save = Figure.savefig
+
+    def savefig(self, fname, *args, **kwargs):  # the real savefig, after a look at the figure
+        labels[pathlib.Path(fname).name] = _panel_labels(self)
+        return save(self, fname, *args, **kwargs)
+
+    monkeypatch.setattr(Figure, "savefig", savefig)
+    fig1(tmp_path / "fig1.png", drawn["fig1"].runs)
+    fig6(tmp_path / "fig6.png", drawn["fig6"].runs)
+    for draw in (fig2, fig3, fig4, fig5):  # analysis_figs ran them first: Fig. 4's cycles cached
+        draw(tmp_path / f"{draw.__name__}.png")
+    cdc2025_figure(tmp_path / "map.png", grid=6)
+    assert {n for n in labels if n.startswith("fig")} == {f"fig{i}.png" for i in range(1, 7)}
+    assert len(labels) == 7
+    for name, found in labels.items():
+        assert len(found) == len(set(found)), (name, found)
+        assert sorted(x.lower() for x in found) == list("abcdefgh"[: len(found)]), (name, found)
+    assert sorted(labels["fig6.png"]) == ["a", "b", "c", "d"]
