@@ -15,6 +15,7 @@ import re
 import subprocess
 import sys
 import tomllib
+import warnings
 from pathlib import Path
 from typing import Any
 
@@ -410,6 +411,48 @@ def test_distributions_parse_and_draw_within_their_support() -> None:
     far = [normal.draw(rng) for _ in range(500)]  # deep in the tail: still exact, in bounds
     assert min(far) >= 3.0 and 3.2 < float(np.mean(far)) < 3.4  # E = 3.283 for N(0,1) | x >= 3
     assert all(math.isfinite(Normal(1.0, 2.0).draw(rng)) for _ in range(100))
+
+
+@pytest.mark.parametrize(
+    ("mean", "std", "lo", "hi"),
+    [
+        (0.0, 1.0, -1.0, 2.0),
+        (2.0, 0.5, 1.5, math.inf),  # one-sided
+        (10.0, 3.0, -math.inf, 4.0),  # one-sided, the mean outside
+        (0.0, 1.0, 5.0, math.inf),  # far tail
+        (0.0, 1.0, 40.0, 41.0),  # beyond where the normal CDF underflows (x > 38.5)
+        (0.0, 1.0, -math.inf, -40.0),
+        (1.0, 2.0, -math.inf, math.inf),
+    ],
+)
+def test_normal_draws_are_the_truncated_normal(mean, std, lo, hi) -> None:
+    """Within the bounds, finite, and the sample mean and std those of scipy's truncnorm within
+    5 standard errors (SE of the mean sd / sqrt(N); of the std sd sqrt((kurtosis - 1) / 4N)),
+    and a Kolmogorov-Smirnov test does not reject it at 1e-3; one uniform number per draw."""
+    from scipy.stats import kstest, truncnorm
+
+    rng, twin = np.random.default_rng(7), np.random.default_rng(7)
+    dist, n = Normal(mean, std, lo, hi), 4000
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        x = np.array([dist.draw(rng) for _ in range(n)])
+    twin.uniform(size=n)
+    assert rng.uniform() == twin.uniform()  # the stream moved by exactly n numbers
+    assert np.all(np.isfinite(x)) and x.min() >= lo and x.max() <= hi
+    law = truncnorm((lo - mean) / std, (hi - mean) / std, loc=mean, scale=std)
+    m, v, _, excess = (float(s) for s in law.stats(moments="mvsk"))
+    sd = math.sqrt(v)
+    assert abs(x.mean() - m) < 5 * sd / math.sqrt(n)
+    assert abs(x.std(ddof=1) - sd) < 5 * sd * math.sqrt((excess + 2) / (4 * n))
+    assert kstest(x, law.cdf).pvalue > 1e-3
+
+
+def test_degenerate_normals_draw_their_one_value_and_one_number() -> None:
+    for dist, want in ((Normal(1.5, 0.0, 1.0, 2.0), 1.5), (Normal(0.0, 1.0, 0.3, 0.3), 0.3)):
+        rng, twin = np.random.default_rng(3), np.random.default_rng(3)
+        assert [dist.draw(rng) for _ in range(3)] == [want] * 3
+        twin.uniform(size=3)
+        assert rng.uniform() == twin.uniform()
 
 
 # --- bad campaign files ---------------------------------------------------------------------

@@ -39,7 +39,7 @@ from snod_mujoco.world.worlds import world_names
 
 Value = float | int | str
 KINDS = ("choice", "normal", "uniform")
-_TINY, _BELOW_ONE = 5e-324, float(np.nextafter(1.0, 0.0))
+_TINY = 5e-324  # the smallest positive float
 
 
 @dataclass(frozen=True)
@@ -98,20 +98,17 @@ class Normal:
     max: float = math.inf
 
     def draw(self, rng: np.random.Generator) -> float:
-        """One draw within [min, max], by inverting the normal CDF of one uniform number."""
-        from scipy.special import ndtr, ndtri  # here: scipy costs 0.2-0.5 s to import
+        """One draw within [min, max]: `scipy.stats.truncnorm`'s inverse CDF of one uniform
+        number (exact in the far tails too; one number of the stream, as every distribution)."""
+        from scipy.stats import truncnorm  # here: scipy costs 0.2-0.5 s to import
 
-        u = float(rng.uniform())
+        u = max(float(rng.uniform()), _TINY)  # [0, 1) -> (0, 1): an open tail's ppf(0) is -inf
         if self.std == 0.0:
             return self.mean
         a, b = (self.min - self.mean) / self.std, (self.max - self.mean) / self.std
-        flip = a > 0.0  # work in the lower tail, where the CDF keeps its precision
-        if flip:
-            a, b = -b, -a
-        pa, pb = float(ndtr(a)), float(ndtr(b))
-        p = min(max(pa + u * (pb - pa), _TINY), _BELOW_ONE)  # never 0 or 1: x stays finite
-        x = float(ndtri(p)) if pb > pa else (a if math.isfinite(a) else b)
-        x = -x if flip else x
+        if not a < b:  # min == max, or a range too narrow to tell apart at this scale
+            return self.min
+        x = float(truncnorm.ppf(u, a, b))
         return float(min(max(self.mean + self.std * x, self.min), self.max))
 
     def support(self) -> tuple[float, float]:
