@@ -6,7 +6,6 @@ from __future__ import annotations
 
 import io
 import json
-import math
 import signal
 import subprocess
 import sys
@@ -16,19 +15,18 @@ from pathlib import Path
 import pytest
 
 from snod_mujoco import cli
-from snod_mujoco.campaign import load_campaign
+from snod_mujoco.campaign import load_campaign, plots
 from snod_mujoco.campaign import run as crun
 from snod_mujoco.campaign.progress import Progress
 from snod_mujoco.campaign.results import (
     CampaignChanged,
-    bootstrap_median_ci,
     read_rows,
     summarise,
-    wilson_interval,
     write_parquet_atomic,
 )
+from snod_mujoco.campaign.summary import write_summary
 from snod_mujoco.control import ControllerParams
-from snod_mujoco.errors import InputError
+from snod_mujoco.errors import InputError, OutputError
 
 TINY = """\
 family = "head_on"
@@ -101,26 +99,7 @@ def snod(argv: list[str]) -> int:
         return 2
 
 
-# --- statistics ---------------------------------------------------------------------------
-
-
-def test_wilson_interval_matches_hand_values() -> None:
-    # z = 1.95996: 0/10 -> [0, z^2/(n + z^2)]; 5/10 -> 0.5 -+ 0.2634; 10/10 mirrors 0/10.
-    assert wilson_interval(0, 10) == pytest.approx((0.0, 0.277533), abs=1e-6)
-    assert wilson_interval(5, 10) == pytest.approx((0.236593, 0.763407), abs=1e-6)
-    assert wilson_interval(10, 10) == pytest.approx((0.722467, 1.0), abs=1e-6)
-    assert wilson_interval(97, 100) == pytest.approx((0.915481, 0.989745), abs=1e-6)
-    assert all(math.isnan(x) for x in wilson_interval(0, 0))
-
-
-def test_bootstrap_interval_contains_the_median_and_is_reproducible() -> None:
-    values = [3.1, 2.7, 5.0, 4.2, 3.3, 3.9, 2.2, 4.8, 3.6, 4.0, 3.0]
-    median, lo, hi = bootstrap_median_ci(values)
-    assert median == 3.6 and lo <= median <= hi and lo < hi
-    assert min(values) <= lo and hi <= max(values)
-    assert bootstrap_median_ci(values) == (median, lo, hi)  # fixed seed
-    assert bootstrap_median_ci([1.5]) == (1.5, 1.5, 1.5)
-    assert all(math.isnan(x) for x in bootstrap_median_ci([]))
+# --- the summary (statistics: tests/test_campaign_stats.py) --------------------------------
 
 
 def test_summary_counts_episodes_per_variant(reference) -> None:
@@ -367,6 +346,115 @@ def test_cli_runs_summarises_and_plots(tiny, tmp_path, capsys) -> None:
     (folder / "summary.md").unlink()
     assert snod(["campaign", "summary", str(out)]) == 0
     assert "| head_on | nod_Ku0.6 | nod | 2 | 0 |" in (folder / "summary.md").read_text()
+
+
+SHORT = """\
+family = "head_on"
+samples = 10
+seed = 5
+
+[base]
+duration = 1.0
+
+[[variants]]
+name = "snod"
+controller = "snod"
+
+[[variants]]
+name = "nod"
+controller = "nod"
+sweep = { nod_Ku = [0.6] }
+"""
+
+
+def test_cli_summarises_and_plots_rates_of_none_and_all(tmp_path, capsys) -> None:
+    """10 samples of 1 s: no success and no collision anywhere (k = 0 of n = 10), where the
+    home-made Wilson interval missed its rate and the plot refused the negative error bar."""
+    path = tmp_path / "short.toml"
+    path.write_text(SHORT)
+    out = tmp_path / "out"
+    assert snod(["campaign", str(path), "--samples", "10", "--out", str(out), "--no-progress"]) == 0
+    folder = out / "short"
+    groups = json.loads((folder / "summary.json").read_text())["groups"]
+    assert [(g["n"], g["success"]["k"], g["collision_human"]["k"]) for g in groups] == [
+        (10, 0, 0),
+        (10, 0, 0),
+    ]
+    assert all(g["success"]["lo"] == 0.0 for g in groups)
+    printed = capsys.readouterr().out
+    for name in plots.FIGURES:
+        assert f"figure:  {folder / name}" in printed
+    stamps = {name: (folder / name).stat().st_mtime_ns for name in plots.FIGURES}
+    time.sleep(0.01)
+    assert snod(["campaign", "summary", str(out)]) == 0
+    assert all((folder / n).stat().st_mtime_ns > stamps[n] for n in plots.FIGURES)  # rewritten
+    assert "| head_on | nod_Ku0.6 | nod | 10 | 0 | 0.0% [0.0, 27.8] |" in capsys.readouterr().out
+
+
+OUTPUTS = ("summary.md", "summary.json", *plots.FIGURES)
+
+
+def _outputs(folder: Path) -> dict[str, bytes]:
+    return {name: (folder / name).read_bytes() for name in OUTPUTS}
+
+
+@pytest.fixture
+def summarised(tiny, tmp_path) -> Path:
+    """The tiny campaign's first 2 samples run, summarised and plotted."""
+    out = tmp_path / "out"
+    assert snod(["campaign", str(tiny), "--samples", "2", "--out", str(out), "--no-progress"]) == 0
+    return out / "tiny"
+
+
+def test_a_figure_that_fails_leaves_the_earlier_summary_and_figures(summarised, monkeypatch):
+    before = _outputs(summarised)
+    one = [r for r in read_rows(summarised) if r["sample"] == 0]  # n = 1: every file would change
+
+    def broken(groups, title):
+        raise RuntimeError("the sweep cannot be drawn")
+
+    monkeypatch.setattr(plots, "ku_sweep", broken)
+    with pytest.raises(RuntimeError, match="cannot be drawn"):
+        write_summary(summarised, one)
+    assert _outputs(summarised) == before
+    monkeypatch.undo()
+    groups = write_summary(summarised, one)  # the same call, drawn: every file changes
+    assert groups[0]["n"] == 1
+    after = _outputs(summarised)
+    assert all(after[name] != before[name] for name in OUTPUTS)
+    assert sorted(p.name for p in summarised.glob(".*")) == [".lock"]  # no temporary left
+
+
+def test_a_figure_that_cannot_be_saved_replaces_nothing(summarised, monkeypatch) -> None:
+    """The second figure's file fails half-written (a full disk): the summary files, already
+    rendered to their temporaries, are not renamed either."""
+    before = _outputs(summarised)
+    draw = plots.figures
+
+    def figures(groups, title):
+        drawn = draw(groups, title)
+        sweep = drawn[plots.KU_SWEEP]
+
+        def savefig(path, **kwargs):
+            Path(path).write_bytes(b"\x89PNG half")
+            raise OSError(28, "No space left on device")
+
+        monkeypatch.setattr(sweep, "savefig", savefig)
+        return drawn
+
+    monkeypatch.setattr(plots, "figures", figures)
+    rows = [r for r in read_rows(summarised) if r["sample"] == 1]
+    with pytest.raises(OutputError, match=r"ku_sweep\.png: results: write failed: No space left"):
+        write_summary(summarised, rows)
+    assert _outputs(summarised) == before
+    assert sorted(p.name for p in summarised.glob(".*")) == [".lock"]
+
+
+def test_a_figure_the_summary_does_not_draw_is_removed(summarised) -> None:
+    snod_only = [r for r in read_rows(summarised) if r["variant"] == "snod"]
+    write_summary(summarised, snod_only)  # no NOD variant: no Ku sweep
+    assert (summarised / plots.SUCCESS_COLLISIONS).is_file()
+    assert not (summarised / plots.KU_SWEEP).exists()
 
 
 @pytest.mark.parametrize(

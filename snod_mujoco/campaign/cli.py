@@ -68,16 +68,17 @@ def _run_options_given(args: argparse.Namespace) -> list[str]:
     return ["--" + k.replace("_", "-") for k in given]
 
 
-def _figures(folder: Path, groups: list[dict], title: str) -> None:
-    from snod_mujoco.campaign.plots import write_plots
+def _figures(folder: Path) -> None:
+    """Print the figures beside the summary just written (`summary.write_summary` keeps none
+    from earlier rows), or why there are none."""
+    from snod_mujoco.campaign.plots import FIGURES, unavailable
 
-    try:
-        for path in write_plots(folder, groups, title):
-            print(f"figure:  {path}")
-    except InputError as err:
-        if err.field != "figures":
-            raise
-        print(f"figures: skipped ({err.what})", file=sys.stderr)
+    why = unavailable()
+    if why is not None:
+        print(f"figures: skipped ({why})", file=sys.stderr)
+    for name in FIGURES:
+        if (folder / name).is_file():
+            print(f"figure:  {folder / name}")
 
 
 def _export(args: argparse.Namespace, words: list[str]) -> int:
@@ -98,7 +99,8 @@ def _export(args: argparse.Namespace, words: list[str]) -> int:
 
 
 def _summary(words: list[str]) -> int:
-    from snod_mujoco.campaign.results import MANIFEST, ROWS, write_summary
+    from snod_mujoco.campaign.results import MANIFEST, ROWS
+    from snod_mujoco.campaign.summary import write_summary
 
     if len(words) != 1:
         raise InputError(PROG, "summary", "needs one DIR")
@@ -113,16 +115,16 @@ def _summary(words: list[str]) -> int:
     if not folders:
         raise InputError(str(top), "DIR", "holds no campaign results (rows/part-*.parquet)")
     for folder in folders:
-        groups = write_summary(folder)
+        write_summary(folder)
         print((folder / "summary.md").read_text())
-        _figures(folder, groups, folder.name)
+        _figures(folder)
         print(f"summary: {folder / 'summary.md'}")
     return 0
 
 
 def _run(args: argparse.Namespace, path: str) -> int:
     from snod_mujoco.campaign import load_campaign
-    from snod_mujoco.campaign.results import CampaignChanged, read_rows, write_summary
+    from snod_mujoco.campaign.results import CampaignChanged, read_rows
     from snod_mujoco.campaign.run import run_campaign
 
     if not 1 <= args.workers <= MAX_WORKERS:
@@ -163,8 +165,7 @@ def _run(args: argparse.Namespace, path: str) -> int:
     failed = sum(r["status"] != "ok" for r in rows)
     if failed:
         print(f"warning: {failed} episode(s) failed: see the `error` column", file=sys.stderr)
-    names = [v.name for v in campaign.variants]
-    _figures(folder, write_summary(folder, rows, name=campaign.name, variants=names), campaign.name)
+    _figures(folder)  # written with the summary, by run_campaign
     print(f"results: {folder}")
     return 0
 

@@ -1,30 +1,38 @@
 """A campaign's figures (matplotlib, the optional extra `figures`), from its summary groups.
 
-- `success_collisions.png`: success and human-collision rate of every variant, with 95 % Wilson
-  intervals.
-- `ku_sweep.png`: the NOD variants against their `nod_Ku` (x): human-collision rate (left axis)
-  and median time to goal of the successful episodes (right axis), the S-NOD variants as
-  horizontal reference lines: the paper's trade-off, a large Ku decides fast but locks in (it
-  collides with a human who turns into the chosen side), a small Ku stays flexible but is slow.
+- `success_collisions.png`: horizontal bars, one pair per variant (campaign order, top down):
+  success and human-collision rate, with 95 % Wilson intervals. Variant names read
+  horizontally; a name longer than `LABEL_CHARS` is shortened in the middle (the summary has it
+  whole), so no name can squeeze the axes away.
+- `ku_sweep.png`: the NOD variants against their `nod_Ku` (x, logarithmic: the sweeps roughly
+  double Ku), two panels sharing x: the rate of human-collision and of unsuccessful episodes
+  (top), the median time to goal of the successful episodes (bottom; how many there were under
+  each Ku), and one S-NOD reference (the campaign's first S-NOD variant: in the shipped
+  campaigns the default, `snod`; not one per ablation) as a dashed line with its 95 % interval
+  as a band, in the colour of each metric: the paper's trade-off, a large Ku decides fast but
+  locks in (it collides with a human who turns into the chosen side), a small Ku stays flexible
+  but is slow.
 
-Figures are drawn on `matplotlib.figure.Figure` objects, never through pyplot, so no global
-backend is set and nothing stays open.
+`figures(groups, title)` draws them (name -> `matplotlib.figure.Figure`); `summary.write_summary`
+saves them together with the summary. Figures are drawn on `Figure` objects, never through
+pyplot, so no global backend is set and nothing stays open. Error bars never go negative: an
+interval that misses its own value (it should not) is drawn as reaching the value.
 """
 
 from __future__ import annotations
 
-import itertools
 import math
-import os
 from collections.abc import Sequence
-from pathlib import Path
 from typing import Any
 
 from snod_mujoco.errors import InputError
-from snod_mujoco.outputs import atomic_path
 
 SUCCESS, COLLISION, FAILURE, TIME = "#2a9d8f", "#d1495b", "#8d6a9f", "#3d5a80"
-REFERENCE_STYLES = ("--", ":", "-.", (0, (5, 1, 1, 1)))
+SUCCESS_COLLISIONS, KU_SWEEP = "success_collisions.png", "ku_sweep.png"
+FIGURES = (SUCCESS_COLLISIONS, KU_SWEEP)  # every file name `figures` may return
+DPI = 130
+LABEL_CHARS = 36  # longest variant label drawn whole [characters]
+_BAR = 0.38  # height of one bar, one variant taking 1 [axis units]
 
 
 def _figure(**kwargs: Any) -> Any:
@@ -37,57 +45,79 @@ def _figure(**kwargs: Any) -> Any:
     return Figure(layout="constrained", **kwargs)
 
 
+def unavailable() -> str | None:
+    """Why no figure can be drawn (matplotlib is not installed), or None."""
+    try:
+        _figure()
+    except InputError as err:
+        return err.what
+    return None
+
+
 def _errors(stats: Sequence[dict[str, float]], key: str) -> tuple[list, list[list[float]]]:
-    """Values and asymmetric error bars (nan-safe) of rate (`key="rate"`) or median stats."""
+    """Values and asymmetric error bars of rate (`key="rate"`) or median stats: 0 where a bound
+    or the value is not finite, and never negative (matplotlib refuses negative bars)."""
     values = [s[key] for s in stats]
-    low = [
-        v - s["lo"] if math.isfinite(s["lo"]) else 0.0 for v, s in zip(values, stats, strict=True)
-    ]
-    high = [
-        s["hi"] - v if math.isfinite(s["hi"]) else 0.0 for v, s in zip(values, stats, strict=True)
-    ]
+    low, high = [], []
+    for v, s in zip(values, stats, strict=True):
+        low.append(max(0.0, v - s["lo"]) if math.isfinite(v - s["lo"]) else 0.0)
+        high.append(max(0.0, s["hi"] - v) if math.isfinite(s["hi"] - v) else 0.0)
     return values, [low, high]
 
 
+def _short(text: str) -> str:
+    """`text`, or its start and end around an ellipsis when longer than `LABEL_CHARS`."""
+    if len(text) <= LABEL_CHARS:
+        return text
+    head = (LABEL_CHARS - 1) // 2
+    return f"{text[:head]}…{text[len(text) - (LABEL_CHARS - 1 - head) :]}"
+
+
 def _label(group: dict[str, Any], families: set[str]) -> str:
-    return f"{group['family']}/{group['variant']}" if len(families) > 1 else group["variant"]
+    name = f"{group['family']}/{group['variant']}" if len(families) > 1 else group["variant"]
+    return _short(name)
 
 
-def success_collisions(groups: Sequence[dict[str, Any]], path: Path, title: str) -> Path:
-    """Grouped bars: success and human-collision rate per variant, Wilson error bars."""
+def _episodes(groups: Sequence[dict[str, Any]]) -> str:
+    ns = sorted({g["n"] for g in groups})
+    count = f"{ns[0]}" if len(ns) == 1 else f"{ns[0]}-{ns[-1]}"
+    return f"{count} episodes per variant"
+
+
+def success_collisions(groups: Sequence[dict[str, Any]], title: str) -> Any:
+    """Horizontal bars: success and human-collision rate per variant, Wilson error bars."""
     families = {g["family"] for g in groups}
-    fig = _figure(figsize=(max(5.0, 0.9 * len(groups) + 2), 3.8))
+    labels = [_label(g, families) for g in groups]
+    longest = max((len(s) for s in labels), default=0)
+    # Height: a row per variant; width: the plot plus the labels (about 0.075 in a character).
+    fig = _figure(figsize=(5.5 + 0.075 * longest, 1.8 + 0.36 * len(groups)))
     ax = fig.add_subplot()
-    x = range(len(groups))
-    width = 0.38
+    y = range(len(groups))
     for offset, key, colour, name in (
-        (-width / 2, "success", SUCCESS, "success"),
-        (width / 2, "collision_human", COLLISION, "human collision (>= 1)"),
+        (-_BAR / 2, "success", SUCCESS, "success"),
+        (_BAR / 2, "collision_human", COLLISION, "human collision (>= 1)"),
     ):
-        stats = [g[key] for g in groups]
-        values, err = _errors(stats, "rate")
-        values = [100 * v if math.isfinite(v) else 0.0 for v in values]
-        err = [[100 * e for e in side] for side in err]
-        ax.bar(
-            [i + offset for i in x],
-            values,
-            width,
+        values, err = _errors([g[key] for g in groups], "rate")
+        ax.barh(
+            [i + offset for i in y],
+            [100 * v if math.isfinite(v) else 0.0 for v in values],
+            _BAR,
             color=colour,
             label=name,
-            yerr=err,
-            capsize=3,
+            xerr=[[100 * e for e in side] for side in err],
+            capsize=2.5,
             error_kw={"elinewidth": 1},
         )
-    ax.set_xticks(list(x), [_label(g, families) for g in groups], rotation=30, ha="right")
-    ax.set_ylabel("episodes [%]")
-    ax.set_ylim(0, 105)
-    ax.grid(axis="y", alpha=0.3)
-    n = max((g["n"] for g in groups), default=0)
-    ax.set_title(f"{title}: success and human collisions ({n} episodes per variant, 95% Wilson)")
-    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.32), ncols=2, frameon=False)
-    with atomic_path(path) as tmp:  # a whole file or none
-        fig.savefig(tmp, dpi=130)
-    return path
+    ax.set_yticks(list(y), labels)
+    ax.set_ylim(len(groups) - 0.5, -0.5)  # the campaign's first variant on top
+    ax.set_xlabel("episodes [%]")
+    ax.set_xlim(0, 102)  # room for the error bar of a 100 % bar
+    ax.grid(axis="x", alpha=0.3)
+    ax.set_axisbelow(True)
+    fig.suptitle(f"{title}: success and human collisions\n({_episodes(groups)}, 95% Wilson)")
+    # Outside the axes, under the x label: it covers no bar at any rate.
+    fig.legend(loc="outside lower center", ncols=2, frameon=False)
+    return fig
 
 
 def _failure(rate: dict[str, float]) -> dict[str, float]:
@@ -95,78 +125,84 @@ def _failure(rate: dict[str, float]) -> dict[str, float]:
     return {**rate, "rate": 1 - rate["rate"], "lo": 1 - rate["hi"], "hi": 1 - rate["lo"]}
 
 
-def _distinct(groups: Sequence[dict[str, Any]]) -> list[dict[str, Any]]:
-    """Groups with distinct effective controller parameters (first of equals kept): e.g. a
-    variant `snod_Kus6` that repeats the default S-NOD as a control adds no reference line."""
-    seen, out = [], []
-    for g in groups:
-        if g["controller_params"] not in seen:
-            seen.append(g["controller_params"])
-            out.append(g)
-    return out
+def _reference(ax: Any, stats: dict[str, float], key: str, colour: str, scale: float) -> None:
+    """S-NOD's value as a dashed line across the axes, its interval as a band behind it."""
+    value = scale * stats[key]
+    if not math.isfinite(value):
+        return
+    ax.axhline(value, color=colour, ls="--", lw=1.2, zorder=1)
+    lo, hi = scale * stats["lo"], scale * stats["hi"]
+    if math.isfinite(lo) and math.isfinite(hi):
+        ax.axhspan(lo, hi, color=colour, alpha=0.13, lw=0, zorder=0)
 
 
-def ku_sweep(groups: Sequence[dict[str, Any]], path: Path, title: str) -> Path | None:
-    """NOD's Ku sweep against S-NOD (see the module docstring); None without NOD variants.
+def ku_sweep(groups: Sequence[dict[str, Any]], title: str) -> Any | None:
+    """NOD's Ku sweep against S-NOD (see the module docstring); None without NOD variants."""
+    from matplotlib.lines import Line2D
+    from matplotlib.patches import Patch
 
-    Left axis: the rate of episodes with a human collision and of unsuccessful ones (a collision
-    or the goal not reached: a locked opinion); right axis: the median time to goal of the
-    successful episodes, each point labelled with how many there were."""
     nod = sorted(
         (g for g in groups if g["controller"] == "nod" and "nod_Ku" in g["controller_params"]),
         key=lambda g: g["controller_params"]["nod_Ku"],
     )
     if not nod:
         return None
-    snod = _distinct([g for g in groups if g["controller"] == "snod"])
-    fig = _figure(figsize=(6.8, 4.8))
-    left = fig.add_subplot()
-    right = left.twinx()
+    snod = next((g for g in groups if g["controller"] == "snod"), None)
+    fig = _figure(figsize=(6.4, 6.0))
+    top, bottom = fig.subplots(2, 1, sharex=True, height_ratios=[1.25, 1])
     ku = [g["controller_params"]["nod_Ku"] for g in nod]
+    handles = []
     for stats, colour, marker, name in (
-        ([g["collision_human"] for g in nod], COLLISION, "o", "human collision"),
+        ([g["collision_human"] for g in nod], COLLISION, "o", "human collision (>= 1)"),
         ([_failure(g["success"]) for g in nod], FAILURE, "v", "not successful"),
     ):
         rates, err = _errors(stats, "rate")
-        left.errorbar(ku, [100 * r for r in rates], yerr=[[100 * e for e in s] for s in err],
-                      color=colour, marker=marker, capsize=3, label=f"NOD: {name}")  # fmt: skip
+        handles.append(top.errorbar(ku, [100 * r for r in rates], color=colour, marker=marker,
+                                    yerr=[[100 * e for e in s] for s in err], capsize=3,
+                                    label=f"NOD: {name}"))  # fmt: skip
     times, err = _errors([g["time_to_goal"] for g in nod], "median")
-    right.errorbar(ku, times, yerr=err, color=TIME, marker="s", capsize=3,
-                   label="NOD: median time to goal")  # fmt: skip
-    for k, t, g in zip(ku, times, nod, strict=True):
-        if math.isfinite(t):
-            right.annotate(f"n={g['time_to_goal']['n']}", (k, t), textcoords="offset points",
-                           xytext=(6, 4), fontsize=7, color=TIME)  # fmt: skip
-    for g, style in zip(snod, itertools.cycle(REFERENCE_STYLES)):
-        name = f"S-NOD ({g['variant']})" if len(snod) > 1 else "S-NOD"
-        for ax, value, colour, what in (
-            (left, 100 * g["collision_human"]["rate"], COLLISION, "human collision"),
-            (left, 100 * (1 - g["success"]["rate"]), FAILURE, "not successful"),
-            (right, g["time_to_goal"]["median"], TIME, "median time to goal"),
-        ):
-            if math.isfinite(value):
-                ax.axhline(value, color=colour, ls=style, lw=1.1, label=f"{name}: {what}")
-    left.set_xlabel("NOD Ku")
-    left.set_ylabel("episodes [%]")
-    right.set_ylabel("median time to goal, successful episodes [s]", color=TIME)
-    left.set_ylim(-2, 102)
-    left.grid(alpha=0.3)
-    left.set_title(f"{title}: NOD Ku sweep vs S-NOD\n(95% Wilson / bootstrap intervals)")
-    left.margins(x=0.1)
-    handles = [h for ax in (left, right) for h in ax.get_legend_handles_labels()[0]]
-    handles.sort(key=lambda h: not h.get_label().startswith("NOD"))  # NOD first, stable
-    fig.legend(handles=handles, loc="outside lower center", ncols=2, frameon=False, fontsize=8)
-    with atomic_path(path) as tmp:  # a whole file or none
-        fig.savefig(tmp, dpi=130)
-    return path
+    handles.append(bottom.errorbar(ku, times, yerr=err, color=TIME, marker="s", capsize=3,
+                                   label="NOD: median time to goal"))  # fmt: skip
+    if snod is not None:
+        _reference(top, snod["collision_human"], "rate", COLLISION, 100)
+        _reference(top, _failure(snod["success"]), "rate", FAILURE, 100)
+        _reference(bottom, snod["time_to_goal"], "median", TIME, 1)
+        handles.append(
+            (Patch(color="0.5", alpha=0.25, lw=0), Line2D([], [], color="0.35", ls="--", lw=1.2))
+        )
+    if all(k > 0 for k in ku):
+        bottom.set_xscale("log")
+    # Each Ku's tick says how many successful episodes its median is of: below the axis, so it
+    # overlaps no point, no bar and no neighbour (the Ku are spread on the log axis).
+    bottom.set_xticks(
+        ku, [f"{k:g}\nn={g['time_to_goal']['n']}" for k, g in zip(ku, nod, strict=True)]
+    )
+    bottom.minorticks_off()
+    bottom.set_xlabel("NOD Ku  (n: successful episodes, the bottom panel's median)")
+    top.set_ylabel("episodes [%]")
+    top.set_ylim(-3, 103)
+    bottom.set_ylabel("median time to goal [s]\n(successful episodes)")
+    if not any(math.isfinite(t) for t in times):
+        bottom.text(0.5, 0.5, "no successful NOD episode", transform=bottom.transAxes,
+                    ha="center", va="center", color=TIME)  # fmt: skip
+    for ax in (top, bottom):
+        ax.grid(alpha=0.3)
+        ax.margins(x=0.08)
+    reference = f"S-NOD ({snod['variant']})" if snod is not None else "no S-NOD variant"
+    fig.suptitle(f"{title}: NOD Ku sweep vs {reference}\n(95% Wilson / bootstrap intervals)")
+    labels = [h.get_label() for h in handles[:3]]
+    if snod is not None:
+        labels.append(f"{reference}: dashed line, 95% band, in the metric's colour")
+    fig.legend(handles, labels, loc="outside lower center", ncols=2, frameon=False, fontsize=8)
+    return fig
 
 
-def write_plots(
-    folder: str | os.PathLike, groups: Sequence[dict[str, Any]], title: str
-) -> list[Path]:
-    """Write the campaign's figures into `folder`; returns the paths written."""
-    _figure()  # fail early, with the InputError, before writing anything
-    folder = Path(folder)
-    paths = [success_collisions(groups, folder / "success_collisions.png", title)]
-    sweep = ku_sweep(groups, folder / "ku_sweep.png", title)
-    return paths + ([sweep] if sweep else [])
+def figures(groups: Sequence[dict[str, Any]], title: str) -> dict[str, Any]:
+    """The campaign's figures, file name (of `FIGURES`) -> `Figure`: `success_collisions.png`
+    always, `ku_sweep.png` when there are NOD variants. InputError (field "figures") without
+    matplotlib."""
+    drawn = {SUCCESS_COLLISIONS: success_collisions(groups, title)}
+    sweep = ku_sweep(groups, title)
+    if sweep is not None:
+        drawn[KU_SWEEP] = sweep
+    return drawn

@@ -13,16 +13,15 @@ every other scalar of the metrics JSON outside `robots`, nested keys dotted), th
 JSON as `metrics_json`, and every drawn parameter as `param.<name>`. `read_rows` returns them
 sorted by (sample, variant); a row written twice (a kill during compaction) is kept once.
 
-Statistics: rates with 95 % Wilson score intervals, medians with 95 % percentile-bootstrap
-intervals (fixed seed, so a summary is reproducible).
+Statistics (`stats`): rates with 95 % Wilson score intervals, medians with 95 %
+percentile-bootstrap intervals (fixed seed, so a summary is reproducible). `summary.write_summary`
+writes the summary and its figures.
 """
 
 from __future__ import annotations
 
 import json
-import math
 import os
-import statistics
 import time
 from collections.abc import Iterable, Sequence
 from pathlib import Path
@@ -32,6 +31,8 @@ import numpy as np
 import pyarrow as pa
 import pyarrow.parquet as pq
 
+from snod_mujoco.campaign.stats import median as _median
+from snod_mujoco.campaign.stats import rate as _rate
 from snod_mujoco.errors import InputError
 from snod_mujoco.events import COLLISION_KINDS
 from snod_mujoco.outputs import atomic_path, write_json_atomic
@@ -257,43 +258,6 @@ class RowStore:
                 part.unlink()
 
 
-def wilson_interval(k: int, n: int, confidence: float = 0.95) -> tuple[float, float]:
-    """Wilson score interval of a binomial proportion k/n; (nan, nan) when n = 0."""
-    if n == 0:
-        return (math.nan, math.nan)
-    z = statistics.NormalDist().inv_cdf(0.5 + confidence / 2)
-    p, z2 = k / n, z * z
-    centre = (p + z2 / (2 * n)) / (1 + z2 / n)
-    half = z / (1 + z2 / n) * math.sqrt(p * (1 - p) / n + z2 / (4 * n * n))
-    return (max(0.0, centre - half), min(1.0, centre + half))
-
-
-def bootstrap_median_ci(
-    values: Sequence[float], *, n_resamples: int = 2000, confidence: float = 0.95, seed: int = 0
-) -> tuple[float, float, float]:
-    """(median, low, high): the sample median and its percentile-bootstrap interval, drawn
-    from `np.random.default_rng(seed)`; nans when there are no values."""
-    x = np.asarray(values, dtype=float)
-    if x.size == 0:
-        return (math.nan, math.nan, math.nan)
-    idx = np.random.default_rng(seed).integers(0, x.size, size=(n_resamples, x.size))
-    medians = np.median(x[idx], axis=1)
-    tail = 100 * (1 - confidence) / 2
-    low, high = np.percentile(medians, [tail, 100 - tail])
-    return (float(np.median(x)), float(low), float(high))
-
-
-def _rate(flags: Sequence[bool]) -> dict[str, float]:
-    k, n = int(sum(flags)), len(flags)
-    lo, hi = wilson_interval(k, n)
-    return {"k": k, "n": n, "rate": k / n if n else math.nan, "lo": lo, "hi": hi}
-
-
-def _median(values: Sequence[float]) -> dict[str, float]:
-    median, lo, hi = bootstrap_median_ci(values)
-    return {"n": len(values), "median": median, "lo": lo, "hi": hi}
-
-
 def summarise(rows: Sequence[dict[str, Any]], variants: Sequence[str] = ()) -> list[dict]:
     """One group per (family, variant), in the order of `variants` (then first appearance):
     n finished episodes, failed ones, success and collision rates (>= 1 collision of the kind)
@@ -354,32 +318,3 @@ def summary_markdown(name: str, groups: Sequence[dict]) -> str:
         for g in groups
     ]
     return "\n".join(head + lines) + "\n"
-
-
-def _finite(obj: Any) -> Any:
-    """nan and infinities -> None, everywhere in obj (JSON has no nan)."""
-    return json.loads(json.dumps(obj), parse_constant=lambda _: None)
-
-
-def write_summary(
-    folder: str | os.PathLike,
-    rows: Sequence[dict[str, Any]] | None = None,
-    *,
-    name: str | None = None,
-    variants: Sequence[str] | None = None,
-) -> list[dict]:
-    """Write `summary.md` and `summary.json` into `folder` (rows, name and variant order: from
-    the folder's rows and manifest unless given); returns the groups."""
-    folder = Path(folder)
-    manifest_path = folder / MANIFEST
-    manifest = json.loads(manifest_path.read_text()) if manifest_path.exists() else {}
-    rows = read_rows(folder) if rows is None else rows
-    name = name or manifest.get("campaign", folder.name)
-    variants = manifest.get("variants", []) if variants is None else variants
-    groups = summarise(rows, variants)
-    text = summary_markdown(name, groups)
-    with atomic_path(folder / "summary.md", "results") as tmp:
-        tmp.write_text(text, encoding="utf-8")
-    summary = _finite({"campaign": name, "groups": groups})
-    write_json_atomic(folder / "summary.json", summary, "results")
-    return groups

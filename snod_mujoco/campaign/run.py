@@ -43,8 +43,8 @@ from snod_mujoco.campaign.results import (
     episode_row,
     failed_row,
     read_rows,
-    write_summary,
 )
+from snod_mujoco.campaign.summary import write_summary
 from snod_mujoco.errors import InputError, Interrupted
 from snod_mujoco.outputs import check_folder
 

@@ -1,0 +1,69 @@
+"""A campaign folder's summary, written whole: `summary.md`, `summary.json` and the figures
+(`plots.FIGURES`, when matplotlib is installed) describe the same rows, always.
+
+`write_summary` computes the groups (`results.summarise`), draws the figures, writes every file
+to a temporary beside its path and renames them all at the end (`outputs.OutputSet`): a failure
+anywhere (a figure that raises, a full disk, an interrupt) replaces none of them. A figure this
+summary does not draw (`ku_sweep.png` without NOD variants, every figure without matplotlib) is
+removed after the renames, so no figure from earlier rows sits beside the new summary.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+from snod_mujoco.campaign import plots
+from snod_mujoco.campaign.results import MANIFEST, read_rows, summarise, summary_markdown
+from snod_mujoco.errors import OutputError
+from snod_mujoco.outputs import OutputSet
+
+SUMMARY_MD, SUMMARY_JSON = "summary.md", "summary.json"
+FIELD = "results"  # how errors name these outputs
+
+
+def _finite(obj: Any) -> Any:
+    """nan and infinities -> None, everywhere in obj (JSON has no nan)."""
+    return json.loads(json.dumps(obj), parse_constant=lambda _: None)
+
+
+def write_summary(
+    folder: str | os.PathLike,
+    rows: Sequence[dict[str, Any]] | None = None,
+    *,
+    name: str | None = None,
+    variants: Sequence[str] | None = None,
+) -> list[dict]:
+    """Write `summary.md`, `summary.json` and the figures into `folder`, together (module
+    docstring); rows, name (also the figures' title) and variant order: from the folder's rows
+    and manifest unless given. Returns the groups. `OutputError` (field "results") when a file
+    cannot be written; whatever a figure raises, with nothing replaced."""
+    folder = Path(folder)
+    manifest_path = folder / MANIFEST
+    manifest = json.loads(manifest_path.read_text()) if manifest_path.exists() else {}
+    rows = read_rows(folder) if rows is None else rows
+    name = name or manifest.get("campaign", folder.name)
+    variants = manifest.get("variants", []) if variants is None else variants
+    groups = summarise(rows, variants)
+    drawn = plots.figures(groups, name) if plots.unavailable() is None else {}
+    with OutputSet() as outs:
+        outs.write_json(folder / SUMMARY_JSON, FIELD, _finite({"campaign": name, "groups": groups}))
+        target = folder / SUMMARY_MD
+        try:
+            outs.reserve(target, FIELD).write_text(summary_markdown(name, groups), "utf-8")
+            for file_name, fig in drawn.items():
+                target = folder / file_name
+                fig.savefig(outs.reserve(target, FIELD), dpi=plots.DPI, format="png")
+        except OSError as err:
+            raise OutputError(str(target), FIELD, f"write failed: {err.strerror or err}") from None
+    for file_name in plots.FIGURES:
+        if file_name not in drawn:
+            try:
+                (folder / file_name).unlink(missing_ok=True)
+            except OSError as err:
+                raise OutputError(str(folder / file_name), FIELD, f"cannot remove the figure "
+                                  f"of earlier rows: {err.strerror or err}") from None  # fmt: skip
+    return groups
