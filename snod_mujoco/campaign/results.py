@@ -4,22 +4,19 @@ The rows and their Parquet store are `campaign.store` (its names are re-exported
 callers have always found them). The summary also says what made the rows
 (`made_with`: their provenance) and warns when they come from different versions.
 
-Statistics: rates with 95 % Wilson score intervals, medians with 95 % percentile-bootstrap
-intervals (fixed seed, so a summary is reproducible).
+Statistics (`stats`): rates with 95 % Wilson score intervals, medians with 95 %
+percentile-bootstrap intervals (fixed seed, so a summary is reproducible). `summary.write_summary`
+writes the summary and its figures.
 """
 
 from __future__ import annotations
 
 import json
-import math
-import os
-import statistics
 from collections.abc import Sequence
-from pathlib import Path
 from typing import Any
 
-import numpy as np
-
+from snod_mujoco.campaign.stats import median as _median
+from snod_mujoco.campaign.stats import rate as _rate
 from snod_mujoco.campaign.store import (
     COLUMNS,
     MANIFEST,
@@ -35,52 +32,27 @@ from snod_mujoco.campaign.store import (
     write_parquet_atomic,
 )
 from snod_mujoco.events import COLLISION_KINDS
-from snod_mujoco.outputs import atomic_path, write_json_atomic
 from snod_mujoco.provenance import mismatch, versions_line
 
 __all__ = [
-    "COLUMNS", "MANIFEST", "ROWS", "CampaignChanged", "RowStore", "base_row", "bootstrap_median_ci",
-    "episode_row", "failed_row", "made_with", "metrics_columns", "read_manifest", "read_rows",
+    "COLUMNS",
+    "MANIFEST",
+    "ROWS",
+    "CampaignChanged",
+    "RowStore",
+    "base_row",
+    "episode_row",
+    "failed_row",
+    "made_with",
+    "made_with_markdown",
+    "metrics_columns",
+    "read_manifest",
+    "read_rows",
     "row_provenance",
-    "summarise", "summary_markdown", "wilson_interval", "write_parquet_atomic", "write_summary",
+    "summarise",
+    "summary_markdown",
+    "write_parquet_atomic",
 ]  # fmt: skip
-
-
-def wilson_interval(k: int, n: int, confidence: float = 0.95) -> tuple[float, float]:
-    """Wilson score interval of a binomial proportion k/n; (nan, nan) when n = 0."""
-    if n == 0:
-        return (math.nan, math.nan)
-    z = statistics.NormalDist().inv_cdf(0.5 + confidence / 2)
-    p, z2 = k / n, z * z
-    centre = (p + z2 / (2 * n)) / (1 + z2 / n)
-    half = z / (1 + z2 / n) * math.sqrt(p * (1 - p) / n + z2 / (4 * n * n))
-    return (max(0.0, centre - half), min(1.0, centre + half))
-
-
-def bootstrap_median_ci(
-    values: Sequence[float], *, n_resamples: int = 2000, confidence: float = 0.95, seed: int = 0
-) -> tuple[float, float, float]:
-    """(median, low, high): the sample median and its percentile-bootstrap interval, drawn
-    from `np.random.default_rng(seed)`; nans when there are no values."""
-    x = np.asarray(values, dtype=float)
-    if x.size == 0:
-        return (math.nan, math.nan, math.nan)
-    idx = np.random.default_rng(seed).integers(0, x.size, size=(n_resamples, x.size))
-    medians = np.median(x[idx], axis=1)
-    tail = 100 * (1 - confidence) / 2
-    low, high = np.percentile(medians, [tail, 100 - tail])
-    return (float(np.median(x)), float(low), float(high))
-
-
-def _rate(flags: Sequence[bool]) -> dict[str, float]:
-    k, n = int(sum(flags)), len(flags)
-    lo, hi = wilson_interval(k, n)
-    return {"k": k, "n": n, "rate": k / n if n else math.nan, "lo": lo, "hi": hi}
-
-
-def _median(values: Sequence[float]) -> dict[str, float]:
-    median, lo, hi = bootstrap_median_ci(values)
-    return {"n": len(values), "median": median, "lo": lo, "hi": hi}
 
 
 def summarise(rows: Sequence[dict[str, Any]], variants: Sequence[str] = ()) -> list[dict]:
@@ -178,7 +150,7 @@ def made_with(rows: Sequence[dict[str, Any]]) -> tuple[list[dict[str, Any]], str
     )
 
 
-def _made_with_markdown(made: Sequence[dict[str, Any]], warning: str | None) -> list[str]:
+def made_with_markdown(made: Sequence[dict[str, Any]], warning: str | None) -> list[str]:
     lines = []
     for m in made:
         prov = m["provenance"]
@@ -194,34 +166,3 @@ def _made_with_markdown(made: Sequence[dict[str, Any]], warning: str | None) -> 
     if warning:
         lines.append(f"**Warning:** {warning}.")
     return lines
-
-
-def _finite(obj: Any) -> Any:
-    """nan and infinities -> None, everywhere in obj (JSON has no nan)."""
-    return json.loads(json.dumps(obj), parse_constant=lambda _: None)
-
-
-def write_summary(
-    folder: str | os.PathLike,
-    rows: Sequence[dict[str, Any]] | None = None,
-    *,
-    name: str | None = None,
-    variants: Sequence[str] | None = None,
-) -> list[dict]:
-    """Write `summary.md` and `summary.json` into `folder` (rows, name and variant order: from
-    the folder's rows and manifest unless given); returns the groups."""
-    folder = Path(folder)
-    manifest = read_manifest(folder)
-    rows = read_rows(folder) if rows is None else rows
-    name = name or manifest.get("campaign", folder.name)
-    variants = manifest.get("variants", []) if variants is None else variants
-    groups = summarise(rows, variants)
-    made, warning = made_with(rows)
-    text = summary_markdown(name, groups) + "\n" + "\n\n".join(_made_with_markdown(made, warning))
-    text += "\n"
-    with atomic_path(folder / "summary.md", "results") as tmp:
-        tmp.write_text(text, encoding="utf-8")
-    summary = _finite({"campaign": name, "groups": groups, "made_with": made,
-                       "version_warning": warning})  # fmt: skip
-    write_json_atomic(folder / "summary.json", summary, "results")
-    return groups
