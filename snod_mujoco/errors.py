@@ -13,12 +13,38 @@ exits with status 2, `OutputError` the same way with status 1, `SimulationError`
 `error: simulation failed: t=... s, robotN: ...` with status 1, and `Interrupted` as one line
 `interrupted: ...` with status 128 + the signal's number (130 SIGINT, 143 SIGTERM). Inner layers
 name their own fields (`controller`, `path`); only the command line knows its flags and relabels
-(`--controller`, `--save`).
+(`--controller`, `--save`). `install_hint(extra)` is the one wording of how to install an
+optional extra (figures, video, ray, navground), for a wheel and for a checkout.
 """
 
 from __future__ import annotations
 
+from pathlib import Path
+
 _MAX_PART = 300  # characters of a file, field or message kept in the one error line
+_CHECKOUT = Path(__file__).resolve().parent.parent  # the repository, when run from a checkout
+
+
+def _in_checkout() -> bool:
+    """Whether the package runs from its repository (beside its pyproject.toml), not from an
+    installed wheel (in site-packages)."""
+    try:
+        text = (_CHECKOUT / "pyproject.toml").read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError):
+        return False
+    return 'name = "snod-mujoco"' in text
+
+
+def install_hint(extra: str) -> str:
+    """How to install an optional extra, for error lines: the wheel's command, and when this
+    package runs from a checkout (an editable install, or PYTHONPATH) the checkout's command,
+    pinned by the lock file, e.g. `pip install 'snod-mujoco[video]' (in a checkout: pip
+    install -e '.[video]' -c requirements-lock.txt)`."""
+    hint = f"pip install 'snod-mujoco[{extra}]'"
+    if _in_checkout():
+        lock = " -c requirements-lock.txt" * (_CHECKOUT / "requirements-lock.txt").is_file()
+        hint += f" (in a checkout: pip install -e '.[{extra}]'{lock})"
+    return hint
 
 
 def one_line(text: object, limit: int = _MAX_PART) -> str:

@@ -19,7 +19,7 @@ from typing import Any
 
 import numpy as np
 
-from snod_mujoco.errors import InputError
+from snod_mujoco.errors import InputError, install_hint
 from snod_mujoco.model import FIG3, FIG4, FIG5, SnodParams, simulate, snod_rhs
 from snod_mujoco.model import analysis as an
 from snod_mujoco.model.paper import fig3_input, fig3_trajectories, fig5_adjacency, fig5_trajectories
@@ -69,7 +69,7 @@ def _plt() -> Any:
         import matplotlib
     except ImportError as err:
         raise InputError(
-            "matplotlib", "figures", "install the 'figures' extra: pip install -e '.[figures]'"
+            "matplotlib", "figures", f"install the 'figures' extra: {install_hint('figures')}"
         ) from err
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt

@@ -27,7 +27,7 @@ from typing import TYPE_CHECKING, Any
 import mujoco
 import numpy as np
 
-from snod_mujoco.errors import InputError
+from snod_mujoco.errors import InputError, install_hint
 from snod_mujoco.outputs import output_path_problem
 from snod_mujoco.sim.framing import agent_region
 
@@ -35,7 +35,6 @@ if TYPE_CHECKING:
     from snod_mujoco.sim.episode import Episode, StepInfo
 
 SUFFIXES = (".mp4", ".gif")
-INSTALL_HINT = 'pip install "snod-mujoco[video]"'
 LEFT = np.array([0.0, 0.45, 0.70])  # z > 0: the robot passes on the left (Okabe-Ito blue)
 RIGHT = np.array([0.84, 0.37, 0.0])  # z < 0: on the right (Okabe-Ito vermillion)
 NEUTRAL = np.array([0.72, 0.72, 0.72])
@@ -65,7 +64,7 @@ def video_problem(path: str | os.PathLike) -> str | None:
         __import__(module)
     except ImportError:
         need = "imageio-ffmpeg" if suffix == ".mp4" else "Pillow"
-        return f"writing {suffix} needs {need}: {INSTALL_HINT}"
+        return f"writing {suffix} needs {need}: {install_hint('video')}"
     return None
 
 

@@ -13,6 +13,7 @@ import pytest
 
 from snod_mujoco import __version__, cli
 from snod_mujoco.campaign.progress import terminal_progress
+from snod_mujoco.errors import install_hint
 from snod_mujoco.runner import FAILURE_STATUS
 
 SNOD = [sys.executable, "-m", "snod_mujoco"]
@@ -23,6 +24,15 @@ def test_version_prints_the_package_version(capsys) -> None:
         cli.main(["--version"])
     assert stop.value.code == 0
     assert capsys.readouterr().out.strip() == f"snod {__version__}"
+
+
+def test_install_hints_name_the_wheel_and_nothing_says_only_pip_install_e() -> None:
+    hint = install_hint("figures")
+    assert hint.startswith("pip install 'snod-mujoco[figures]'")
+    package = Path(cli.__file__).parent
+    offenders = [str(p.relative_to(package)) for p in package.rglob("*.py")
+                 if "pip install -e" in p.read_text() and p.name != "errors.py"]  # fmt: skip
+    assert offenders == []  # every hint goes through errors.install_hint
 
 
 def test_run_help_shows_the_defaults_and_what_the_seed_does(capsys) -> None:
@@ -115,7 +125,10 @@ def test_a_video_without_its_encoder_is_one_clear_line_and_exit_2(tmp_path: Path
     res = subprocess.run([sys.executable, "-c", code], cwd=tmp_path, capture_output=True,
                          text=True, timeout=120)  # fmt: skip
     assert res.returncode == 2 and res.stdout == ""
-    hint = 'pip install "snod-mujoco[video]"'
+    # The wheel's command, and (this test runs from a checkout) the checkout's, pinned.
+    hint = "pip install 'snod-mujoco[video]' (in a checkout: pip install -e '.[video]' -c "
+    hint += "requirements-lock.txt)"
+    assert install_hint("video") == hint
     assert res.stderr == f"error: v.mp4: --video: writing .mp4 needs imageio-ffmpeg: {hint}\n"
     assert list(tmp_path.iterdir()) == []
 

@@ -95,3 +95,28 @@ def test_resources_of_an_installed_wheel_are_its_package_data(wheel: Path, tmp_p
     assert scenarios == site / "snod_mujoco" / "scenarios"
     assert (models / "diffdrive" / "diffdrive.xml").is_file()
     assert (scenarios / "sharp_turn.toml").is_file()
+
+
+def test_an_installed_wheel_finds_campaigns_by_name_and_hints_at_the_wheel(
+    wheel: Path, tmp_path: Path
+) -> None:
+    """Outside any checkout: `snod campaign export NAME` finds the wheel's campaign file, and an
+    install hint is the wheel's command alone (no checkout to `pip install -e`)."""
+    site = tmp_path / "site"
+    zipfile.ZipFile(wheel).extractall(site)
+    probe = (
+        "import json; from snod_mujoco.campaign import load_campaign, campaign_names\n"
+        "from snod_mujoco.errors import install_hint\n"
+        "c = load_campaign('sharp_turn')\n"
+        "print(json.dumps([c.source, campaign_names(), install_hint('ray')]))"
+    )
+    env = {"PYTHONPATH": str(site), "PATH": ""}
+    done = subprocess.run(
+        [sys.executable, "-c", probe], cwd=tmp_path, env=env, capture_output=True, text=True
+    )
+    assert done.returncode == 0, done.stderr
+    source, names, hint = json.loads(done.stdout)
+    assert Path(source) == site / "snod_mujoco" / "scenarios" / "campaigns" / "sharp_turn.toml"
+    shipped = sorted(p.stem for p in (CHECKOUT / "scenarios" / "campaigns").glob("*.toml"))
+    assert names == shipped
+    assert hint == "pip install 'snod-mujoco[ray]'"

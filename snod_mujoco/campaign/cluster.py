@@ -1,11 +1,11 @@
-"""Starting Ray, the campaign and map runners' distributed backend (`pip install -e '.[ray]'`)."""
+"""Starting Ray, the campaign and map runners' distributed backend (the `ray` extra)."""
 
 from __future__ import annotations
 
 import logging
 from typing import Any
 
-from snod_mujoco.errors import InputError
+from snod_mujoco.errors import InputError, install_hint
 
 
 def start_ray(workers: int, address: str | None) -> tuple[Any, bool]:
@@ -16,7 +16,7 @@ def start_ray(workers: int, address: str | None) -> tuple[Any, bool]:
         import ray
     except ImportError:
         raise InputError(
-            "ray", "backend", "install the 'ray' extra: pip install -e '.[ray]'"
+            "ray", "backend", f"install the 'ray' extra: {install_hint('ray')}"
         ) from None
     started = not ray.is_initialized()
     if started:

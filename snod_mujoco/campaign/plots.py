@@ -20,7 +20,7 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-from snod_mujoco.errors import InputError
+from snod_mujoco.errors import InputError, install_hint
 from snod_mujoco.outputs import atomic_path
 
 SUCCESS, COLLISION, FAILURE, TIME = "#2a9d8f", "#d1495b", "#8d6a9f", "#3d5a80"
@@ -32,7 +32,7 @@ def _figure(**kwargs: Any) -> Any:
         from matplotlib.figure import Figure
     except ImportError as err:
         raise InputError(
-            "matplotlib", "figures", "install the 'figures' extra: pip install -e '.[figures]'"
+            "matplotlib", "figures", f"install the 'figures' extra: {install_hint('figures')}"
         ) from err
     return Figure(layout="constrained", **kwargs)
 
