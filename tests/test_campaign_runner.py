@@ -375,7 +375,7 @@ def test_cli_runs_summarises_and_plots(tiny, tmp_path, capsys) -> None:
         (["--workers", "0"], "--workers: 0 must be >= 1"),
         (["--samples", "0"], "--samples: 0 must be >= 1"),
         (["--address", "x:1"], "--address: needs --backend ray"),
-        (["extra"], "arguments: one CAMPAIGN.toml expected"),
+        (["extra"], "arguments: one CAMPAIGN expected"),
     ],
 )
 def test_cli_bad_arguments_are_one_line_errors(tiny, argv, message, capsys) -> None:
@@ -386,7 +386,9 @@ def test_cli_bad_arguments_are_one_line_errors(tiny, argv, message, capsys) -> N
 
 def test_cli_bad_files_are_one_line_errors(tmp_path, capsys) -> None:
     assert snod(["campaign", str(tmp_path / "none.toml")]) == 2
-    assert capsys.readouterr().err == f"error: {tmp_path / 'none.toml'}: campaign: no such file\n"
+    err = capsys.readouterr().err
+    assert err.startswith(f"error: {tmp_path / 'none.toml'}: campaign: no such file, and no ")
+    assert err.count("\n") == 1 and "(shipped: crossing, crowd, " in err
     assert snod(["campaign", "summary", str(tmp_path)]) == 2
     assert "holds no campaign results" in capsys.readouterr().err
 

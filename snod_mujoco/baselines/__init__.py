@@ -23,10 +23,12 @@ import importlib.util
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
+from snod_mujoco.errors import install_hint
+
 if TYPE_CHECKING:
     from snod_mujoco.scenario import Scenario
 
-INSTALL_HINT = "pip install 'snod-mujoco[navground]'"
+EXTRA = "navground"  # the optional extra the peers need
 # The `ControllerParams` fields a peer reads: its optimal speed and its goal tolerance.
 PEER_PARAMS = ("cruise_speed", "goal_tolerance")
 
@@ -74,6 +76,18 @@ def navground_available() -> bool:
         return False
 
 
+def missing_extra(controller: str) -> str | None:
+    """The optional extra that `controller` needs and that is not installed ("navground" for a
+    peer without navground), or None when it can run here."""
+    return EXTRA if is_peer(controller) and not navground_available() else None
+
+
+def missing_extra_message() -> str:
+    """What is wrong with a peer here, for an error or a note: "the navground extra is not
+    installed: pip install 'snod-mujoco[navground]' ..." (`errors.install_hint`)."""
+    return f"the {EXTRA} extra is not installed: {install_hint(EXTRA)}"
+
+
 def run_peer(scenario: Scenario, peer: str, *, stop_at_goal: bool = False) -> dict[str, Any]:
     """One episode of `scenario` run by `peer` in navground; its metrics JSON object (the
     layout of `sim.metrics.metrics_json`, plus `simulator` and `planner`).
@@ -86,11 +100,13 @@ def run_peer(scenario: Scenario, peer: str, *, stop_at_goal: bool = False) -> di
 
 
 __all__ = [
-    "INSTALL_HINT",
+    "EXTRA",
     "PEERS",
     "PEER_PARAMS",
     "Peer",
     "is_peer",
+    "missing_extra",
+    "missing_extra_message",
     "navground_available",
     "peer_names",
     "run_peer",

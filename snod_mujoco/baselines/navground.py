@@ -40,7 +40,7 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
-from snod_mujoco.baselines import INSTALL_HINT, PEERS
+from snod_mujoco.baselines import PEERS, missing_extra_message
 from snod_mujoco.errors import InputError
 from snod_mujoco.events import CollisionEvent
 from snod_mujoco.scenario import Scenario
@@ -115,7 +115,7 @@ def _navground(peer: str, file: str) -> tuple[Any, Any, str]:
     try:
         from navground import core, sim
     except ImportError:
-        raise InputError(file, "controller", f"{peer!r} needs navground ({INSTALL_HINT})") from None
+        raise InputError(file, "controller", f"{peer!r}: {missing_extra_message()}") from None
     return core, sim, importlib.metadata.version("navground")
 
 

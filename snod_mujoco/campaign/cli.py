@@ -1,14 +1,21 @@
 """`snod campaign`: the arguments of the campaign commands (wired into `snod_mujoco.cli` with
 `add_parser(subparsers)` and dispatched to `main(args)`).
 
-    snod campaign CAMPAIGN.toml [--workers N] [--backend local|ray] [--address ADDR]
-                                [--out DIR] [--samples N] [--fresh] [--no-progress]
-    snod campaign export CAMPAIGN.toml INDEX     one sample as a scenario file, on stdout
-    snod campaign summary DIR                    re-summarise results already in DIR
+    snod campaign CAMPAIGN [--workers N] [--backend local|ray] [--address ADDR] [--out DIR]
+                           [--samples N] [--variants NAME,...] [--fresh] [--no-progress]
+    snod campaign export CAMPAIGN INDEX     one sample as a scenario file, on stdout
+    snod campaign summary DIR               re-summarise results already in DIR
 
-A run writes `DIR/<campaign>/rows/*.parquet`, `summary.md`, `summary.json` and, with matplotlib,
-`success_collisions.png` and `ku_sweep.png`; started again with the same command it runs only
-what is missing. Bad input raises `InputError` (one line, exit 2, printed by `snod_mujoco.cli`).
+CAMPAIGN is a shipped campaign's name (sharp_turn: scenarios/campaigns/sharp_turn.toml, found
+from any directory, also in an installed wheel) or a campaign file's path. --variants runs only
+the variants named (after sweep expansion: nod_Ku0.4; a [[variants]] table's name that no
+variant has, e.g. nod, means every variant of its sweep). A variant whose controller needs an
+extra that is not installed (the navground peers) is skipped with a note, and the summary lists
+it. A run writes `DIR/<campaign>/rows/*.parquet`, `summary.md`, `summary.json` and, with
+matplotlib, `success_collisions.png` and `ku_sweep.png`; started again with the same command it
+runs only what is missing.
+
+Bad input raises `InputError` (one line, exit 2, printed by `snod_mujoco.cli`).
 """
 
 from __future__ import annotations
@@ -26,9 +33,10 @@ PROG = "snod campaign"
 BACKENDS = ("local", "ray")  # = run.BACKENDS, RUNS_DIR: not imported, so that building the
 RUNS_DIR = "runs/campaigns"  # `snod` parser imports neither pyarrow nor MuJoCo
 USAGE = (
-    "snod campaign CAMPAIGN.toml [--workers N] [--backend {local,ray}] [--address ADDR]\n"
-    "                                   [--out DIR] [--samples N] [--fresh] [--no-progress]\n"
-    "       snod campaign export CAMPAIGN.toml INDEX\n"
+    "snod campaign CAMPAIGN [--workers N] [--backend {local,ray}] [--address ADDR]\n"
+    "                              [--out DIR] [--samples N] [--variants NAME,...]\n"
+    "                              [--fresh] [--no-progress]\n"
+    "       snod campaign export CAMPAIGN INDEX\n"
     "       snod campaign summary DIR"
 )
 
@@ -39,10 +47,10 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
         "campaign",
         help="Monte Carlo campaign: random encounters x controller variants",
         usage=USAGE,
-        description=__doc__.split("\n\n")[1],
+        description="\n\n".join(__doc__.split("\n\n")[1:3]),
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
-    p.add_argument("words", nargs="+", metavar="CAMPAIGN.toml | export ... | summary ...")
+    p.add_argument("words", nargs="+", metavar="CAMPAIGN | export ... | summary ...")
     p.add_argument(
         "--workers", type=int, default=1, metavar="N", help="processes / Ray CPUs (default 1)"
     )
@@ -56,6 +64,10 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
     p.add_argument(
         "--samples", type=int, default=None, metavar="N", help="run only the first N samples"
     )
+    p.add_argument(
+        "--variants", default=None, metavar="NAME,...",
+        help="run only these variants (names, or a sweep's table name; default: all)",
+    )  # fmt: skip
     p.add_argument("--fresh", action="store_true", help="delete existing results first")
     p.add_argument("--no-progress", action="store_true", help="no progress line on stderr")
     return p
@@ -63,7 +75,8 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
 
 def _run_options_given(args: argparse.Namespace) -> list[str]:
     defaults = {"workers": 1, "backend": "local", "address": None, "out": RUNS_DIR,
-                "samples": None, "fresh": False, "no_progress": False}  # fmt: skip
+                "samples": None, "variants": None, "fresh": False,
+                "no_progress": False}  # fmt: skip
     given = [k for k, v in defaults.items() if getattr(args, k) != v]
     return ["--" + k.replace("_", "-") for k in given]
 
@@ -84,7 +97,7 @@ def _export(args: argparse.Namespace, words: list[str]) -> int:
     from snod_mujoco.campaign import export_toml, load_campaign, sample
 
     if len(words) != 2:
-        raise InputError(PROG, "export", "needs CAMPAIGN.toml INDEX")
+        raise InputError(PROG, "export", "needs CAMPAIGN INDEX")
     try:
         index = int(words[1])
     except ValueError:
@@ -120,6 +133,14 @@ def _summary(words: list[str]) -> int:
     return 0
 
 
+def _names(value: str) -> list[str]:
+    """`--variants a,b` -> ["a", "b"]; an empty name is an InputError."""
+    names = [n.strip() for n in value.split(",")]
+    if not all(names):
+        raise InputError(PROG, "--variants", f"{value!r}: give names separated by commas")
+    return names
+
+
 def _run(args: argparse.Namespace, path: str) -> int:
     from snod_mujoco.campaign import load_campaign
     from snod_mujoco.campaign.results import CampaignChanged, read_rows, write_summary
@@ -134,6 +155,13 @@ def _run(args: argparse.Namespace, path: str) -> int:
     if args.address and args.backend != "ray":
         raise InputError(PROG, "--address", "needs --backend ray")
     campaign = load_campaign(path)
+    names = None if args.variants is None else _names(args.variants)
+    chosen, skipped = campaign.runnable(campaign.select(names, "--variants"))
+    if skipped and chosen:  # none left: run_campaign says so (InputError)
+        from snod_mujoco.baselines import missing_extra_message
+
+        print(f"note: skipping variants {', '.join(skipped)}: {missing_extra_message()}",
+              file=sys.stderr)  # fmt: skip
     try:
         folder = run_campaign(
             campaign,
@@ -144,6 +172,7 @@ def _run(args: argparse.Namespace, path: str) -> int:
             progress=not args.no_progress,
             samples=args.samples,
             fresh=args.fresh,
+            variants=names,
         )
     except KeyboardInterrupt as err:  # SIGINT, or SIGTERM (errors.Interrupted)
         folder = Path(args.out) / campaign.name
@@ -154,7 +183,8 @@ def _run(args: argparse.Namespace, path: str) -> int:
     except CampaignChanged as err:
         raise InputError(err.file, err.field, f"{err.what}; --fresh deletes them") from None
     except InputError as err:
-        flags = {"workers": "--workers", "samples": "--samples", "backend": "--backend"}
+        flags = {"workers": "--workers", "samples": "--samples", "backend": "--backend",
+                 "variants": "--variants" if names is not None else "variants"}  # fmt: skip
         if err.field in flags:
             raise InputError(err.file, flags[err.field], err.what) from None
         raise
@@ -178,5 +208,5 @@ def main(args: argparse.Namespace) -> int:
             raise InputError(PROG, extra[0], f"is not an option of `{PROG} {words[0]}`")
         return _export(args, words[1:]) if words[0] == "export" else _summary(words[1:])
     if len(words) != 1:
-        raise InputError(PROG, "arguments", f"one CAMPAIGN.toml expected, got {' '.join(words)}")
+        raise InputError(PROG, "arguments", f"one CAMPAIGN expected, got {' '.join(words)}")
     return _run(args, words[0])

@@ -378,8 +378,15 @@ def write_summary(
     variants = manifest.get("variants", []) if variants is None else variants
     groups = summarise(rows, variants)
     text = summary_markdown(name, groups)
+    # Variants the last run skipped for a missing extra (the manifest's `skipped`), unless
+    # an earlier run left rows of them.
+    missing = manifest.get("skipped", {})
+    skipped = [v for v in missing if v not in {g["variant"] for g in groups}]
+    if skipped:
+        extras = ", ".join(sorted({missing[v] for v in skipped}))
+        text += f"\nSkipped: {', '.join(skipped)} (extra not installed: {extras})\n"
     with atomic_path(folder / "summary.md", "results") as tmp:
         tmp.write_text(text, encoding="utf-8")
-    summary = _finite({"campaign": name, "groups": groups})
+    summary = _finite({"campaign": name, "groups": groups, "skipped": skipped})
     write_json_atomic(folder / "summary.json", summary, "results")
     return groups

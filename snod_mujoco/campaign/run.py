@@ -301,6 +301,7 @@ def run_campaign(
     fresh: bool = False,
     batch_rows: int = 64,
     start_method: str = START_METHOD,
+    variants: Sequence[str] | None = None,
 ) -> Path:
     """Run every (sample < samples, variant) pair of a campaign that has no row yet, and write
     the rows and the summary under `out_dir/<campaign.name>/`; returns that folder.
@@ -318,6 +319,10 @@ def run_campaign(
         batch_rows: rows per Parquet part (a part is also written every 10 s).
         start_method: how the local backend starts its processes ("spawn", "forkserver",
             "fork").
+        variants: the variants to run (`Campaign.select`: names, or a sweep's table name;
+            default: all). A variant whose controller needs an extra that is not installed (a
+            peer without navground) is skipped: the manifest's `skipped` maps it to the extra,
+            and the summary lists it.
 
     Raises:
         InputError: bad arguments; `results.CampaignChanged` (field `campaign`): the folder
@@ -330,14 +335,21 @@ def run_campaign(
         raise InputError("run_campaign", "workers", f"{workers!r} must be an integer >= 1")
     if samples is not None and not (isinstance(samples, int) and samples >= 1):
         raise InputError("run_campaign", "samples", f"{samples!r} must be an integer >= 1")
+    chosen, skipped = campaign.runnable(campaign.select(variants))
+    if not chosen:
+        from snod_mujoco.baselines import missing_extra_message
+
+        what = f"nothing to run: {', '.join(skipped)} cannot run here, {missing_extra_message()}"
+        raise InputError(campaign.source, "variants", what)
     path = Path(campaign.source)
     data = path.read_bytes()
     text, digest = data.decode("utf-8"), hashlib.sha256(data).hexdigest()
-    names = tuple(v.name for v in campaign.variants)
+    names = tuple(v.name for v in chosen)
     folder = check_folder(Path(out_dir) / campaign.name, "results")  # before any work
     manifest = {"campaign": campaign.name, "file": str(path), "campaign_sha256": digest,
                 "family": _family(campaign), "samples": campaign.samples,
-                "variants": list(names)}  # fmt: skip
+                "variants": [v.name for v in campaign.variants],
+                "skipped": skipped}  # fmt: skip
     n = campaign.samples if samples is None else min(samples, campaign.samples)
     with _folder_lock(folder):
         store = RowStore.open(folder, manifest, fresh=fresh, batch_rows=batch_rows)
@@ -367,7 +379,7 @@ def run_campaign(
             store.close()
             bar.close()
         rows = [r for r in read_rows(folder) if r["sample"] < n]
-        write_summary(folder, rows, name=campaign.name, variants=names)
+        write_summary(folder, rows, name=campaign.name, variants=manifest["variants"])
     return folder
 
 

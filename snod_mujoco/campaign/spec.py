@@ -24,7 +24,8 @@ A campaign file (TOML; shipped ones in `scenarios/campaigns/`, not listed by `sn
     name = "nod"                         [A-Za-z0-9_.+-]+
     controller = "nod"                   a registered controller (`control.controller_names()`)
                                          or a peer planner (`baselines.PEERS`: navground_hl,
-                                         navground_orca, navground_hrvo; extra `navground`)
+                                         navground_orca, navground_hrvo; extra `navground`,
+                                         without which the runner skips the variant)
     params = { u0 = 0.7 }                optional: `ControllerParams` overrides (a peer takes
                                          only `baselines.PEER_PARAMS`: cruise_speed,
                                          goal_tolerance)
@@ -46,18 +47,12 @@ from __future__ import annotations
 import dataclasses
 import itertools
 import re
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from snod_mujoco.baselines import (
-    INSTALL_HINT,
-    PEER_PARAMS,
-    is_peer,
-    navground_available,
-    peer_names,
-)
+from snod_mujoco.baselines import PEER_PARAMS, is_peer, missing_extra, peer_names
 from snod_mujoco.campaign.distributions import (
     Distribution,
     Domain,
@@ -95,6 +90,8 @@ class Variant:
         controller: a registered controller name, or a peer's (`baselines.PEERS`).
         params: `ControllerParams` overrides, field -> value.
         source: the campaign file, and `where` the variant's table in it (for errors).
+        table: the `name` of its [[variants]] table ("nod" for nod_Ku0.4; its own name when
+            the table has no sweep).
     """
 
     name: str
@@ -102,6 +99,7 @@ class Variant:
     params: dict[str, float] = field(default_factory=dict, hash=False)
     source: str = ""
     where: str = ""
+    table: str = ""
 
     def apply(self, scenario: Scenario) -> Scenario:
         """A copy of `scenario` run by this variant (controller, controller_params updated)."""
@@ -152,6 +150,31 @@ class Campaign:
                 return v
         valid = ", ".join(v.name for v in self.variants)
         raise InputError(self.source, "variants", f"no variant {name!r} (valid: {valid})")
+
+    def select(self, names: Sequence[str] | None, field: str = "variants") -> tuple[Variant, ...]:
+        """The variants called `names` (None: all), in file order. A name is a variant's (after
+        sweep expansion: nod_Ku0.4) or, when no variant has it, a [[variants]] table's: every
+        variant of its sweep (nod: nod_Ku0.4, nod_Ku0.6, ...). An unknown name is an
+        InputError (`field`) listing the valid ones."""
+        if names is None:
+            return self.variants
+        own = {v.name for v in self.variants}
+        chosen: set[str] = set()
+        for name in names:
+            members = {name} if name in own else {v.name for v in self.variants if v.table == name}
+            if not members:
+                tables = sorted({v.table for v in self.variants if v.table not in own})
+                valid = ", ".join(v.name for v in self.variants)
+                sweeps = f"; or a sweep's table: {', '.join(tables)}" if tables else ""
+                raise InputError(self.source, field, f"no variant {name!r} in {self.name} "
+                                 f"(valid: {valid}{sweeps})")  # fmt: skip
+            chosen |= members
+        return tuple(v for v in self.variants if v.name in chosen)
+
+    def runnable(self, variants: Sequence[Variant]) -> tuple[tuple[Variant, ...], dict[str, str]]:
+        """(the variants that can run here, {name: the missing extra} of those that cannot)."""
+        missing = {v.name: extra for v in variants if (extra := missing_extra(v.controller))}
+        return tuple(v for v in variants if v.name not in missing), missing
 
 
 def _int(data: Mapping[str, Any], name: str, default: int, low: int, high: int, file: str) -> int:
@@ -254,7 +277,7 @@ def _variants(raw: Any, base_cp: Mapping[str, Any], file: str) -> tuple[Variant,
         for combo in combos:
             chosen = dict(zip(sweep, combo, strict=True))
             variant = Variant(_swept_name(name, chosen), controller, {**params, **chosen},
-                              file, where)  # fmt: skip
+                              file, where, name)  # fmt: skip
             try:
                 ControllerParams(**{**base_cp, **variant.params})
             except FieldError as err:
@@ -270,12 +293,11 @@ def _variants(raw: Any, base_cp: Mapping[str, Any], file: str) -> tuple[Variant,
 
 
 def _check_controller(controller: str, file: str, where: str) -> None:
-    """A variant's controller: one of ours or a peer's, and a peer needs navground installed."""
+    """A variant's controller: one of ours or a peer's (a peer whose extra is missing is valid:
+    the runner skips it, `Campaign.runnable`)."""
     valid = (*controller_names(), *peer_names())
     if controller not in valid:
         raise InputError(file, where, f"{controller!r} is not one of {', '.join(valid)}")
-    if is_peer(controller) and not navground_available():
-        raise InputError(file, where, f"the peer {controller!r} needs navground: {INSTALL_HINT}")
 
 
 def _peer_fields(controller: str, params: Mapping[str, Any], sweep: Mapping[str, Any],
@@ -359,14 +381,16 @@ def campaign_names() -> list[str]:
 
 
 def load_campaign(campaign: str | Path) -> Campaign:
-    """Load and validate a campaign file by path, or a shipped campaign by name."""
+    """Load and validate a campaign file by path, or a shipped campaign by name (the file stem
+    in `campaigns_dir()`, found from any working directory). Neither: an InputError (field
+    `campaign`) listing the shipped names."""
     path = Path(campaign)
-    if path.suffix != ".toml" and not path.exists():
-        path = campaigns_dir() / f"{campaign}.toml"
-        if not path.is_file():
-            valid = ", ".join(campaign_names())
-            raise InputError(str(campaign), "campaign", f"unknown campaign (valid: {valid})")
-    file = str(path)
+    if not path.is_file() and path.suffix != ".toml" and path.name == str(campaign):
+        shipped = campaigns_dir() / f"{campaign}.toml"
+        path = shipped if shipped.is_file() else path
     if not path.is_file():
-        raise InputError(file, "campaign", "no such file")
-    return parse_campaign(read_toml(path), file, path.stem)
+        what = "is a directory" if path.is_dir() else "no such file"
+        valid = ", ".join(campaign_names())
+        raise InputError(str(campaign), "campaign", f"{what}, and no shipped campaign of that "
+                         f"name (shipped: {valid})")  # fmt: skip
+    return parse_campaign(read_toml(path), str(path), path.stem)
