@@ -1,4 +1,5 @@
-"""The `snod` command: argparse front end, no logic of its own.
+"""The `snod` command: the argparse front end, no logic of its own (each command's work is in
+the module it dispatches to: `runner`, `campaign.cli`, `maps.cli`, ...).
 
     snod run [SCENARIO] [--controller NAME] [--seed N] [--duration S]
              [--save FILE.rrd] [--metrics FILE.json] [--no-record] [--video FILE.mp4]
@@ -6,8 +7,8 @@
     snod scenario check FILE.toml
     snod figures [--out DIR]
     snod compare [SCENARIO ...] [--seed N] [--markdown]
-    snod campaign CAMPAIGN.toml [--workers N] [--backend local|ray] [--out DIR] ...
-    snod campaign export CAMPAIGN.toml INDEX  |  snod campaign summary DIR
+    snod campaign CAMPAIGN [--workers N] [--backend local|ray] [--out DIR] [--variants ...] ...
+    snod campaign export CAMPAIGN INDEX  |  snod campaign summary DIR
     snod map [--grid N] [--t-end S] [--workers N] [--backend local|ray] [--out DIR] ...
 
 Bad input prints one line `error: <file>: <field>: <what is wrong>` and exits with 2; a run that
@@ -24,8 +25,18 @@ from collections.abc import Sequence
 from typing import NoReturn
 
 from snod_mujoco import __version__, interrupt
+from snod_mujoco.baselines import peer_names
 from snod_mujoco.control import controller_names
 from snod_mujoco.errors import InputError, OutputError, SimulationError
+
+# What `snod --help` says first: what the tool does for its user.
+DESCRIPTION = (
+    "Robots that decide how to pass people: S-NOD (spiking nonlinear opinion dynamics) for "
+    "wheeled robots among walking humans, simulated in MuJoCo. Run a scenario and watch it in "
+    "Rerun (`snod run`), compare S-NOD with NOD and goal-only (`snod compare`) and with "
+    "navground's planners over many random encounters, with error bars (`snod campaign`), "
+    "and redraw the paper's figures (`snod figures`). `snod COMMAND --help` says more."
+)
 
 
 class _Parser(argparse.ArgumentParser):
@@ -37,7 +48,7 @@ class _Parser(argparse.ArgumentParser):
 
 
 def _parser() -> argparse.ArgumentParser:
-    p = _Parser(prog="snod", description=__doc__.splitlines()[0])
+    p = _Parser(prog="snod", description=DESCRIPTION)
     p.add_argument("--version", action="version", version=f"snod {__version__}")
     sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
 
@@ -45,7 +56,10 @@ def _parser() -> argparse.ArgumentParser:
         "run",
         help="run a scenario headless",
         description="Run a scenario headless: print its per-robot table, write a Rerun "
-        "recording (and, if asked, metrics and a video). Output paths are relative to the "
+        "recording (and, if asked, metrics and a video). A navground peer (--controller "
+        "navground_hl, navground_orca, navground_hrvo; extra `navground`) runs in navground's "
+        "kinematic simulator and is replayed in the MuJoCo scene for its recording; its "
+        "metrics are navground's run's, and it has no video. Output paths are relative to the "
         "working directory. Exit status: 0 SUCCESS, 3 FAILURE (the run finished, a robot "
         "missed its goal or collided), 2 bad input, 1 simulation or write error, 130 / 143 "
         "interrupted by SIGINT / SIGTERM (the partial recording kept as "
@@ -56,8 +70,9 @@ def _parser() -> argparse.ArgumentParser:
         help="a name from `snod list` or a .toml path (default: sharp_turn)",
     )  # fmt: skip
     run.add_argument(
-        "--controller", choices=controller_names(), default=None,
-        help="default: the scenario's `controller` (snod in every shipped scenario)",
+        "--controller", choices=(*controller_names(), *peer_names()), default=None,
+        help="default: the scenario's `controller` (snod in every shipped scenario); the "
+        "navground_* peers need the extra `navground`",
     )  # fmt: skip
     run.add_argument(
         "--seed", type=int, default=None,

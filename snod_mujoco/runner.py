@@ -3,19 +3,27 @@
 Everything that can be rejected (scenario, flags, output paths) is validated before any file is
 opened, so bad input leaves nothing behind. The exit status says the outcome: 0 SUCCESS,
 `FAILURE_STATUS` (3) when the run finished and its outcome is FAILURE.
+
+A peer controller (`baselines.PEERS`, e.g. navground_hl) runs in navground
+(`baselines.navground.simulate`: its metrics, as in a campaign) and its recording is that run
+replayed in the MuJoCo scene (`baselines.replay`). It needs the `navground` extra and has no
+video (its chassis colours and overlay would show opinions a peer does not have).
 """
 
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import sys
 from pathlib import Path
+from typing import Any
 
+from snod_mujoco.baselines import is_peer, missing_extra_message, navground_available
 from snod_mujoco.errors import InputError, OutputError
 from snod_mujoco.expect import check
 from snod_mujoco.limits import check_seed, run_periods
-from snod_mujoco.outputs import OutputSet, output_path_problem
-from snod_mujoco.scenario import load_scenario, scenario_notes
+from snod_mujoco.outputs import OutputSet, output_path_problem, rrd_problem
+from snod_mujoco.scenario import Scenario, load_scenario, scenario_notes
 from snod_mujoco.sim import run
 from snod_mujoco.sim.metrics import TABLE_LEGEND, summary_table
 
@@ -37,10 +45,38 @@ def _output_path(flag: str, value: str, suffix: str) -> Path:
     return Path(value)
 
 
+def _run_peer(scenario: Scenario, peer: str, save: Path | None,
+              metrics_path: Path | None) -> dict[str, Any]:  # fmt: skip
+    """Run `peer` on `scenario` in navground, then write its recording (replayed in MuJoCo) and
+    metrics, all or nothing; returns the metrics. A world with walls is an InputError before
+    any file is opened."""
+    from snod_mujoco.baselines.navground import simulate
+    from snod_mujoco.baselines.replay import record_peer
+
+    run = simulate(scenario, peer)
+    with OutputSet() as outs:
+        if save is not None:
+            temp = outs.reserve(save, "--save", verify=rrd_problem)
+            try:
+                record_peer(scenario, peer, run, temp)
+            except (RuntimeError, OSError) as err:  # Rerun's write errors (a full disk)
+                raise OutputError(str(save), "--save", f"write failed: {err}") from None
+        if metrics_path is not None:
+            outs.write_json(metrics_path, "--metrics", run.metrics)
+    return run.metrics
+
+
 def run_from_cli(args: argparse.Namespace) -> int:
     """Run `snod run` with parsed arguments; returns the exit status."""
     scenario = load_scenario(args.scenario)
     controller = args.controller or scenario.controller
+    peer = is_peer(controller)
+    if peer and not navground_available():
+        raise InputError("snod run", "--controller", f"{controller}: {missing_extra_message()}")
+    video = getattr(args, "video", None)
+    if video and peer:
+        raise InputError(video, "--video", f"{controller} is a peer: it has no opinions to "
+                         "draw; watch its recording in Rerun (--save)")  # fmt: skip
     seed = scenario.seed if args.seed is None else check_seed(args.seed, "snod run", "--seed")
     if args.duration is not None:  # a whole number of control periods, within limits
         ph = scenario.physics
@@ -57,7 +93,6 @@ def run_from_cli(args: argparse.Namespace) -> int:
     for note in scenario_notes(scenario):
         print(f"note: {note}", file=sys.stderr)
     observers = []
-    video = getattr(args, "video", None)
     if video:
         from snod_mujoco.video import VideoObserver, video_problem  # rendering: only for a video
 
@@ -66,6 +101,12 @@ def run_from_cli(args: argparse.Namespace) -> int:
         if problem is not None:
             raise InputError(video, "--video", problem)
 
+    if peer:
+        if args.duration is not None:
+            scenario = dataclasses.replace(scenario, duration=args.duration)
+        metrics = _run_peer(dataclasses.replace(scenario, seed=seed), controller, save,
+                            metrics_path)  # fmt: skip
+        return _report(scenario, controller, seed, metrics, args, metrics_path, [], save)
     # Every output goes to a temporary file, renamed into place only when all are complete
     # (outputs.OutputSet): a failed or interrupted run leaves earlier files as they were.
     try:
@@ -90,21 +131,32 @@ def run_from_cli(args: argparse.Namespace) -> int:
         if err.field == "path":
             raise OutputError(err.file, "--save", err.what) from None
         raise
-    print(summary_table(result.metrics))
+    return _report(scenario, controller, seed, result.metrics, args, metrics_path, observers,
+                   save)  # fmt: skip
+
+
+def _report(scenario: Scenario, controller: str, seed: int, metrics: dict[str, Any],
+            args: argparse.Namespace, metrics_path: Path | None, observers: list,
+            save: Path | None) -> int:  # fmt: skip
+    """Print the run's table, seed, verdict and outputs; returns the exit status."""
+    print(summary_table(metrics))
     print(TABLE_LEGEND)
     noise = scenario.controller_params.noise
-    print(f"seed:    {seed}" + (f" (opinion noise {noise:g})" if noise > 0 else
-          " (changes nothing here: controller_params.noise = 0)"))  # fmt: skip
+    if is_peer(controller):
+        print(f"seed:    {seed} (changes nothing here: navground's planners draw no noise)")
+    else:
+        print(f"seed:    {seed}" + (f" (opinion noise {noise:g})" if noise > 0 else
+              " (changes nothing here: controller_params.noise = 0)"))  # fmt: skip
     expectation = scenario.expect.get(controller)
     # Only a run of the scenario as shipped can be held to what its file says it shows.
     if expectation is not None and args.duration is None and seed == scenario.seed:
-        problems = check(result.metrics, expectation)
+        problems = check(metrics, expectation)
         verdict = "as the scenario file says" if not problems else "; ".join(problems)
         print(f"expect:  {'ok' if not problems else 'NOT MET'} ({verdict})")
     if metrics_path is not None:
         print(f"metrics: {metrics_path}")
     for obs in observers:
-        print(f"video:   {video} ({obs.frames} frames, {obs.size[0]}x{obs.size[1]})")
+        print(f"video:   {args.video} ({obs.frames} frames, {obs.size[0]}x{obs.size[1]})")
     if save is not None:
         print(f"replay:  rerun {save}    (no display: rerun --serve-web {save})")
-    return 0 if result.metrics["success"] else FAILURE_STATUS
+    return 0 if metrics["success"] else FAILURE_STATUS

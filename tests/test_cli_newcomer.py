@@ -26,6 +26,18 @@ def test_version_prints_the_package_version(capsys) -> None:
     assert capsys.readouterr().out.strip() == f"snod {__version__}"
 
 
+def test_help_starts_with_what_the_tool_does_for_a_user(capsys) -> None:
+    with pytest.raises(SystemExit):
+        cli.main(["--help"])
+    text = capsys.readouterr().out
+    description = " ".join(text.split("\n\n")[1].split())  # after the usage lines
+    assert description.startswith("Robots that decide how to pass people: S-NOD")
+    for command in ("snod run", "snod compare", "snod campaign", "snod figures"):
+        assert f"`{command}`" in description
+    assert "argparse" not in text  # the developer's note stays in the module docstring
+    assert "argparse front end" in cli.__doc__
+
+
 def test_install_hints_name_the_wheel_and_nothing_says_only_pip_install_e() -> None:
     hint = install_hint("figures")
     assert hint.startswith("pip install 'snod-mujoco[figures]'")

@@ -77,6 +77,10 @@ class PeerRun(NamedTuple):
         perceived: human centres as navground held them at each control update (K, M, 2) [m].
         perceived_velocity: their velocities there (K, M, 2) [m/s].
         events: collision onsets, in time order.
+        headings: robot headings (K + 1, R) [rad] at the period samples the metrics use: t = 0,
+            then one physics step before each period's end (`robots[sample_steps]`).
+        commands: each robot's command of each control update (K, R, 2), forward speed [m/s]
+            and yaw rate [rad/s] in the robot's frame.
     """
 
     metrics: dict[str, Any]
@@ -86,6 +90,16 @@ class PeerRun(NamedTuple):
     perceived: np.ndarray
     perceived_velocity: np.ndarray
     events: list[CollisionEvent]
+    headings: np.ndarray
+    commands: np.ndarray
+
+    @property
+    def sample_steps(self) -> np.ndarray:
+        """Indexes into `t`, `robots`, `humans` of the period samples (K + 1,): 0, then one
+        step before each period's end, where a MuJoCo run's recording and metrics look."""
+        periods = len(self.commands)
+        substeps = (len(self.t) - 1) // periods if periods else 1
+        return np.concatenate([[0], np.arange(1, periods + 1) * substeps - 1]).astype(int)
 
 
 _GEOMETRY: dict[tuple[Any, ...], Geometry] = {}  # per process: world, robot models, humans
@@ -188,11 +202,14 @@ def simulate(scenario: Scenario, peer: str, *, stop_at_goal: bool = False) -> Pe
     perceived = np.zeros((periods, n_h, 2))
     perceived_v = np.zeros((periods, n_h, 2))
     reached = np.zeros((periods, n_r), dtype=bool)
+    headings = np.zeros((periods + 1, n_r))
+    commands = np.zeros((periods, n_r, 2))
     latched = np.zeros(n_r, dtype=bool)
     pairs = [(a, b) for a in range(n_r) for b in range(a + 1, n_r)]
     touching: set[tuple[int, int]] = set()
     events: list[CollisionEvent] = []
     states[0] = [a.position for a in robots]
+    headings[0] = [a.orientation for a in robots]
     done = 0
     for k in range(periods):
         s0 = k * n
@@ -206,9 +223,18 @@ def simulate(scenario: Scenario, peer: str, *, stop_at_goal: bool = False) -> Pe
         world.update_dry(period, False)
         for j, agent in enumerate(humans):
             perceived[k, j], perceived_v[k, j] = agent.position, agent.velocity
+        for i, agent in enumerate(robots):
+            cmd = agent.last_cmd.relative(agent.pose)
+            commands[k, i] = cmd.velocity[0], cmd.angular_speed
+        # The period's sample (one step before its end) is where the heading is kept.
+        mark = s0 + n - 1
+        if mark == s0:
+            headings[k + 1] = [a.orientation for a in robots]
         for s in range(s0, s0 + n):
             world.actuate(dt)
             states[s + 1] = [a.position for a in robots]
+            if s + 1 == mark:
+                headings[k + 1] = [a.orientation for a in robots]
             if pairs:
                 touching = _robot_onsets(world, robots, pairs, touching, (s + 1) * dt, events)
         done = k + 1
@@ -229,6 +255,8 @@ def simulate(scenario: Scenario, peer: str, *, stop_at_goal: bool = False) -> Pe
         perceived=perceived[:done],
         perceived_velocity=perceived_v[:done],
         events=sorted(events, key=lambda e: e.time),
+        headings=headings[: done + 1],
+        commands=commands[:done],
     )
 
 
