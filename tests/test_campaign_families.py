@@ -483,7 +483,7 @@ def test_problems_found_per_sample_name_the_file_and_the_field(tmp_path: Path) -
     assert caught.value.field == "variants[0].params.z_off"
     with pytest.raises(InputError, match="index"):
         sample(campaign, -1)
-    with pytest.raises(InputError, match="unknown campaign"):
+    with pytest.raises(InputError, match="no shipped campaign of that name \\(shipped: crossing, "):
         load_campaign("no_such_campaign")
     assert parse_campaign(tomllib.loads(HEAD + ONE_VARIANT), "x.toml", "x").name == "x"
 
