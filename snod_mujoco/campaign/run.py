@@ -15,8 +15,8 @@ left becomes a failed row. Nothing is dropped.
 Determinism: a row depends only on (campaign file, sample, variant), never on the backend, the
 worker count or the order of completion; `results.read_rows` sorts them. A variant whose
 controller is a peer planner (`baselines.PEERS`) runs in navground (`baselines.run_peer`), also
-deterministic, on the same drawn sample. Only `wall_time` (and
-the copy of it inside `metrics_json`) differs between two runs.
+deterministic, on the same drawn sample. Only `wall_time` (and the copy of it inside
+`metrics_json`) differs between two runs.
 """
 
 from __future__ import annotations
@@ -47,6 +47,7 @@ from snod_mujoco.campaign.results import (
 )
 from snod_mujoco.errors import InputError, Interrupted
 from snod_mujoco.outputs import check_folder
+from snod_mujoco.provenance import provenance
 
 BACKENDS = ("local", "ray")
 RUNS_DIR = Path("runs") / "campaigns"
@@ -319,10 +320,8 @@ def run_campaign(
         batch_rows: rows per Parquet part (a part is also written every 10 s).
         start_method: how the local backend starts its processes ("spawn", "forkserver",
             "fork").
-        variants: the variants to run (`Campaign.select`: names, or a sweep's table name;
-            default: all). A variant whose controller needs an extra that is not installed (a
-            peer without navground) is skipped: the manifest's `skipped` maps it to the extra,
-            and the summary lists it.
+        variants: the variants to run (`Campaign.select`; default: all). One whose extra is
+            not installed (a peer without navground) is skipped: manifest `skipped`, summary.
 
     Raises:
         InputError: bad arguments; `results.CampaignChanged` (field `campaign`): the folder
@@ -346,10 +345,12 @@ def run_campaign(
     text, digest = data.decode("utf-8"), hashlib.sha256(data).hexdigest()
     names = tuple(v.name for v in chosen)
     folder = check_folder(Path(out_dir) / campaign.name, "results")  # before any work
+    # The file's text lets `snod campaign verify` redo rows after the file moved or changed.
     manifest = {"campaign": campaign.name, "file": str(path), "campaign_sha256": digest,
                 "family": _family(campaign), "samples": campaign.samples,
-                "variants": [v.name for v in campaign.variants],
-                "skipped": skipped}  # fmt: skip
+                "variants": [v.name for v in campaign.variants], "skipped": skipped,
+                "provenance": provenance(),
+                "campaign_toml": text}  # fmt: skip
     n = campaign.samples if samples is None else min(samples, campaign.samples)
     with _folder_lock(folder):
         store = RowStore.open(folder, manifest, fresh=fresh, batch_rows=batch_rows)
