@@ -120,3 +120,12 @@ def test_an_installed_wheel_finds_campaigns_by_name_and_hints_at_the_wheel(
     shipped = sorted(p.stem for p in (CHECKOUT / "scenarios" / "campaigns").glob("*.toml"))
     assert names == shipped
     assert hint == "pip install 'snod-mujoco[ray]'"
+    # And it runs one by name there (one episode; no git checkout to name in the summary).
+    argv = ["campaign", "sharp_turn", "--samples", "1", "--variants", "goal", "--out", "res",
+            "--no-progress"]  # fmt: skip
+    done = subprocess.run([sys.executable, "-m", "snod_mujoco", *argv], cwd=tmp_path, env=env,
+                          capture_output=True, text=True, timeout=300)  # fmt: skip
+    assert done.returncode == 0, done.stderr
+    summary = (tmp_path / "res" / "sharp_turn" / "summary.md").read_text()
+    assert "| sharp_turn | goal | goal | 1 | 0 |" in summary and "Made with: " in summary
+    assert " at commit " not in summary

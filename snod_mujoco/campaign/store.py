@@ -7,7 +7,7 @@ Folder layout (`<out>/<campaign>/`):
                        for a missing extra), the campaign's text and the provenance of the run
                        that wrote it (written first)
     rows/part-*.parquet  batches of rows, each written atomically (temporary file + os.replace)
-    summary.md, summary.json   (`results.write_summary`)
+    summary.md, summary.json   (`summary.write_summary`)
 
 A row is a flat dict (`episode_row`, `failed_row`): the (sample, variant) key, the campaign's
 identity, the run's metrics flattened (`metrics_columns`: per-robot values summed, or min/max;
