@@ -16,7 +16,7 @@ import sys
 import time
 from typing import Any
 
-from snod_mujoco.errors import InputError
+from snod_mujoco.errors import InputError, install_hint
 
 CONNECT_TIMEOUT = 30.0  # [s] default bound on reaching a Ray cluster (`--connect-timeout`)
 _PROBE = (
@@ -71,7 +71,7 @@ def start_ray(
         import ray
     except ImportError:
         raise InputError(
-            "ray", "backend", "install the 'ray' extra: pip install -e '.[ray]'"
+            "ray", "backend", f"install the 'ray' extra: {install_hint('ray')}"
         ) from None
     started = not ray.is_initialized()
     if started:

@@ -157,10 +157,12 @@ def made_with_markdown(made: Sequence[dict[str, Any]], warning: str | None) -> l
         if prov is None:
             lines.append(f"Made with: versions not recorded ({m['rows']} rows).")
             continue
-        commit = prov.get("git_commit")
-        where = f" at commit {commit[:12]}{'+dirty' if commit.endswith('+dirty') else ''}"
+        commit = prov.get("git_commit")  # None outside a checkout (an installed wheel)
+        where = ""
+        if commit:
+            where = f" at commit {commit[:12]}{'+dirty' if commit.endswith('+dirty') else ''}"
         lines.append(
-            f"Made with: {versions_line(prov)}{where if commit else ''}; {prov.get('platform')}, "
+            f"Made with: {versions_line(prov)}{where}; {prov.get('platform')}, "
             f"{prov.get('cpu')} ({m['rows']} rows)."
         )
     if warning:

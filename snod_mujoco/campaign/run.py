@@ -15,8 +15,8 @@ left becomes a failed row. Nothing is dropped.
 Determinism: a row depends only on (campaign file, sample, variant), never on the backend, the
 worker count or the order of completion; `results.read_rows` sorts them. A variant whose
 controller is a peer planner (`baselines.PEERS`) runs in navground (`baselines.run_peer`), also
-deterministic, on the same drawn sample. Only `wall_time` (and
-the copy of it inside `metrics_json`) differs between two runs.
+deterministic, on the same drawn sample. Only `wall_time` (and the copy of it inside
+`metrics_json`) differs between two runs.
 """
 
 from __future__ import annotations
@@ -302,6 +302,7 @@ def run_campaign(
     fresh: bool = False,
     batch_rows: int = 64,
     start_method: str = START_METHOD,
+    variants: Sequence[str] | None = None,
 ) -> Path:
     """Run every (sample < samples, variant) pair of a campaign that has no row yet, and write
     the rows and the summary under `out_dir/<campaign.name>/`; returns that folder.
@@ -319,6 +320,8 @@ def run_campaign(
         batch_rows: rows per Parquet part (a part is also written every 10 s).
         start_method: how the local backend starts its processes ("spawn", "forkserver",
             "fork").
+        variants: the variants to run (`Campaign.select`; default: all). One whose extra is
+            not installed (a peer without navground) is skipped: manifest `skipped`, summary.
 
     Raises:
         InputError: bad arguments; `results.CampaignChanged` (field `campaign`): the folder
@@ -331,15 +334,22 @@ def run_campaign(
         raise InputError("run_campaign", "workers", f"{workers!r} must be an integer >= 1")
     if samples is not None and not (isinstance(samples, int) and samples >= 1):
         raise InputError("run_campaign", "samples", f"{samples!r} must be an integer >= 1")
+    chosen, skipped = campaign.runnable(campaign.select(variants))
+    if not chosen:
+        from snod_mujoco.baselines import missing_extra_message
+
+        what = f"nothing to run: {', '.join(skipped)} cannot run here, {missing_extra_message()}"
+        raise InputError(campaign.source, "variants", what)
     path = Path(campaign.source)
     data = path.read_bytes()
     text, digest = data.decode("utf-8"), hashlib.sha256(data).hexdigest()
-    names = tuple(v.name for v in campaign.variants)
+    names = tuple(v.name for v in chosen)
     folder = check_folder(Path(out_dir) / campaign.name, "results")  # before any work
     # The file's text lets `snod campaign verify` redo rows after the file moved or changed.
     manifest = {"campaign": campaign.name, "file": str(path), "campaign_sha256": digest,
                 "family": _family(campaign), "samples": campaign.samples,
-                "variants": list(names), "provenance": provenance(),
+                "variants": [v.name for v in campaign.variants], "skipped": skipped,
+                "provenance": provenance(),
                 "campaign_toml": text}  # fmt: skip
     n = campaign.samples if samples is None else min(samples, campaign.samples)
     with _folder_lock(folder):
@@ -370,7 +380,7 @@ def run_campaign(
             store.close()
             bar.close()
         rows = [r for r in read_rows(folder) if r["sample"] < n]
-        write_summary(folder, rows, name=campaign.name, variants=names)
+        write_summary(folder, rows, name=campaign.name, variants=manifest["variants"])
     return folder
 
 

@@ -55,8 +55,17 @@ def write_summary(
     variants = manifest.get("variants", []) if variants is None else variants
     groups = summarise(rows, variants)
     made, warning = made_with(rows)  # what made the rows, and whether they disagree
-    text = summary_markdown(name, groups) + "\n" + "\n\n".join(made_with_markdown(made, warning))
-    summary = {"campaign": name, "groups": groups, "made_with": made, "version_warning": warning}
+    text = summary_markdown(name, groups)
+    # Variants the last run skipped for a missing extra (the manifest's `skipped`), unless
+    # an earlier run left rows of them.
+    missing = manifest.get("skipped", {})
+    skipped = [v for v in missing if v not in {g["variant"] for g in groups}]
+    if skipped:
+        extras = ", ".join(sorted({missing[v] for v in skipped}))
+        text += f"\nSkipped: {', '.join(skipped)} (extra not installed: {extras})\n"
+    text += "\n" + "\n\n".join(made_with_markdown(made, warning))
+    summary = {"campaign": name, "groups": groups, "skipped": skipped, "made_with": made,
+               "version_warning": warning}  # fmt: skip
     drawn = plots.figures(groups, name) if plots.unavailable() is None else {}
     with OutputSet() as outs:
         outs.write_json(folder / SUMMARY_JSON, FIELD, _finite(summary))
