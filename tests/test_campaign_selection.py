@@ -151,3 +151,21 @@ def test_a_missing_campaign_is_one_line_listing_the_names(given, tmp_path, capsy
     assert "sharp_turn" in campaign_names() and not (tmp_path / "res").exists()
     with pytest.raises(InputError):
         load_campaign(given)
+
+
+def test_verify_without_navground_skips_the_peer_rows_instead_of_calling_them_changed(
+    short, tmp_path, capsys
+) -> None:
+    out = tmp_path / "out"
+    assert (
+        cli.main(["campaign", str(short), "--samples", "1", "--out", str(out), "--no-progress"])
+        == 0
+    )  # fmt: skip  (with navground: peer rows too)
+    capsys.readouterr()
+    res = snod_without_navground(["campaign", "verify", str(out / "short"), "--samples", "1"],
+                                 tmp_path)  # fmt: skip
+    assert res.returncode == 0, res.stdout + res.stderr
+    assert "all bit-identical" in res.stdout
+    assert "not re-run: hl (1 rows), orca (1 rows): the navground extra is not installed" in (
+        res.stdout
+    )

@@ -22,6 +22,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from snod_mujoco.baselines import missing_extra, missing_extra_message
 from snod_mujoco.campaign.diff import VariantDiff, compare_rows
 from snod_mujoco.campaign.results import MANIFEST, read_manifest, read_rows, row_provenance
 from snod_mujoco.errors import InputError
@@ -39,6 +40,8 @@ class Verdict:
         versions: version keys on which the stored rows' provenance differs from this install
             (key -> (theirs, ours)); {} when they agree or the rows recorded none.
         recorded: whether the stored rows recorded their provenance.
+        skipped: variants not re-run because their extra is not installed here (a navground
+            peer without navground), each with the number of its rows left unchecked.
     """
 
     folder: Path
@@ -46,6 +49,7 @@ class Verdict:
     diffs: list[VariantDiff]
     versions: dict[str, tuple[str, str]]
     recorded: bool
+    skipped: dict[str, int]
 
     @property
     def rows(self) -> int:
@@ -94,6 +98,11 @@ def verify_folder(folder: str | Path, *, samples: int = 3, workers: int = 1) -> 
     stored = read_rows(folder)
     indexes = tuple(sorted({r["sample"] for r in stored})[:samples])
     chosen = [r for r in stored if r["sample"] in indexes]
+    skipped: dict[str, int] = {}
+    for row in chosen:  # a peer without navground cannot be re-run here: say so, not "differ"
+        if missing_extra(row["controller"]):
+            skipped[row["variant"]] = skipped.get(row["variant"], 0) + 1
+    chosen = [r for r in chosen if r["variant"] not in skipped]
     tasks = [
         Task(file, text, manifest["campaign_sha256"], i,
              tuple(r["variant"] for r in chosen if r["sample"] == i))
@@ -109,7 +118,8 @@ def verify_folder(folder: str | Path, *, samples: int = 3, workers: int = 1) -> 
     _run_local(tasks, workers, sink, START_METHOD)
     theirs = next((row_provenance(r) for r in chosen if r.get("provenance")), None)
     versions = differs_from_here(theirs) if theirs else {}
-    return Verdict(folder, indexes, compare_rows(chosen, fresh), versions, theirs is not None)
+    diffs = compare_rows(chosen, fresh)
+    return Verdict(folder, indexes, diffs, versions, theirs is not None, skipped)
 
 
 def report(verdict: Verdict) -> str:
@@ -117,8 +127,12 @@ def report(verdict: Verdict) -> str:
     n = len(verdict.samples)
     head = f"verify {verdict.folder}: {verdict.rows} rows ({n} samples x their variants): "
     same = sum(d.identical for d in verdict.diffs)
+    note = ""
+    if verdict.skipped:
+        names = ", ".join(f"{v} ({n} rows)" for v, n in verdict.skipped.items())
+        note = f"\n  not re-run: {names}: {missing_extra_message()}"
     if verdict.identical:
-        return head + "all bit-identical"
+        return head + "all bit-identical" + note
     lines = [head + f"{same} bit-identical, {verdict.rows - same} differ"]
     for d in verdict.diffs:
         for s in d.flipped:
@@ -133,7 +147,7 @@ def report(verdict: Verdict) -> str:
                      "of CPU, or a bug")  # fmt: skip
     else:
         lines.append("  the rows recorded no versions: compare with requirements-lock.txt")
-    return "\n".join(lines)
+    return "\n".join(lines) + note
 
 
 __all__ = ["Verdict", "campaign_text", "report", "verify_folder"]
