@@ -1,15 +1,17 @@
-"""Campaign episodes per second at the old 2 ms physics step and at the campaigns' step, beside
+"""Campaign episodes per second at the campaigns' physics step and at a coarser one, beside
 navground's rate on the same samples.
 
-    python benchmarks/bench_campaign_step.py [--samples N] [--repeats R] [--families a,b]
+    python benchmarks/bench_campaign_step.py [--step S] [--samples N] [--repeats R] [--families a,b]
 
 For each family (default: every shipped campaign), the first N samples (default 6) x the
 variants S-NOD, the best NOD (Ku 0.4) and goal-only run in one process in a plain loop (every
-variant on the sample's world, `Episode.load`, no rows or files), once with
-`[physics] timestep = 0.002` and once at `CAMPAIGN_TIMESTEP`; then navground's HL runs the same
+variant on the sample's world, `Episode.load`, no rows or files), once at `CAMPAIGN_TIMESTEP`
+(2 ms) and once at `--step` (default 5 ms: what a coarser step would buy; docs/design.md says
+why campaigns keep 2 ms); then navground's HL runs the same
 samples (`baselines.run_peer`, kinematic, 10 Hz). Configurations alternate in rounds and the
 fastest repeat of each counts (noise only adds time). Prints episodes/s per family and overall,
-the speed-up of the campaign step over 2 ms and navground's rate as a multiple of ours.
+the speed-up of `--step` over the campaigns' step and navground's rate as a multiple of ours
+(at the campaigns' step).
 """
 
 from __future__ import annotations
@@ -59,31 +61,33 @@ def run_navground(batch: list) -> float:
 
 def main() -> None:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--step", type=float, default=0.005, help="[s] the coarser step")
     p.add_argument("--samples", type=int, default=6)
     p.add_argument("--repeats", type=int, default=3)
     p.add_argument("--families", default=None, help="comma-separated (default: all shipped)")
     args = p.parse_args()
     shipped = sorted(f.stem for f in Path(scenarios_dir() / "campaigns").glob("*.toml"))
     families = args.families.split(",") if args.families else shipped
-    print(f"campaign step {CAMPAIGN_TIMESTEP * 1e3:g} ms vs 2 ms; {args.samples} samples x "
-          f"{len(VARIANTS)} variants per family; fastest of {args.repeats}")  # fmt: skip
-    print(f"{'family':14s} {'2 ms ep/s':>10s} {'step ep/s':>10s} {'speed-up':>9s} "
+    print(f"campaign step {CAMPAIGN_TIMESTEP * 1e3:g} ms vs {args.step * 1e3:g} ms; "
+          f"{args.samples} samples x {len(VARIANTS)} variants per family; "
+          f"fastest of {args.repeats}")  # fmt: skip
+    print(f"{'family':14s} {'campaign':>10s} {'--step':>10s} {'speed-up':>9s} "
           f"{'navground ep/s':>15s} {'navground/ours':>15s}")  # fmt: skip
     totals = {"fine": 0.0, "step": 0.0, "ng": 0.0, "n": 0, "n_ng": 0}
     for family in families:
-        fine = scenarios(family, args.samples, 0.002)
-        coarse = scenarios(family, args.samples, CAMPAIGN_TIMESTEP)
+        fine = scenarios(family, args.samples, CAMPAIGN_TIMESTEP)
+        coarse = scenarios(family, args.samples, args.step)
         best = {"fine": float("inf"), "step": float("inf"), "ng": float("inf")}
         run_ours(fine[:1]), navground_available() and run_navground(coarse[:1])  # warm: imports
         for _ in range(args.repeats):
             best["fine"] = min(best["fine"], run_ours(fine))
             best["step"] = min(best["step"], run_ours(coarse))
             if navground_available():
-                best["ng"] = min(best["ng"], run_navground(coarse))
+                best["ng"] = min(best["ng"], run_navground(fine))
         n, n_ng = len(fine), args.samples
         ng = n_ng / best["ng"] if navground_available() else float("nan")
-        ours = n / best["step"]
-        print(f"{family:14s} {n / best['fine']:10.2f} {ours:10.2f} "
+        ours = n / best["fine"]
+        print(f"{family:14s} {ours:10.2f} {n / best['step']:10.2f} "
               f"{best['fine'] / best['step']:8.2f}x {ng:15.1f} {ng / ours:14.0f}x")  # fmt: skip
         for key in ("fine", "step", "ng"):
             totals[key] += best[key]
@@ -92,7 +96,7 @@ def main() -> None:
     ours_fine, ours = totals["n"] / totals["fine"], totals["n"] / totals["step"]
     ng = totals["n_ng"] / totals["ng"] if navground_available() else float("nan")
     print(f"{'all':14s} {ours_fine:10.2f} {ours:10.2f} {ours / ours_fine:8.2f}x {ng:15.1f} "
-          f"{ng / ours:14.0f}x")  # fmt: skip
+          f"{ng / ours_fine:14.0f}x")  # fmt: skip
 
 
 if __name__ == "__main__":
