@@ -30,6 +30,9 @@ FIRST_PERIOD = {"world": "open", "duration": 5.0, "controller_params": {"noise":
                 "robots": [ROBOT]}  # fmt: skip
 
 
+FULL = "write failed: No space left on device"
+
+
 def _digest(path: Path) -> str:
     return hashlib.sha256(path.read_bytes()).hexdigest()
 
@@ -140,7 +143,9 @@ set -u
 mount -t tmpfs -o size=320k tmpfs "$MNT"
 cp "$OUT/a.rrd" "$OUT/a.json" "$MNT"/
 cd "$MNT"
-run() { "$PY" -m snod_mujoco "$@" >/dev/null 2>>"$OUT/err"; echo $? >>"$OUT/rc"; }
+run() {  # a hang is killed (137), not waited on
+  timeout -s KILL 60 "$PY" -m snod_mujoco "$@" >/dev/null 2>>"$OUT/err"; echo $? >>"$OUT/rc"
+}
 run run sharp_turn --save a.rrd
 run run sharp_turn --save a.rrd --metrics a.json
 head -c 400000 /dev/zero >fill 2>/dev/null
@@ -153,21 +158,59 @@ ls -a >"$OUT/listing"
     assert done.returncode == 0, done.stderr
     codes = (tmp_path / "rc").read_text().split()
     err = (tmp_path / "err").read_text().splitlines()
-    ours = [line for line in err if line.startswith("error: ")]  # Rerun logs its own lines
-    assert codes == ["1"] * 4 and len(ours) == 4, (codes, err)
-    # The disk fills up while the run records (a recording left without footer is caught when
-    # it is verified), while the metrics are written, or before the recording can start.
-    # Which of the two a full disk gives while recording depends on when Rerun's writer thread
-    # meets it (a loaded machine flushes later): either is one line naming the file and flag.
-    for line in (ours[0], ours[2]):
-        assert line.startswith("error: a.rrd: --save: "), ours
-        assert "the recording is incomplete" in line or "write failed: " in line, ours
-    assert ours[1].startswith("error: a.json: --metrics: write failed: No space left"), ours
-    assert ours[3].startswith("error: a.json: --metrics: write failed: No space left"), ours
+    assert codes == ["1"] * 4 and len(err) == 4, (codes, err)  # one line each, none of Rerun's
+    # The recording does not fit (it is written, by Python, when the run ends): it is named,
+    # not the metrics written after it; the metrics alone do not fit on the full disk.
+    rrd, metrics = "error: a.rrd: --save: ", "error: a.json: --metrics: "
+    assert err == [f"{rrd}{FULL}"] * 3 + [f"{metrics}{FULL}"], err
     sums = dict(line.split()[::-1] for line in (tmp_path / "sums").read_text().splitlines())
     assert sums == {p.name: _digest(p) for p in earlier}  # the earlier files, unchanged
     listing = (tmp_path / "listing").read_text().split()
     assert sorted(listing) == [".", "..", "a.json", "a.rrd", "fill"]  # no temporary file left
+
+
+def test_a_disk_filling_during_the_recording_never_hangs(tmp_path, earlier) -> None:
+    """Issue 20: with a little less room than the recording needs, Rerun's own file writer
+    thread stopped on ENOSPC and the process could wait on it forever. Each run here has a
+    hard 60 s limit (SIGKILL: rc 137), so a hang fails the test; every size gives exit 1 and
+    one line naming the recording, never the metrics written after it."""
+    size = tmp_path / "size.rrd"  # the recording's size on a roomy disk [KiB]
+    assert cli.main(["run", "sharp_turn", "--save", str(size)]) in (0, 3)
+    kib = -(-size.stat().st_size // 1024)
+    free = [kib // 2, kib - 24, kib - 12, kib - 4]  # tmpfs counts whole 4 KiB pages
+    for p in earlier:
+        shutil.copy(p, tmp_path / p.name)
+    script = f"""
+set -u
+for free in {" ".join(map(str, free))}; do
+  mount -t tmpfs -o size={kib + 512}k tmpfs "$MNT"
+  cp "$OUT/a.rrd" "$MNT/r.rrd"; cp "$OUT/a.json" "$MNT/m.json"
+  cd "$MNT"
+  avail=$(df -k --output=avail . | tail -1)
+  head -c $(( (avail - free) * 1024 )) /dev/zero >fill
+  echo "$free $(df -k --output=avail . | tail -1)" >>"$OUT/free"
+  timeout -s KILL 60 "$PY" -m snod_mujoco run sharp_turn --save r.rrd --metrics m.json \
+    >/dev/null 2>>"$OUT/err"
+  echo $? >>"$OUT/rc"
+  sha256sum r.rrd m.json >>"$OUT/sums"
+  ls -a | tr '\n' ' ' >>"$OUT/listing"; echo >>"$OUT/listing"
+  cd /; umount "$MNT"
+done
+"""
+    done = _namespace(tmp_path, script)
+    assert done.returncode == 0, done.stderr
+    rows = [line.split() for line in (tmp_path / "free").read_text().splitlines()]
+    room = [int(a) for _, a in rows]  # what each run had [KiB]: the fill takes a page more
+    assert all(f - 8 <= r <= f for f, r in zip(free, room, strict=True)), (free, room, kib)
+    codes = (tmp_path / "rc").read_text().split()
+    err = (tmp_path / "err").read_text().splitlines()
+    assert codes == ["1"] * len(free), (codes, err)  # 137 would be a hang, killed
+    assert err == [f"error: r.rrd: --save: {FULL}"] * len(free), err
+    sums = [line.split() for line in (tmp_path / "sums").read_text().splitlines()]
+    want = {"r.rrd": _digest(earlier[0]), "m.json": _digest(earlier[1])}
+    assert sums == [[want[name], name] for name in ("r.rrd", "m.json")] * len(free), sums
+    for listing in (tmp_path / "listing").read_text().splitlines():
+        assert sorted(listing.split()) == [".", "..", "fill", "m.json", "r.rrd"], listing
 
 
 def test_a_read_only_file_system_is_refused_before_the_run(tmp_path) -> None:

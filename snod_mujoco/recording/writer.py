@@ -28,6 +28,7 @@ from snod_mujoco.recording.layout import (
     robot_color,
     scene_box,
 )
+from snod_mujoco.recording.sink import RrdSink
 from snod_mujoco.sim.framing import Region
 
 
@@ -116,7 +117,8 @@ class Recording:
         self._rec = rr.RecordingStream(app_id, recording_id=recording_id)
         self._rec.set_log_time_enabled(False)  # sim_time is the only meaningful clock
         try:
-            self._rec.save(self.path, default_blueprint=blueprint(region, playback_speed))
+            # Written by Python at close (sink.py): Rerun's file sink can hang on a full disk.
+            self._sink = RrdSink(self._rec, self.path, blueprint(region, playback_speed))
             self._closed = False
             name = " / ".join(s for s in (scenario, controller) if s)
             if name:
@@ -370,7 +372,7 @@ class Recording:
         try:
             self._flush()
         finally:
-            self._rec.disconnect()  # flushes everything to the file, then closes it
+            self._sink.close()  # bounded waits on Rerun, then the file (OSError: ENOSPC)
 
     def discard(self) -> None:
         """Close and delete the file: for a run rejected as bad input after it was opened."""

@@ -119,7 +119,8 @@ class _WriteErrors:
         except (RuntimeError, OSError) as err:
             if isinstance(err, SnodError):
                 raise
-            raise OutputError(self.path, "path", f"write failed: {err}") from None
+            what = err.strerror if isinstance(err, OSError) and err.strerror else err
+            raise OutputError(self.path, "path", f"write failed: {what}") from None
 
     def start(self, episode: Episode) -> None:
         self._call("start", episode)
