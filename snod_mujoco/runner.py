@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
+import errno
 import sys
 from pathlib import Path
 from typing import Any
@@ -131,6 +132,15 @@ def run_from_cli(args: argparse.Namespace) -> int:
         if err.field == "path":
             raise OutputError(err.file, "--save", err.what) from None
         raise
+    except OSError as err:  # the recording and metrics raise OutputError: this is the video's
+        if not video:
+            raise
+        # ffmpeg stopping (a full disk) reaches its pipe as EPIPE, which imageio-ffmpeg
+        # re-raises as an OSError whose text holds the errno; ffmpeg's own lines say why.
+        first = str(err).splitlines()[0] if str(err) else ""
+        stopped = err.errno == errno.EPIPE or f"[Errno {errno.EPIPE}]" in first
+        why = "the encoder (ffmpeg) stopped (a full disk?)" if stopped else err.strerror or first
+        raise OutputError(video, "--video", f"write failed: {why}") from None
     return _report(scenario, controller, seed, result.metrics, args, metrics_path, observers,
                    save)  # fmt: skip
 

@@ -19,6 +19,7 @@ Mesa's software rasteriser (EGL, 2 shared cores).
 
 from __future__ import annotations
 
+import contextlib
 import math
 import os
 from pathlib import Path
@@ -121,13 +122,18 @@ class _Writer:
         self.frames += 1
 
     def close(self, keep: bool) -> None:
-        if self._mp4 is not None:
-            self._mp4.close()
-        elif keep and self._gif:
-            first, *rest = self._gif
-            ms = round(1000.0 / self._fps)
-            first.save(self.part, format="GIF", save_all=True, append_images=rest,
-                       duration=ms, loop=0, optimize=False)  # fmt: skip
+        try:
+            if self._mp4 is not None:
+                self._mp4.close()
+            elif keep and self._gif:
+                first, *rest = self._gif
+                ms = round(1000.0 / self._fps)
+                first.save(self.part, format="GIF", save_all=True, append_images=rest,
+                           duration=ms, loop=0, optimize=False)  # fmt: skip
+        except BaseException:  # e.g. a full disk: no half-written .part left behind
+            with contextlib.suppress(OSError):
+                self.part.unlink()
+            raise
         if keep and self.part.is_file():
             os.replace(self.part, self.path)
         elif self.part.exists():

@@ -213,6 +213,41 @@ done
         assert sorted(listing.split()) == [".", "..", "fill", "m.json", "r.rrd"], listing
 
 
+def test_a_video_to_a_full_disk_is_one_line_and_leaves_nothing(tmp_path) -> None:
+    """The GIF is written at the end, the MP4 by ffmpeg as it goes: a full disk is exit 1, one
+    line of ours naming --video (ffmpeg may print its own), the earlier file unchanged."""
+    pytest.importorskip("imageio_ffmpeg", reason="the `video` extra")
+    earlier = tmp_path / "v.gif"
+    earlier.write_bytes(b"GIF89a earlier")
+    script = """
+set -u
+mount -t tmpfs -o size=64k tmpfs "$MNT"
+cp "$OUT/v.gif" "$MNT"/
+cd "$MNT"
+head -c 100000 /dev/zero >fill 2>/dev/null
+for v in v.gif v.mp4; do
+  timeout -s KILL 120 "$PY" -m snod_mujoco run head_on --duration 1 --no-record --video $v \
+    --video-size 96x64 >/dev/null 2>>"$OUT/err"
+  echo $? >>"$OUT/rc"
+done
+sha256sum v.gif >"$OUT/sums"
+ls -a >"$OUT/listing"
+"""
+    done = _namespace(tmp_path, script)
+    assert done.returncode == 0, done.stderr
+    codes = (tmp_path / "rc").read_text().split()
+    err = (tmp_path / "err").read_text().splitlines()
+    if any("no OpenGL backend" in line for line in err):
+        pytest.skip("no offscreen OpenGL here")
+    ours = [line for line in err if line.startswith("error: ")]
+    assert codes == ["1", "1"] and not any("Traceback" in line for line in err), (codes, err)
+    assert ours == [f"error: v.gif: --video: {FULL}",
+                    "error: v.mp4: --video: write failed: the encoder (ffmpeg) stopped "
+                    "(a full disk?)"], err  # fmt: skip
+    assert (tmp_path / "sums").read_text().split()[0] == _digest(earlier)
+    assert sorted((tmp_path / "listing").read_text().split()) == [".", "..", "fill", "v.gif"]
+
+
 def test_a_read_only_file_system_is_refused_before_the_run(tmp_path) -> None:
     script = """
 set -u
