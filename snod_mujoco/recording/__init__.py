@@ -32,9 +32,10 @@ controller, seed, duration, versions), `controller_params`, `network`, `physics`
 `scenario` (the resolved scenario as TOML).
 
 Faults: `close()` (idempotent, meant for a `finally`) writes what is buffered and the file's
-footer, so a run that stops on an exception leaves a valid recording of what was simulated. A
-process killed outright loses the steps not yet written (the buffer, perhaps the chunk in
-flight) and leaves a file without footer: `read_*` below still read it, and
+footer, so a run that stops on an exception leaves a valid recording of what was simulated. The
+stream is held in memory and written by Python at `close()` (`sink.py`: Rerun's file sink can
+hang on a full disk), so a process killed outright leaves an empty file. A file cut short
+otherwise (no footer): `read_*` below still read it, and
 `rerun rrd migrate FILE.rrd` rewrites it into one that `rerun rrd verify` accepts. Bad input is
 rejected before the file is created (`InputError`), and `discard()` deletes a file already open.
 

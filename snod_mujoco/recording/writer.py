@@ -49,7 +49,7 @@ class Recording:
         playback_speed: the viewer's initial playback speed (1: real time).
         flush_every: control steps buffered before they are written to the file. Each write
             costs ~5 ms (one `send_columns` per entity), so larger values are cheaper per step;
-            a hard kill loses at most the unwritten steps.
+            the file itself is written at `close()` (`sink.RrdSink`).
         recording_id: fixes the recording's id (default: a random one, so that two runs opened
             together in the viewer stay apart).
 
