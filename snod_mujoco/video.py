@@ -1,7 +1,9 @@
 """Videos of a run for people without Rerun: MuJoCo renders the scene offscreen, headless.
 
 `VideoObserver(path)` is an `Episode` observer: at every control period it renders the scene
-from a camera framed on the region the agents use (`sim.framing`), and writes the frame to an
+from a camera framed on the robots (`sim.framing.planned_region`: their starts and goals, and
+the humans' scripted walks only where they pass within 3 m of a robot's way; the camera backs
+off when a robot leaves that rectangle, never closer again), and writes the frame to an
 `.mp4` (H.264 through imageio-ffmpeg's ffmpeg, the optional extra `video`) or an animated
 `.gif` (Pillow). The opinions are visible: each robot's chassis is coloured by its opinion z
 (blue: pass left, z > 0; orange: pass right, z < 0; grey: undecided, |z| -> 0, the colour's
@@ -29,7 +31,7 @@ import numpy as np
 
 from snod_mujoco.errors import InputError
 from snod_mujoco.outputs import output_path_problem
-from snod_mujoco.sim.framing import agent_region
+from snod_mujoco.sim.framing import Region, planned_region, widened
 
 if TYPE_CHECKING:
     from snod_mujoco.sim.episode import Episode, StepInfo
@@ -191,7 +193,9 @@ class VideoObserver:
         self._scn.flags[mujoco.mjtRndFlag.mjRND_SHADOW] = 0
         self._scn.flags[mujoco.mjtRndFlag.mjRND_REFLECTION] = 0
         self._opt = mujoco.MjvOption()
-        self._cam = self._camera(model, agent_region(scene, episode.duration), w / h)
+        self._region = planned_region(scene, episode.duration)
+        self._aspect = w / h
+        self._cam = self._camera(model, self._region, self._aspect)
         self._rect = mujoco.MjrRect(0, 0, w, h)
         self._rgb = np.empty((h, w, 3), dtype=np.uint8)
         self._chassis = {
@@ -208,7 +212,7 @@ class VideoObserver:
         self._frame(episode, 0.0, [0.0] * scene.n_robots)  # the start, before any period
 
     @staticmethod
-    def _camera(model: mujoco.MjModel, region: Any, aspect: float) -> mujoco.MjvCamera:
+    def _camera(model: mujoco.MjModel, region: Region, aspect: float) -> mujoco.MjvCamera:
         """A free camera looking down at the region, x to the right, the region filling it."""
         cam = mujoco.MjvCamera()
         cam.type = mujoco.mjtCamera.mjCAMERA_FREE
@@ -230,6 +234,10 @@ class VideoObserver:
     def _frame(self, episode: Episode, t: float, z: Any) -> None:
         scene, scn, con = episode.scene, self._scn, self._con
         xpos = scene.data.xpos
+        region = widened(self._region, xpos[scene.robot_body_ids, :2])
+        if region is not self._region:  # a robot left the frame: back off to keep it in
+            self._region = region
+            self._cam = self._camera(scene.model, region, self._aspect)
         if round(t / episode.dt) % TRAIL_EVERY == 0:
             self._trail.append(xpos[self._agents, :2].copy())
         self._ctx.make_current()

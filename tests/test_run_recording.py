@@ -11,14 +11,25 @@ import mujoco
 import numpy as np
 import pytest
 import rerun as rr
+import rerun.blueprint as rrb
 from conftest import assert_rrd_verifies
 
 import snod_mujoco
 from snod_mujoco import cli
 from snod_mujoco.control import ControlOutput
-from snod_mujoco.recording import entity_paths, read_events, read_properties, read_scalars
+from snod_mujoco.recording import (
+    entity_paths,
+    read_blueprint,
+    read_column,
+    read_events,
+    read_properties,
+    read_scalars,
+)
+from snod_mujoco.recording.layout import TAN_HALF_FOV, VIEW_ASPECT
+from snod_mujoco.recording.styling import LEGEND_WIDTH
 from snod_mujoco.scenario import load_scenario, parse_scenario
 from snod_mujoco.sim import run
+from snod_mujoco.sim.framing import MARGIN, NEAR
 
 
 @pytest.fixture(scope="module")
@@ -26,6 +37,88 @@ def team_run(tmp_path_factory: pytest.TempPathFactory):
     path = tmp_path_factory.mktemp("rec") / "team.rrd"
     result = run(load_scenario("team_disagree"), save=path)
     return path, result
+
+
+@pytest.fixture(scope="module")
+def agree_run(tmp_path_factory: pytest.TempPathFactory):
+    path = tmp_path_factory.mktemp("rec") / "agree.rrd"
+    result = run(load_scenario("team_agree"), save=path)
+    return path, result
+
+
+def _xy_over_time(path: Path, entity: str) -> np.ndarray:
+    """An agent's recorded positions (K, 3) [m], from its root body's transforms."""
+    _, rows = read_column(path, entity, "Transform3D:translation")
+    return np.array([r[0] for r in rows], dtype=float)
+
+
+def _in_view(points: np.ndarray, view: dict) -> np.ndarray:
+    """Which points (N, 3) [m] the 3D view's camera sees: inside its frustum (vertical field of
+    view 55 degrees, VIEW_ASPECT wide), from the eye controls read back from the blueprint."""
+    eye = np.array(view["EyeControls3D:position"][0], dtype=float)
+    target = np.array(view["EyeControls3D:look_target"][0], dtype=float)
+    forward = (target - eye) / np.linalg.norm(target - eye)
+    right = np.cross(forward, view["EyeControls3D:eye_up"][0])
+    right /= np.linalg.norm(right)
+    up = np.cross(right, forward)
+    rel = points - eye
+    depth = rel @ forward
+    return (
+        (depth > 0)
+        & (np.abs(rel @ right) <= TAN_HALF_FOV * VIEW_ASPECT * depth)
+        & (np.abs(rel @ up) <= TAN_HALF_FOV * depth)
+    )
+
+
+@pytest.mark.parametrize("which", ["agree_run", "team_run"])
+def test_the_scene_view_frames_the_robots_not_the_humans_far_walks(which, request) -> None:
+    path, result = request.getfixturevalue(which)
+    view = read_blueprint(path)["Scene (paths and events up to the time cursor)"]
+    robots = [_xy_over_time(path, f"world/robots/robot{i}/chassis") for i in range(3)]
+    humans = [_xy_over_time(path, f"world/humans/human{j}/human") for j in range(2)]
+    for xyz in robots:  # every robot at every control period (and at the start)
+        assert len(xyz) == len(result.t) and _in_view(xyz, view).all()
+    # The view is as wide as the robots' extent (paths and goals) plus the padding, however far
+    # the humans walk: the walkers reach x = -31 m, and are out of view there.
+    goals = np.array([r.goal for r in load_scenario("team_agree").robots])
+    pts = np.concatenate([*(r[:, :2] for r in robots), goals])
+    half_extent = 0.5 * np.ptp(pts, axis=0).max()
+    eye = np.array(view["EyeControls3D:position"][0])
+    target = np.array(view["EyeControls3D:look_target"][0])
+    seen_half_width = np.linalg.norm(target - eye) * TAN_HALF_FOV * VIEW_ASPECT
+    assert half_extent < seen_half_width <= half_extent + NEAR + MARGIN
+    walked = np.concatenate(humans)
+    assert walked[:, 0].min() < -25.0 and not _in_view(walked, view).all()
+
+
+def test_the_clearance_plot_shows_0_to_3_m_and_legends_cover_no_curve(agree_run) -> None:
+    path, result = agree_run
+    views = read_blueprint(path)
+    t, clearance = read_scalars(path, "clearance/human")
+    clear = views["Clearance to the nearest human [m]"]
+    lo, hi = clear["ScalarAxis:range"][0]
+    minimum = min(r["min_clearance_human"] for r in result.metrics["robots"])
+    assert lo <= 0.0 < minimum < 1.0 < hi == 3.0  # the 1 m minima are a third of the plot
+    assert np.nanmax(clearance) > 10.0  # the viewer's own range would have gone past 10 m
+    # A legend on the top plot of each column only; its corner, about LEGEND_WIDTH of the plot
+    # wide and as high as its entries, holds no sample of the plotted series.
+    shown = {name for name, v in views.items() if v.get("PlotLegend:visible") == [True]}
+    assert shown == {
+        "Opinion z (left > 0, right < 0), dots: spikes",
+        clear["ViewBlueprint:display_name"][0],
+    }
+    for name, entity in (("Opinion z (left > 0, right < 0), dots: spikes", "opinion/z"),
+                         ("Clearance to the nearest human [m]", "clearance/human")):  # fmt: skip
+        corner = rrb.components.Corner2D(views[name]["PlotLegend:corner"][0]).name
+        t, y = read_scalars(path, entity)
+        y_lo, y_hi = views[name].get("ScalarAxis:range", [[np.nanmin(y), np.nanmax(y)]])[0]
+        late = t >= t[-1] - LEGEND_WIDTH * (t[-1] - t[0])
+        cols = late if corner.startswith("Right") else t <= t[0] + LEGEND_WIDTH * (t[-1] - t[0])
+        band = 0.25 * (y_hi - y_lo)  # three entries: at least a quarter of the plot's height
+        rows = y[cols]
+        near_edge = rows >= y_hi - band if corner.endswith("Top") else rows <= y_lo + band
+        inside = near_edge & (rows >= y_lo) & (rows <= y_hi)
+        assert not inside.any(), (name, corner)
 
 
 def test_series_equal_the_controller_values_one_row_per_control_step(team_run) -> None:

@@ -29,10 +29,11 @@ def _mp4_frames(path: Path) -> tuple[tuple[int, int], list[np.ndarray]]:
 
 
 def _orange_pixels(frame: np.ndarray) -> int:
-    """Pixels of the 'pass right' hue (red well above blue: RIGHT, shaded by the lights), which
-    nothing else in the scene has (the floor is grey, the human brown and dark)."""
+    """Pixels of the 'pass right' colour (bright, red well above blue: RIGHT, shaded by the
+    lights), which nothing else in the scene has: the floor is grey, and the human's brown torso
+    (0.8, 0.4, 0.2), as close as the camera frames it, is darker (R - B at most 82, R < 130)."""
     rgb = frame.astype(int)
-    return int(np.sum(rgb[..., 0] - rgb[..., 2] > 80))
+    return int(np.sum((rgb[..., 0] - rgb[..., 2] > 100) & (rgb[..., 0] > 130)))
 
 
 @pytest.fixture(scope="module")

@@ -58,6 +58,7 @@ from snod_mujoco.recording.layout import SERIES, TIMELINE, robot_color
 from snod_mujoco.recording.observer import RecordingObserver
 from snod_mujoco.recording.reader import (
     entity_paths,
+    read_blueprint,
     read_column,
     read_events,
     read_properties,
@@ -71,6 +72,7 @@ __all__ = [
     "Recording",
     "RecordingObserver",
     "entity_paths",
+    "read_blueprint",
     "read_column",
     "read_events",
     "read_properties",

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from typing import Any
 
 import mujoco
@@ -9,6 +10,7 @@ import numpy as np
 import rerun as rr
 import rerun.blueprint as rrb
 
+from snod_mujoco.recording.styling import PlotStyle
 from snod_mujoco.sim.framing import Region
 
 TIMELINE = "sim_time"
@@ -23,6 +25,9 @@ SERIES = (
     "command/v",  # forward speed command [m/s]
     "command/omega",  # yaw rate command [rad/s]
 )
+# Height of each series' view in the default layout, in row shares of its column.
+ROW_SHARES = {e: 3 if e in ("opinion/z", "clearance/human") else 2 for e in SERIES}
+LEGENDS = ("opinion/z", "clearance/human")  # the views with a legend: the top of each column
 # Okabe-Ito colour-blind-safe palette: distinct for up to 7 robots, then it repeats.
 ROBOT_COLORS = np.array(
     [
@@ -40,7 +45,7 @@ HUMAN_PATH_COLOR = np.array([90, 90, 90], dtype=np.uint8)
 COLLISION_COLOR = np.array([220, 20, 60], dtype=np.uint8)
 PATH_HEIGHT = 0.01  # [m] paths and markers float just above the floor so they stay visible
 TAN_HALF_FOV = float(np.tan(np.radians(55.0) / 2))  # Rerun's 3D view: vertical field of view
-VIEW_ASPECT = 1.3  # width / height of the 3D view in the default layout, about
+VIEW_ASPECT = 1.0  # width / height of the 3D view in the default layout (1600 x 1000), about
 VIEW_TILT = 25.0  # [deg] from straight down: body heights (robots vs humans) stay visible
 _MJ_VIEWER_GROUPS = 3  # MuJoCo's viewer shows geom groups 0, 1, 2 by default
 
@@ -174,66 +179,97 @@ def drawn_geoms(model: mujoco.MjModel, body: int) -> list[int]:
     return visible or geoms
 
 
-def scene_box(xy: np.ndarray) -> tuple[np.ndarray, float]:
-    """Centre (3,) [m] and half-size [m] of the square region around the points xy (N, 2)
-    where robots, humans and goals are, with a 2 m border (3 m half-size at least)."""
-    xy = np.asarray(xy, dtype=float).reshape(-1, 2)
-    if len(xy) == 0:
-        return np.zeros(3), 5.0
-    lo, hi = xy.min(axis=0), xy.max(axis=0)
-    center = np.array([*(0.5 * (lo + hi)), 0.0])
-    return center, max(float(np.max(hi - lo)) * 0.5 + 2.0, 3.0)
+def eye_position(region: Region) -> tuple[np.ndarray, np.ndarray]:
+    """The 3D view's eye and look target [m]: from -y, VIEW_TILT from straight down, at the
+    least distance (+5 %) from which the whole floor rectangle `region` is inside the view's
+    frustum (vertical field of view 55 degrees, VIEW_ASPECT wide), corners included."""
+    center = np.array([region.center[0], region.center[1], 0.0])
+    hx, hy = (float(v) for v in region.half)
+    tilt = np.radians(VIEW_TILT)
+    back = np.array([0.0, -np.sin(tilt), np.cos(tilt)])  # from the target toward the eye
+    up = np.array([0.0, np.cos(tilt), np.sin(tilt)])  # the view's up, on the image
+    corners = np.array([[sx * hx, sy * hy, 0.0] for sx in (-1, 1) for sy in (-1, 1)])
+
+    def fits(distance: float) -> bool:
+        rel = corners - distance * back  # corners seen from the eye
+        depth = -rel @ back
+        if np.any(depth <= 0.0):
+            return False
+        tan_v = np.abs(rel @ up) / depth
+        tan_h = np.abs(rel[:, 0]) / depth
+        return bool(np.all(tan_v <= TAN_HALF_FOV) and np.all(tan_h <= TAN_HALF_FOV * VIEW_ASPECT))
+
+    lo, hi = 0.0, max(hx, hy, 1.0)
+    while not fits(hi):
+        hi *= 2.0
+    for _ in range(40):  # bisection: the corners fit from any distance beyond the least one
+        mid = 0.5 * (lo + hi)
+        lo, hi = (lo, mid) if fits(mid) else (mid, hi)
+    return center + 1.05 * hi * back, center
 
 
-def blueprint(region: Region, playback_speed: float = 1.0) -> rrb.Blueprint:
-    """The default layout: the 3D scene framed on `region` (the floor rectangle [m] the agents
-    use) above the event log; beside it the opinion plots (z, u_s, u, gain) and the plots of
-    what the robot does (clearance to the nearest human, v, omega, the proxy h). The time
-    panel plays at `playback_speed` times real time."""
+def blueprint(
+    region: Region,
+    playback_speed: float = 1.0,
+    styles: Mapping[str, PlotStyle] | None = None,
+) -> rrb.Blueprint:
+    """The default layout: the 3D scene framed on `region` (the floor rectangle [m] the robots
+    use, `sim.framing`) above the event log; beside it the opinion plots (z, u_s, u, gain) and
+    the plots of what the robot does (clearance to the nearest human, v, omega, the proxy h),
+    each drawn as `styles[entity]` says (y range, legend corner; `styling.plot_style`; default:
+    the viewer's range, legend at the right top). The time panel plays at `playback_speed`
+    times real time."""
     history = rrb.VisibleTimeRange(
         TIMELINE,
         start=rrb.TimeRangeBoundary.infinite(),
         end=rrb.TimeRangeBoundary.cursor_relative(),
     )
-    center = np.array([region.center[0], region.center[1], 0.0])
-    hx, hy = (float(v) for v in region.half)
-    # A steep view from -y (x to the right, as on a map), the region filling the view: Rerun's
-    # vertical field of view is about 55 degrees and the view about 1.5 times wider than high.
-    distance = max(hx / (TAN_HALF_FOV * VIEW_ASPECT), hy / TAN_HALF_FOV) * 1.05
-    tilt = np.radians(VIEW_TILT)
+    eye, target = eye_position(region)
     scene_view = rrb.Spatial3DView(
         name="Scene (paths and events up to the time cursor)",
         origin="world",
         time_ranges=[history],  # transforms stay latest-at, so bodies are drawn once
         line_grid=rrb.LineGrid3D(visible=True, spacing=1.0),
-        eye_controls=rrb.EyeControls3D(
-            position=center + distance * np.array([0.0, -np.sin(tilt), np.cos(tilt)]),
-            look_target=center,
-            eye_up=[0.0, 0.0, 1.0],
-        ),
+        eye_controls=rrb.EyeControls3D(position=eye, look_target=target, eye_up=[0.0, 0.0, 1.0]),
     )
+    styles = styles or {}
+
+    def plot(name: str, entity: str, **kwargs: Any) -> rrb.TimeSeriesView:
+        """The view of the series `entity` (origin: the entity unless given)."""
+        kwargs.setdefault("origin", entity)
+        style = styles.get(entity)
+        if style is not None:
+            if style.y_range is not None:
+                kwargs["axis_y"] = rrb.ScalarAxis(range=style.y_range)
+            kwargs["plot_legend"] = (
+                rrb.PlotLegend(visible=False)
+                if style.legend is None
+                else rrb.PlotLegend(style.legend, visible=True)
+            )
+        return rrb.TimeSeriesView(name=name, **kwargs)
+
+    shares = [ROW_SHARES[e] for e in ("opinion/z", "opinion/u_s", "attention/u", "attention/gain")]
     opinion = rrb.Vertical(
-        rrb.TimeSeriesView(
-            name="Opinion z (left > 0, right < 0), dots: spikes",
-            origin="opinion",
-            contents=["opinion/z", "opinion/spikes/**"],
-        ),
-        rrb.TimeSeriesView(name="Slow regulator u_s", origin="opinion/u_s"),
-        rrb.TimeSeriesView(name="Attention u", origin="attention/u"),
-        rrb.TimeSeriesView(name="Effective gain u - u_s + Ku z^2", origin="attention/gain"),
-        row_shares=[3, 2, 2, 2],
-    )
+        plot("Opinion z (left > 0, right < 0), dots: spikes", "opinion/z", origin="opinion",
+             contents=["opinion/z", "opinion/spikes/**"]),
+        plot("Slow regulator u_s", "opinion/u_s"),
+        plot("Attention u", "attention/u"),
+        plot("Effective gain u - u_s + Ku z^2", "attention/gain"),
+        row_shares=shares,
+    )  # fmt: skip
+    shares = [ROW_SHARES[e] for e in ("clearance/human", "command/v", "command/omega", "opinion/h")]
     acts = rrb.Vertical(
-        rrb.TimeSeriesView(name="Clearance to the nearest human [m]", origin="clearance/human"),
-        rrb.TimeSeriesView(name="Speed command v [m/s]", origin="command/v"),
-        rrb.TimeSeriesView(name="Yaw rate command omega [rad/s]", origin="command/omega"),
-        rrb.TimeSeriesView(name="Human-opinion proxy h", origin="opinion/h"),
-        row_shares=[3, 2, 2, 2],
+        plot("Clearance to the nearest human [m]", "clearance/human"),
+        plot("Speed command v [m/s]", "command/v"),
+        plot("Yaw rate command omega [rad/s]", "command/omega"),
+        plot("Human-opinion proxy h", "opinion/h"),
+        row_shares=shares,
     )
     left = rrb.Vertical(scene_view, rrb.TextLogView(name="Events", origin="events"),
                         row_shares=[4, 1])  # fmt: skip
     return rrb.Blueprint(
         rrb.Horizontal(left, opinion, acts, column_shares=[5, 3, 3]),
-        rrb.TimePanel(timeline=TIMELINE, playback_speed=playback_speed),
+        # Collapsed: the play controls and the time bar, not the streams tree under them.
+        rrb.TimePanel(timeline=TIMELINE, playback_speed=playback_speed, state="collapsed"),
         collapse_panels=True,
     )

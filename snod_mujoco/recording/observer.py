@@ -9,7 +9,6 @@ import numpy as np
 
 from snod_mujoco.recording.properties import run_properties
 from snod_mujoco.recording.writer import Recording
-from snod_mujoco.sim.framing import agent_region
 
 if TYPE_CHECKING:
     from snod_mujoco.sim.episode import Episode, StepInfo
@@ -43,7 +42,6 @@ class RecordingObserver:
             controller=episode.controller_name,
             flush_every=self.flush_every,
             properties=run_properties(episode),
-            region=agent_region(episode.scene, episode.duration),
             playback_speed=self.playback_speed,
         )
 
@@ -57,8 +55,9 @@ class RecordingObserver:
             h=out.h if len(out.h) else None,
             clearance=episode.contacts.human_clearance(), v=out.v, omega=out.omega,
         )  # fmt: skip
-        for i in np.flatnonzero(out.spikes):
-            rec.log_spike(info.t, int(i), int(out.spikes[i]), info.positions[i])
+        if any(out.spikes):
+            for i in np.flatnonzero(out.spikes):
+                rec.log_spike(info.t, int(i), int(out.spikes[i]), info.positions[i])
         names = episode.scene.robot_names
         for ev in info.events:
             rec.log_collision(ev.time, names.index(ev.robot), ev.kind, ev.other, ev.position)

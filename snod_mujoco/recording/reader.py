@@ -80,3 +80,30 @@ def read_properties(path: str | os.PathLike) -> dict[str, dict[str, Any]]:
         values.pop("rerun.controls.RowId", None)
         out.setdefault(ent.removeprefix("/__properties/"), {}).update(values)
     return out
+
+
+def read_blueprint(path: str | os.PathLike) -> dict[str, dict[str, Any]]:
+    """The recording's default blueprint, by view: {display name: {"Archetype:field": value}},
+    each view's own components (`ViewBlueprint:...`) merged with those of its properties
+    (`EyeControls3D:position`, `ScalarAxis:range`, `PlotLegend:corner`, ...); {} without one."""
+    from rerun.chunk import RrdReader
+
+    reader = RrdReader(str(path))
+    entities: dict[str, dict[str, Any]] = {}
+    for store in reader.blueprints():
+        for chunk in reader.stream(store=store):
+            batch = chunk.to_record_batch()
+            values = entities.setdefault(chunk.entity_path, {})
+            for name in batch.schema.names:
+                if ":" in name:  # components; not the row ids or the "blueprint" timeline
+                    values[name] = batch.column(name).to_pylist()[-1]
+    views: dict[str, dict[str, Any]] = {}
+    for ent, values in entities.items():
+        names = values.get("ViewBlueprint:display_name")
+        if names:
+            view = views.setdefault(names[0], {})
+            view.update(values)
+            for sub, more in entities.items():
+                if sub.startswith(ent + "/"):
+                    view.update(more)
+    return views
