@@ -169,3 +169,82 @@ def test_scene_timestep_gives_no_attach_conflict_and_no_log_file(tmp_path: Path)
     assert math.isclose(float(res.stdout), 0.004)
     assert "conflict" not in (res.stdout + res.stderr).lower()
     assert list(tmp_path.iterdir()) == []  # no MUJOCO_LOG.TXT
+
+
+# ------------------------------------------------------------- the corridor's usable extent
+
+
+def _walls(scene) -> tuple[float, float, float, float]:
+    """(x_min, x_max, y_min, y_max) [m] between the corridor's walls, from the compiled wall
+    geoms: along their length, between their inner faces."""
+    m = scene.model
+    walls = scene.wall_geom_ids
+    x = m.geom_pos[walls, 0]
+    y, hx, hy = m.geom_pos[walls, 1], m.geom_size[walls, 0], m.geom_size[walls, 1]
+    inner_lo, inner_hi = (y + hy)[y < 0].max(), (y - hy)[y > 0].min()
+    return float((x - hx).max()), float((x + hx).min()), float(inner_lo), float(inner_hi)
+
+
+def test_the_corridor_declares_its_usable_extent_between_its_walls() -> None:
+    from snod_mujoco.world.placement import floor_extent, usable_extent
+
+    scene = Episode(load_scenario("corridor")).scene
+    declared = usable_extent(scene)  # the MJCF's custom numeric "usable_extent"
+    assert declared == pytest.approx(_walls(scene))
+    floor = floor_extent(scene)  # the floor reaches 2 m past the walls' ends
+    assert floor is not None and floor[1] > declared[1] and floor[0] < declared[0]
+    assert usable_extent(Episode(load_scenario("sharp_turn")).scene) is None  # open: the floor
+
+
+CORRIDOR_PAST_THE_WALLS = """\
+description = "the goal lies past the end of the corridor's walls, still on its floor"
+world = "corridor"
+duration = 30.0
+[[robots]]
+start = [-8.0, 0.0]
+heading = 0.0
+goal = [11.0, 0.0]
+"""
+
+
+@pytest.mark.parametrize(
+    ("where", "field"),
+    [("goal = [11.0, 0.0]", "robots[0].goal"), ("start = [-8.0, 0.0]", None)],
+)
+def test_a_goal_past_the_corridors_walls_is_refused_naming_the_field_and_extent(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], monkeypatch, where: str, field
+) -> None:
+    from snod_mujoco import cli
+
+    monkeypatch.chdir(tmp_path)
+    text = CORRIDOR_PAST_THE_WALLS
+    if field is None:  # a start behind the left wall, on the floor; the goal inside
+        text = text.replace("goal = [11.0, 0.0]", "goal = [8.0, 0.0]")
+        text = text.replace("start = [-8.0, 0.0]", "start = [-8.0, 3.0]")
+        field = "robots[0].start"
+    path = tmp_path / "past.toml"
+    path.write_text(text)
+    assert cli.main(["run", str(path), "--metrics", "m.json"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    x0, x1, y0, y1 = _walls(Episode(load_scenario("corridor")).scene)
+    assert err == [
+        f"error: {path}: {field}: ({'11, 0' if 'goal' in field else '-8, 3'}) is outside the "
+        f"corridor world's usable extent, x in [{x0:g}, {x1:g}] m, y in [{y0:g}, {y1:g}] m"
+    ]
+    assert not (tmp_path / "m.json").exists() and not (tmp_path / "runs").exists()
+
+
+def test_a_malformed_usable_extent_is_an_input_error_naming_the_world_file() -> None:
+    import types
+
+    import mujoco
+
+    from snod_mujoco.world.placement import usable_extent
+
+    spec = mujoco.MjSpec.from_file(str(world_path("corridor")))
+    spec.numerics[0].data = [10.0, -10.0, -2.0, 2.0]  # x_min > x_max
+    scene = types.SimpleNamespace(model=spec.compile(), world="corridor")
+    with pytest.raises(InputError) as caught:
+        usable_extent(scene)
+    assert caught.value.file == str(world_path("corridor"))
+    assert caught.value.field == "usable_extent"

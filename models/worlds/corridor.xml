@@ -1,6 +1,7 @@
 <mujoco model="corridor">
   <!-- Corridor along x: 20 m long (x in [-10, 10]), 4 m wide between the inner wall faces
-       (y in [-2, 2]), walls 1 m high and 0.1 m thick. See README.md. -->
+       (y in [-2, 2]), walls 1 m high and 0.1 m thick. See README.md. The custom numeric
+       "usable_extent" below says the same to programs: robot starts and goals must lie in it. -->
   <compiler angle="radian" autolimits="true"/>
 
   <option integrator="implicitfast"/>
@@ -15,6 +16,12 @@
       <geom type="box" contype="4" conaffinity="0" group="0" rgba="0.6 0.6 0.65 1"/>
     </default>
   </default>
+
+  <!-- Where robot starts and goals make sense [m]: x_min x_max y_min y_max, between the walls
+       (world/placement.py refuses a scenario that places one outside). -->
+  <custom>
+    <numeric name="usable_extent" data="-10 10 -2 2"/>
+  </custom>
 
   <asset>
     <texture name="grid" type="2d" builtin="checker" rgb1="0.85 0.85 0.85" rgb2="0.75 0.75 0.75"

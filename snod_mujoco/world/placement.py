@@ -3,8 +3,10 @@
 `check_placements(scene, scenario)` (called by `sim.Episode` when it builds a scene) raises
 `InputError` naming the file and the field for:
 
-- a robot start or goal outside the world's floor (the extent of its plane geoms; a world
-  without a finite floor has no extent to check);
+- a robot start or goal outside the world's usable extent: the custom numeric `usable_extent`
+  (x_min x_max y_min y_max [m]) when the world declares one (the corridor: between its walls,
+  along their length; a goal past the walls' end is almost certainly a mistake), else its
+  floor (the extent of its plane geoms; a world without a finite floor has no extent to check);
 - two robots whose chassis overlap at the start (centres closer than the two radii);
 - a robot that starts inside a wall (MuJoCo's signed distance from its chassis to a wall geom
   below -1 mm);
@@ -28,6 +30,7 @@ import numpy as np
 
 from snod_mujoco.errors import InputError
 from snod_mujoco.world.scene import Scene
+from snod_mujoco.world.worlds import world_path
 
 if TYPE_CHECKING:
     from snod_mujoco.scenario import Scenario
@@ -62,6 +65,28 @@ def floor_extent(scene: Scene) -> tuple[float, float, float, float] | None:
     )
 
 
+USABLE_EXTENT = "usable_extent"  # the world's custom numeric: x_min x_max y_min y_max [m]
+
+
+def usable_extent(scene: Scene) -> tuple[float, float, float, float] | None:
+    """(x_min, x_max, y_min, y_max) [m] declared by the world's custom numeric `usable_extent`,
+    or None when it declares none.
+
+    Raises:
+        InputError: the numeric is not four numbers with x_min < x_max and y_min < y_max
+            (file: the world, field "usable_extent").
+    """
+    m = scene.model
+    names = [m.numeric(i).name for i in range(m.nnumeric)]
+    if USABLE_EXTENT not in names:
+        return None
+    data = [float(v) for v in m.numeric(USABLE_EXTENT).data]
+    if len(data) != 4 or not (data[0] < data[1] and data[2] < data[3]):
+        what = f"{data} is not x_min x_max y_min y_max [m], x_min < x_max and y_min < y_max"
+        raise InputError(str(world_path(scene.world)), USABLE_EXTENT, what)
+    return data[0], data[1], data[2], data[3]
+
+
 def _wall_name(m: mujoco.MjModel, g: int) -> str:
     return m.geom(g).name or f"geom {g}"
 
@@ -82,16 +107,6 @@ def check_placements(scene: Scene, scenario: Scenario) -> None:
     """Raise InputError for the first placement that no run could make sense of (module
     docstring). Reads the scene's model only: its data may be anywhere in a run."""
     file, m = scenario.source, scene.model
-    extent = floor_extent(scene)
-    for i, r in enumerate(scenario.robots):
-        for name in ("start", "goal"):
-            x, y = getattr(r, name)
-            if extent is not None and not (
-                extent[0] <= x <= extent[1] and extent[2] <= y <= extent[3]
-            ):
-                raise InputError(file, f"robots[{i}].{name}", f"({x:g}, {y:g}) is outside the "
-                                 f"world's floor, x in [{extent[0]:g}, {extent[1]:g}] m, "
-                                 f"y in [{extent[2]:g}, {extent[3]:g}] m")  # fmt: skip
     radius = scene.robot_radius.tolist()
     for i, k in itertools.combinations(range(len(scenario.robots)), 2):
         gap = math.dist(scenario.robots[i].start, scenario.robots[k].start)
@@ -120,6 +135,20 @@ def check_placements(scene: Scene, scenario: Scenario) -> None:
                 raise InputError(file, f"robots[{i}].goal", f"inside the wall "
                                  f"{_wall_name(m, w)!r}: a robot there is {-depth:.3f} m deep, "
                                  f"more than goal_tolerance {tol:g} m")  # fmt: skip
+    # After the walls: a goal inside a wall is named as such, not as outside the extent.
+    extent = usable_extent(scene)
+    where = f"{scenario.world} world's usable extent"
+    if extent is None:
+        extent, where = floor_extent(scene), "world's floor"
+    for i, r in enumerate(scenario.robots):
+        for name in ("start", "goal"):
+            x, y = getattr(r, name)
+            if extent is not None and not (
+                extent[0] <= x <= extent[1] and extent[2] <= y <= extent[3]
+            ):
+                raise InputError(file, f"robots[{i}].{name}", f"({x:g}, {y:g}) is outside the "
+                                 f"{where}, x in [{extent[0]:g}, {extent[1]:g}] m, "
+                                 f"y in [{extent[2]:g}, {extent[3]:g}] m")  # fmt: skip
     for j, h in enumerate(scenario.humans):
         hx, hy, _ = h.pose_at(0.0)
         for i, r in enumerate(scenario.robots):
