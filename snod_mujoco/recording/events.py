@@ -36,7 +36,8 @@ def send_events(
         mine = [s for s in ordered if s[1] == i]
         if not mine:
             continue
-        times = [rr.TimeColumn(TIMELINE, duration=[s[0] for s in mine])]
+        # Times as an array: TimeColumn converts a list element by element (0.1 ms per call).
+        times = [rr.TimeColumn(TIMELINE, duration=np.array([s[0] for s in mine]))]
         xyz = np.array([[*s[3], PATH_HEIGHT] for s in mine])
         rec.send_columns(
             f"world/events/spikes/{path_part(name)}",
@@ -51,7 +52,7 @@ def send_events(
         rec.send_columns(
             f"opinion/spikes/{path_part(name)}",
             times,
-            rr.Scalars.columns(scalars=[s[4] for s in mine]),
+            rr.Scalars.columns(scalars=np.array([s[4] for s in mine])),
         )
         for s in mine:
             word = "up (left)" if s[2] > 0 else "down (right)"
@@ -60,7 +61,7 @@ def send_events(
         hits = sorted(collisions, key=lambda c: (c[0], c[1]))
         rec.send_columns(
             "world/events/collisions",
-            [rr.TimeColumn(TIMELINE, duration=[c[0] for c in hits])],
+            [rr.TimeColumn(TIMELINE, duration=np.array([c[0] for c in hits]))],
             rr.Points3D.columns(
                 positions=np.array([c[4] for c in hits]),
                 radii=np.full(len(hits), 0.15, dtype=np.float32),
@@ -75,6 +76,6 @@ def send_events(
         texts.sort(key=lambda x: x[0])
         rec.send_columns(
             "events/log",
-            [rr.TimeColumn(TIMELINE, duration=[x[0] for x in texts])],
+            [rr.TimeColumn(TIMELINE, duration=np.array([x[0] for x in texts]))],
             rr.TextLog.columns(text=[x[2] for x in texts], level=[x[1] for x in texts]),
         )

@@ -10,6 +10,7 @@ import mujoco
 import numpy as np
 import rerun as rr
 
+from snod_mujoco.recording.columns import StaticColumns
 from snod_mujoco.recording.layout import (
     HUMAN_PATH_COLOR,
     PATH_HEIGHT,
@@ -89,11 +90,11 @@ def floor_half(xy: np.ndarray, goals: np.ndarray, region: Region | None) -> floa
 
 def log_static(
     rec: rr.RecordingStream, model: mujoco.MjModel, d: mujoco.MjData, bodies: Bodies,
-    goals: np.ndarray, half: float,
+    goals: np.ndarray, half: float, static: StaticColumns,
 ) -> None:  # fmt: skip
     """Log the static entities: geoms at their poses in `d` (`initial_kinematics`), the goals
-    (R, 2) [m], the path styles, spike markers and series lines; infinite planes are drawn
-    `half` [m] (+5 m when fixed) each way."""
+    (R, 2) [m], the path styles, spike markers and series lines (the last into `static`, sent
+    by the caller); infinite planes are drawn `half` [m] (+5 m when fixed) each way."""
     rec.log("world", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
     # Fixed geometry, already in the world frame.
     for b in range(model.nbody):
@@ -168,5 +169,6 @@ def log_static(
     line = rr.SeriesLines(
         colors=[robot_color(i) for i in range(len(bodies.robot_names))], names=bodies.robot_names
     )
+    batches = line.as_component_batches()  # the same style on every series: converted once
     for root in SERIES:
-        rec.log(root, line, static=True)
+        static.archetype(root, batches)

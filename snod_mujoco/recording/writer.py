@@ -12,6 +12,7 @@ import rerun as rr
 
 from snod_mujoco.errors import InputError
 from snod_mujoco.outputs import output_path_problem
+from snod_mujoco.recording.columns import Columns, StaticColumns
 from snod_mujoco.recording.events import Collision, Spike, send_events
 from snod_mujoco.recording.layout import (
     LEGENDS,
@@ -24,6 +25,8 @@ from snod_mujoco.recording.layout import (
 from snod_mujoco.recording.static import floor_half, initial_kinematics, log_static, plan_bodies
 from snod_mujoco.recording.styling import plot_style
 from snod_mujoco.sim.framing import Region, run_region
+
+PROPERTIES = "__properties"  # the entity under which `send_property` stores a property
 
 
 def _copy(values: Any) -> Any:
@@ -130,14 +133,20 @@ class Recording:
             self._rec.save(self.path)  # the blueprint follows at close(), framed on the run
             self._closed = False
             name = " / ".join(s for s in (scenario, controller) if s)
+            # The properties and the series styles in one static batch (`columns`).
+            static = StaticColumns()
+            props = {k: dict(v) for k, v in (properties or {}).items()}
             if name:
                 self._rec.send_recording_name(name)
-                self._rec.send_property(
-                    "run", rr.AnyValues(scenario=scenario, controller=controller)
-                )
-            for key, values in (properties or {}).items():
-                self._rec.send_property(key, rr.AnyValues(**values))
-            log_static(self._rec, model, kin, bodies, goals, half)
+                props["run"] = {
+                    "scenario": scenario,
+                    "controller": controller,
+                    **props.get("run", {}),
+                }
+            for key, values in props.items():
+                static.values(f"{PROPERTIES}/{key}", values)
+            log_static(self._rec, model, kin, bodies, goals, half, static)
+            static.send(self._rec)
         except Exception as err:
             self._closed = False
             self.discard()
@@ -218,11 +227,14 @@ class Recording:
     def _scalars(self) -> np.ndarray:
         """The buffered rows as (n, len(SERIES), R) floats; NaN for a value left out or inf."""
         n, R = len(self._rows), self._R
-        out = np.empty((n, len(SERIES), R))
-        for q, column in enumerate(zip(*self._rows, strict=True)):
-            if any(c is None for c in column):
-                column = tuple(np.full(R, np.nan) if c is None else c for c in column)
-            out[:, q] = column
+        try:  # every value given (the shipped controllers): one conversion
+            out = np.array(self._rows, dtype=float).reshape(n, len(SERIES), R)
+        except (TypeError, ValueError):  # some left out (None): column by column
+            out = np.empty((n, len(SERIES), R))
+            for q, column in enumerate(zip(*self._rows, strict=True)):
+                if any(c is None for c in column):
+                    column = tuple(np.full(R, np.nan) if c is None else c for c in column)
+                out[:, q] = column
         clearance = out[:, SERIES.index("clearance/human")]
         clearance[np.isinf(clearance)] = np.nan  # no human: no clearance to plot
         return out
@@ -232,7 +244,7 @@ class Recording:
         rec, n = self._rec, len(self._t)
         if n:
             t = np.array(self._t)
-            times = [rr.TimeColumn(TIMELINE, duration=t)]
+            columns = Columns(TIMELINE, t)
             nb = self._nbody
             pos = np.frombuffer(b"".join(self._xpos)).reshape(n, nb, 3)
             quat = np.frombuffer(b"".join(self._xquat)).reshape(n, nb, 4)
@@ -240,11 +252,7 @@ class Recording:
             moving = pos[:, self._bodies].astype(np.float32)
             turning = quat[:, self._bodies][:, :, [1, 2, 3, 0]].astype(np.float32)
             for k, b in enumerate(self._bodies):
-                rec.send_columns(
-                    self._entity[b],
-                    times,
-                    rr.Transform3D.columns(translation=moving[:, k], quaternion=turning[:, k]),
-                )
+                columns.transforms(self._entity[b], moving[:, k], turning[:, k])
             # Paths: one segment per step, from the previous step's position (carried across
             # chunks) to this one, so that the view's time range draws the path grown so far.
             agents = [*self._robot_roots, *self._human_roots]
@@ -252,12 +260,12 @@ class Recording:
             first = at[:1] if self._last_pos is None else self._last_pos[None]
             segs = np.stack([np.concatenate([first, at[:-1]]), at], axis=2)  # (n, agents, 2, 3)
             segs[..., 2] = PATH_HEIGHT
-            strips = rr.LineStrips3D.columns(strips=segs.reshape(-1, 2, 3))
-            rec.send_columns("world/trajectories", times, strips.partition([len(agents)] * n))
+            columns.strips("world/trajectories", segs)
             self._last_pos = at[-1].copy()
             scalars = self._scalars()
             for q, root in enumerate(SERIES):
-                rec.send_columns(root, times, rr.Scalars.columns(scalars=scalars[:, q]))
+                columns.scalars(root, scalars[:, q])
+            columns.send(rec)  # every entity above in one call
             self._last_z[:] = scalars[n - 1, 0]
             self._agent_xy.append(pos[:, agents, :2].copy())
             self._series.append(scalars)

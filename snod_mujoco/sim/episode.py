@@ -34,7 +34,7 @@ from snod_mujoco.events import CollisionEvent
 from snod_mujoco.limits import check_rk4_steps, check_seed, run_periods
 from snod_mujoco.outputs import OutputSet, output_path_problem, rrd_footer_problem, rrd_problem
 from snod_mujoco.scenario import Scenario
-from snod_mujoco.sim.observers import HistoryObserver, MetricsObserver, Observer
+from snod_mujoco.sim.observers import MetricsObserver, Observer
 from snod_mujoco.world.actuation import Actuation
 from snod_mujoco.world.contacts import ContactMonitor
 from snod_mujoco.world.mocap import HumanDriver
@@ -303,8 +303,8 @@ class Episode:
         wall0 = time.perf_counter()
         self.reset(seed)
         self.duration = duration  # [s] of this run, for observers (the recording's properties)
-        metrics, history = MetricsObserver(), HistoryObserver()
-        watchers: list[Observer] = [metrics, history, *observers]
+        metrics = MetricsObserver()  # its rows are the history too: one observer call less
+        watchers: list[Observer] = [metrics, *observers]
         outs = outputs if outputs is not None or save is None else OutputSet()
         temp = None
         if save is not None:
@@ -337,13 +337,10 @@ class Episode:
                 finally:
                     for w in started:
                         w.close(self)
+            history = metrics.history(self.scene.n_robots)
             result = RunResult(
                 metrics=metrics.to_dict(self, wall_time=time.perf_counter() - wall0),
-                t=history.array("t"),
-                positions=history.array("positions"),
-                z=history.array("z"),
-                us=history.array("us"),
-                u=history.array("u"),
+                **history,
                 events=list(self.contacts.events),
             )
         except BaseException as err:

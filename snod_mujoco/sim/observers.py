@@ -2,8 +2,9 @@
 
 An observer has `start(episode)` (before the first period, after the reset), `step(episode,
 info)` (after every period) and `close(episode)` (always, also when the run stops on an error).
-`Episode.run` always attaches a `MetricsObserver` and a `HistoryObserver`; the recording is
-`recording.RecordingObserver`.
+`Episode.run` always attaches a `MetricsObserver`, whose rows also give the run's history
+(`MetricsObserver.history`; `HistoryObserver` keeps the same for callers of `Episode.step`); the
+recording is `recording.RecordingObserver`.
 """
 
 from __future__ import annotations
@@ -59,6 +60,18 @@ class MetricsObserver:
 
     def close(self, episode: Episode) -> None:
         pass
+
+    def history(self, n_robots: int) -> dict[str, np.ndarray]:
+        """What `HistoryObserver` keeps, from the same rows (so `Episode.run` needs only this
+        observer): t (K,) [s], positions (K, R, 2) [m], z / us / u (K, R)."""
+        outs = self._outputs
+        return {
+            "t": np.array(self._t),
+            "positions": np.array(self._positions[1:]).reshape(-1, n_robots, 2),
+            "z": np.array([o.z for o in outs]).reshape(-1, n_robots),
+            "us": np.array([o.us for o in outs]).reshape(-1, n_robots),
+            "u": np.array([o.u for o in outs]).reshape(-1, n_robots),
+        }
 
     def to_dict(self, episode: Episode, wall_time: float) -> dict[str, Any]:
         """The metrics JSON object of the run so far."""

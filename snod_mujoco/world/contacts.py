@@ -222,8 +222,7 @@ class ContactMonitor:
 
     def touching(self) -> bool:
         """Is any chassis in contact with anything right now (by the contact-count sensors)?"""
-        sd = self._sd
-        return any(sd[a] for a in self._touch_adr)
+        return any(map(self._sd.__getitem__, self._touch_adr))  # no generator frame
 
     def untouched(self) -> None:
         """`update()` for a step after which `touching()` is False (it returns no onset), without
