@@ -10,7 +10,9 @@ For every shipped scenario (or the ones named) under S-NOD by default, prints:
   commands and human poses replayed open loop through `mj_step` alone, one call per control
   period, so robots and humans move as in the run (the humans matter: MuJoCo's collision
   detection costs more while a human is near a robot) (target: 1.3x on every scenario);
-- the run with a Rerun recording as a multiple of the same run without (target: 1.10x).
+- the run with a Rerun recording as a multiple of the same run without (target: 1.10x), also
+  on the main thread's CPU time alone (Rerun encodes and writes the file on threads of its own),
+  and the recording's cost in ms.
 "replay" says whether bare physics ended in exactly the run's final state (it does when every
 period was stepped coarse; a period stepped fine moved the humans every physics step instead).
 Each repeat times the three variants back to back on one `Episode` (built once, reset by every
@@ -51,15 +53,20 @@ class CommandLog:
         pass
 
 
-def _timed(f: Any) -> tuple[float, float]:
-    """(wall [s], CPU time of the whole process [s]) of calling f()."""
-    w, c = time.perf_counter(), time.process_time()
+def _timed(f: Any) -> tuple[float, float, float]:
+    """(wall, CPU time of the whole process, CPU time of this thread) [s] of calling f().
+
+    The process's CPU includes Rerun's own threads (encoding, writing the file); this thread's
+    is what the run itself costs, and the least disturbed by other work on a shared machine."""
+    w, c, t = time.perf_counter(), time.process_time(), time.thread_time()
     f()
-    return time.perf_counter() - w, time.process_time() - c
+    return time.perf_counter() - w, time.process_time() - c, time.thread_time() - t
 
 
-def bare_physics(scenario: Scenario, commands: list) -> tuple[tuple[float, float], np.ndarray]:
-    """Wall and CPU time [s] of the same motion as bare physics: the closed loop's wheel
+def bare_physics(
+    scenario: Scenario, commands: list
+) -> tuple[tuple[float, float, float], np.ndarray]:
+    """Wall and CPU times [s] (`_timed`) of the same motion as bare physics: the closed loop's wheel
     commands and human poses replayed open loop, one `mj_step(nstep=substeps)` call per
     control period; and the final qpos (equal to the run's when every period was coarse)."""
     scene = make_scene(scenario)
@@ -98,7 +105,7 @@ def measure(name: str, sc: Scenario, controller: str, stop: bool, repeats: int) 
             gc.collect()
         size = rrd.stat().st_size
     gc.enable()
-    bare, loop, record = (np.array(times[k]) for k in ("bare", "loop", "record"))  # (n, 2)
+    bare, loop, record = (np.array(times[k]) for k in ("bare", "loop", "record"))  # (n, 3)
     sim_time = steps * sc.physics.timestep
     return {
         "name": name,
@@ -109,9 +116,11 @@ def measure(name: str, sc: Scenario, controller: str, stop: bool, repeats: int) 
         "rtf": sim_time / np.median(loop[:, 0]),
         "loop_min": loop[:, 0].min() / bare[:, 0].min(),
         "record_min": record[:, 0].min() / loop[:, 0].min(),
-        "loop": np.median(loop / bare, axis=0),
+        "record_thread_min": record[:, 2].min() / loop[:, 2].min(),
+        "record_ms": (record[:, 0].min() - loop[:, 0].min()) * 1e3,
+        "loop": np.median(loop / bare, axis=0)[:2],
         "loop_range": ((loop / bare)[:, 0].min(), (loop / bare)[:, 0].max()),
-        "record": np.median(record / loop, axis=0),
+        "record": np.median(record / loop, axis=0)[:2],
         "size": size,
         "replayed": replayed,
     }
@@ -129,9 +138,13 @@ def main() -> None:
     print(f"controller {args.controller}, {how}, {args.repeats} repeats. Ratios of wall times: "
           "fastest / fastest | median of per-repeat ratios (range) / the same on CPU "
           "time")  # fmt: skip
+    print(
+        "record/loop also as the fastest main-thread CPU ratio (`thread`, Rerun's own threads "
+        "left out), and the recording's cost in ms of wall time (fastest - fastest)"
+    )
     print(f"{'scenario':14s} {'R':>2s} {'M':>2s} {'sim [s]':>7s} {'RTF':>5s} "
-          f"{'loop/bare (target <= 1.30)':>38s} {'record/loop (<= 1.10)':>24s} {'rrd MB':>6s}"
-          "  replay")  # fmt: skip
+          f"{'loop/bare (target <= 1.30)':>38s} {'record/loop (<= 1.10)':>24s} "
+          f"{'thread':>6s} {'+ms':>5s} {'rrd MB':>6s}  replay")  # fmt: skip
     for name in args.scenarios or scenario_names():
         sc = load_scenario(name)
         if args.control_period is not None:
@@ -143,7 +156,8 @@ def main() -> None:
                 f"{r['loop'][1]:.3f}")  # fmt: skip
         rec = f"{r['record_min']:.3f} | {r['record'][0]:.3f} / {r['record'][1]:.3f}"
         print(f"{name:14s} {r['robots']:2d} {r['humans']:2d} {r['sim_time']:7.1f} "
-              f"{r['rtf']:5.0f} {loop:>38s} {rec:>24s} {r['size'] / 1e6:6.2f}  "
+              f"{r['rtf']:5.0f} {loop:>38s} {rec:>24s} {r['record_thread_min']:6.3f} "
+              f"{r['record_ms']:5.1f} {r['size'] / 1e6:6.2f}  "
               f"{'exact' if r['replayed'] else 'approx'}", flush=True)  # fmt: skip
 
 

@@ -54,7 +54,7 @@ def breakdown(name: str, controller: str, repeats: int) -> None:
         totals = dict.fromkeys((*PARTS, "mj_step", "total"), 0.0)
         episode.sensing.observe = timed(totals, "sensing", episode.sensing.observe)
         episode.controller.step = timed(totals, "controller", episode.controller.step)
-        episode.actuation.apply = timed(totals, "actuation", episode.actuation.apply)
+        episode.actuation.write = timed(totals, "actuation", episode.actuation.write)
         episode.stepper.step = timed(totals, "stepping", episode.stepper.step)
         episode.stepper.check_finite = timed(totals, "stepping", episode.stepper.check_finite)
         _OBSERVER_TOTALS[0] = totals  # the observers Episode.run makes report here

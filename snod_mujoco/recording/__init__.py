@@ -1,9 +1,10 @@
 """Rerun recording of a run (`.rrd`): the only part of the package that imports rerun.
 
 A `Recording` observes a run and never changes it. It logs the compiled MuJoCo model's geometry
-once (static), buffers one row per control step in numpy, and writes the buffers with
-`send_columns` every `flush_every` steps and on `close()`, because one `rec.log` call costs
-25-50 us (docs/design.md), far more than a physics step. Replay with `rerun FILE.rrd`.
+once (static), buffers one row per control step (references and bytes copies), and writes the
+buffers every `flush_every` steps and on `close()` as one Arrow record batch for all entities
+(`columns`), because one `rec.log` call costs 25-50 us and one `send_columns` 0.15-0.3 ms
+(docs/design.md), far more than a physics step. Replay with `rerun FILE.rrd`.
 
 Entity layout (the world is Z-up, lengths in [m], timeline `sim_time` in [s]):
 
@@ -44,12 +45,16 @@ Geoms drawn are the ones MuJoCo's viewer shows by default (groups 0-2, not trans
 model's collision-only geoms (group 3) do not hide its visual ones; a body with nothing else
 visible is drawn from its other geoms. Height-field and SDF geoms are not drawn.
 
-The default blueprint puts a 3D scene view (a steep view framed on the region the agents use,
-`sim.framing`; paths and event markers accumulating up to the time cursor) above the event
-log, beside time-series panels of z, u_s, u and the gain, and of the clearance, v, omega and h.
+The default blueprint, written at `close()`, puts a 3D scene view (a steep view framed on the
+robots' paths and goals and the humans near them, `sim.framing.run_region`; paths and event
+markers accumulating up to the time cursor) above the event log, beside time-series panels of
+z, u_s, u and the gain, and of the clearance (0 to 3 m), v, omega and h; legends on the z and
+clearance panels only, in a corner free of curves (`styling`).
 
-Modules: `layout` (timeline, series, colours, MuJoCo geoms as Rerun archetypes), `writer` (the
-`Recording` a run logs into), `events` (spike and collision markers and log lines), `observer`
+Modules: `layout` (timeline, series, colours, MuJoCo geoms as Rerun archetypes, the blueprint),
+`styling` (plot ranges and legend corners), `static` (bodies to entities, static geometry),
+`columns` (many entities in one record batch), `writer` (the `Recording` a run logs into),
+`events` (spike and collision markers and log lines), `observer`
 (`RecordingObserver`, which feeds a `Recording` from an `sim.Episode`), `properties` (the
 recording's properties), `reader` (reading a recording back, for tests and analysis).
 """

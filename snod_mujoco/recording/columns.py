@@ -122,10 +122,13 @@ class StaticColumns:
     def __init__(self) -> None:
         self._fields: list[pa.Field] = []
         self._arrays: list[pa.Array] = []
+        self._single = pa.array([0, 1], pa.int32())  # one instance: the usual case
 
     def _add(self, entity: str, values: pa.Array, meta: dict[bytes, bytes], name: str) -> None:
         path = "/" + entity.strip("/")
-        column = pa.ListArray.from_arrays(pa.array([0, len(values)], pa.int32()), values)
+        n = len(values)
+        offsets = self._single if n == 1 else pa.array([0, n], pa.int32())
+        column = pa.ListArray.from_arrays(offsets, values)
         meta = {b"rerun:kind": b"data", b"rerun:entity_path": path.encode(), **meta}
         self._fields.append(pa.field(f"{path}:{name}", column.type, metadata=meta))
         self._arrays.append(column)

@@ -182,30 +182,23 @@ def drawn_geoms(model: mujoco.MjModel, body: int) -> list[int]:
 def eye_position(region: Region) -> tuple[np.ndarray, np.ndarray]:
     """The 3D view's eye and look target [m]: from -y, VIEW_TILT from straight down, at the
     least distance (+5 %) from which the whole floor rectangle `region` is inside the view's
-    frustum (vertical field of view 55 degrees, VIEW_ASPECT wide), corners included."""
+    frustum (vertical field of view 55 degrees, VIEW_ASPECT wide), corners included.
+
+    Seen from the eye at distance d along `back` (the unit vector from the target to the eye),
+    a floor point c (relative to the target) lies at depth d - c.back, c.up above the view's
+    axis and c.x beside it (`up` is perpendicular to `back`, so neither depends on d): it is
+    inside the frustum once d >= c.back + max(|c.up| / tan(fov / 2), |c.x| / (tan(fov / 2)
+    aspect)); the rectangle once its four corners are."""
     center = np.array([region.center[0], region.center[1], 0.0])
     hx, hy = (float(v) for v in region.half)
     tilt = np.radians(VIEW_TILT)
     back = np.array([0.0, -np.sin(tilt), np.cos(tilt)])  # from the target toward the eye
     up = np.array([0.0, np.cos(tilt), np.sin(tilt)])  # the view's up, on the image
     corners = np.array([[sx * hx, sy * hy, 0.0] for sx in (-1, 1) for sy in (-1, 1)])
-
-    def fits(distance: float) -> bool:
-        rel = corners - distance * back  # corners seen from the eye
-        depth = -rel @ back
-        if np.any(depth <= 0.0):
-            return False
-        tan_v = np.abs(rel @ up) / depth
-        tan_h = np.abs(rel[:, 0]) / depth
-        return bool(np.all(tan_v <= TAN_HALF_FOV) and np.all(tan_h <= TAN_HALF_FOV * VIEW_ASPECT))
-
-    lo, hi = 0.0, max(hx, hy, 1.0)
-    while not fits(hi):
-        hi *= 2.0
-    for _ in range(40):  # bisection: the corners fit from any distance beyond the least one
-        mid = 0.5 * (lo + hi)
-        lo, hi = (lo, mid) if fits(mid) else (mid, hi)
-    return center + 1.05 * hi * back, center
+    need = corners @ back + np.maximum(
+        np.abs(corners @ up) / TAN_HALF_FOV, np.abs(corners[:, 0]) / (TAN_HALF_FOV * VIEW_ASPECT)
+    )
+    return center + 1.05 * float(need.max()) * back, center
 
 
 def blueprint(

@@ -55,8 +55,8 @@ class Recording:
             near them), known at `close()`, where the blueprint is written.
         playback_speed: the viewer's initial playback speed (1: real time).
         flush_every: control steps buffered before they are written to the file. Each write
-            costs ~5 ms (one `send_columns` per entity), so larger values are cheaper per step;
-            a hard kill loses at most the unwritten steps.
+            is one record batch for every entity (about 1 ms plus 5-10 us per step), so larger
+            values are cheaper per step; a hard kill loses at most the unwritten steps.
         recording_id: fixes the recording's id (default: a random one, so that two runs opened
             together in the viewer stay apart).
 
@@ -167,6 +167,7 @@ class Recording:
     def log_step(
         self, t: float, data: Any, z: Any, us: Any, u: Any, gain: Any, *,
         h: Any = None, clearance: Any = None, v: Any = None, omega: Any = None,
+        copy: bool = True,
     ) -> None:  # fmt: skip
         """Buffer one control step (about 2 us: copies of the references and two bytes copies
         of the poses; numbers are converted and written in chunks, `flush_every`).
@@ -180,15 +181,19 @@ class Recording:
             h: (R,) the human-opinion proxy inside the coupling sum (dimensionless).
             clearance: (R,) surface gap to the nearest human [m] (inf: no human).
             v, omega: (R,) the commands, forward speed [m/s] and yaw rate [rad/s].
-            Any of the four left out (None) is a gap (NaN) in its plot. Each value is copied
-            (a list shallowly: its floats cannot change), so the caller may reuse its arrays.
+            Any of the four left out (None) is a gap (NaN) in its plot.
+            copy: copy each value (a list shallowly: its floats cannot change), so that the
+                caller may reuse its arrays; False keeps them as given, for a caller whose
+                values are new objects every step (`RecordingObserver`: an episode's controller
+                outputs, which the metrics keep the same way).
         """
         if self._closed:
             raise RuntimeError("log_step on a closed Recording")
         self._t.append(t)
         self._xpos.append(data.xpos.tobytes())
         self._xquat.append(data.xquat.tobytes())
-        self._rows.append(tuple(map(_copy, (z, us, u, gain, h, clearance, v, omega))))
+        values = (z, us, u, gain, h, clearance, v, omega)
+        self._rows.append(tuple(map(_copy, values)) if copy else values)
         self.steps += 1
         if len(self._t) == self._cap:
             self._flush()
@@ -227,7 +232,7 @@ class Recording:
     def _scalars(self) -> np.ndarray:
         """The buffered rows as (n, len(SERIES), R) floats; NaN for a value left out or inf."""
         n, R = len(self._rows), self._R
-        try:  # every value given (the shipped controllers): one conversion
+        try:  # every value given (the shipped controllers): one conversion, which checks shapes
             out = np.array(self._rows, dtype=float).reshape(n, len(SERIES), R)
         except (TypeError, ValueError):  # some left out (None): column by column
             out = np.empty((n, len(SERIES), R))
