@@ -63,8 +63,10 @@ def opinion_inputs(
     pos, heading, speed, radius = obs.position, obs.heading, obs.speed, obs.radius
     goals = obs.goal
     humans, h_vel, eta_h = obs.human_position, obs.human_velocity, obs.eta_h
-    args = (p.att_time, p.att_power, p.att_gap, p.side_shift)
-    robot_args = (p.att_time, p.att_power, p.robot_gap, p.side_shift)
+    # Named once (no *args tuple per call: mover_risk runs ~10 times a period for a team).
+    att_time, att_power, att_gap, robot_gap, shift = (
+        p.att_time, p.att_power, p.att_gap, p.robot_gap, p.side_shift
+    )  # fmt: skip
     robots_move = p.robot_weight > 0.0 and n > 1
     if robots_move:
         v = [(sp * math.cos(th), sp * math.sin(th)) for sp, th in zip(speed, heading, strict=True)]
@@ -87,7 +89,8 @@ def opinion_inputs(
         for j, (x, y) in enumerate(humans):
             vx, vy = h_vel[j]
             rx, ry = x - xi, y - yi
-            m = mover_risk(rx, ry, vx, vy, r_sum[j], th, tg, cruise, *args, t_goal)
+            m = mover_risk(rx, ry, vx, vy, r_sum[j], th, tg, cruise, att_time, att_power,
+                           att_gap, shift, t_goal)  # fmt: skip
             evidence += m.risk * m.risk * m.side
             movers.append((rx, ry, vx, vy, r_sum[j]))
             if m.risk > worst:
@@ -102,11 +105,13 @@ def opinion_inputs(
                 x, y = pos[k]
                 vx, vy = v[k]
                 r_ik = radius[i] + radius[k]
-                m = mover_risk(x - xi, y - yi, vx, vy, r_ik, th, tg, cruise, *robot_args, t_goal)
+                m = mover_risk(x - xi, y - yi, vx, vy, r_ik, th, tg, cruise, att_time,
+                               att_power, robot_gap, shift, t_goal)  # fmt: skip
                 w = p.robot_weight * m.risk
                 evidence += w * w * m.side
                 movers.append((x - xi, y - yi, vx, vy, r_ik))
-                worst = max(worst, w)
+                if w > worst:  # max(worst, w)
+                    worst = w
         if p.speed_horizon > 0.0:
             speed_f[i] = speed_factor(
                 movers, th, cruise, p.top_speed, p.speed_horizon, len(humans),

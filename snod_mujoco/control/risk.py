@@ -71,7 +71,12 @@ def cpa(
     """
     rw = rx * wx + ry * wy
     ww = wx * wx + wy * wy
-    t = min(-rw / ww, t_max) if rw < 0.0 else 0.0  # ww > 0 whenever rw < 0
+    # min() and max() spelled as comparisons, here and below: the same values (min keeps its
+    # first argument unless the second is smaller), without a builtin call (the controller
+    # calls cpa ~40 times a period for three robots and two humans).
+    t = -rw / ww if rw < 0.0 else 0.0  # ww > 0 whenever rw < 0
+    if rw < 0.0 and t_max < t:
+        t = t_max
     gap = math.hypot(rx + wx * t, ry + wy * t) - radius
     if t_max < math.inf:
         # Then the robot stands at its goal and the mover walks on: the second piece's CPA.
@@ -98,7 +103,10 @@ def _clear(
     vy: float,
 ) -> float:
     t, gap = cpa(rx, ry, wx, wy, radius, t_max, vx, vy)
-    return cap if math.isinf(t) else min(max(gap, 0.0), cap)
+    if math.isinf(t):
+        return cap
+    gap = 0.0 if gap < 0.0 else gap
+    return cap if cap < gap else gap
 
 
 def mover_risk(
@@ -125,8 +133,10 @@ def mover_risk(
     cg, sg = math.cos(goal_heading), math.sin(goal_heading)
     wx, wy = vx - speed * cg, vy - speed * sg
     tg, gap_g = cpa(rx, ry, wx, wy, radius, t_goal, vx, vy)
-    hill = (att_time, att_power, att_gap)
-    risk = max(_risk(t, gap, *hill), _risk(tg, gap_g, *hill))
+    risk = _risk(t, gap, att_time, att_power, att_gap)
+    risk_g = _risk(tg, gap_g, att_time, att_power, att_gap)
+    if risk_g > risk:
+        risk = risk_g
     if risk == 0.0:
         return MoverRisk(0.0, 0.0)
     # The two lanes parallel to the goal line, `shift` to the left and to the right.
@@ -142,4 +152,5 @@ def _risk(t: float, gap: float, att_time: float, att_power: float, att_gap: floa
     # (x / a)^p overflows for a huge ratio (att_power <= 64); the factor is then 0 either way.
     ratio = t / att_time
     tf = 1.0 / (1.0 + ratio**att_power) if ratio < 1e4 else 0.0
-    return tf / (1.0 + min(max(gap, 0.0) / att_gap, 1e6) ** 4)
+    x = (0.0 if gap < 0.0 else gap) / att_gap
+    return tf / (1.0 + (1e6 if x > 1e6 else x) ** 4)

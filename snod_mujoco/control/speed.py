@@ -109,6 +109,8 @@ def _scores(
                 t = -rw / (wx * wx + wy * wy)
                 if 0.0 < t <= horizon:
                     gap = math.hypot(rx + wx * t, ry + wy * t) - radius
-                    score = min(score, max(gap, -radius))
+                    gap = -radius if -radius > gap else gap  # max(gap, -radius)
+                    if gap < score:  # min(score, gap), without the builtin calls
+                        score = gap
         scores.append((f, score))
     return scores
