@@ -123,3 +123,10 @@ def widened(region: Region, xy: Any, margin: float = MARGIN) -> Region:
     if np.array_equal(lo, region.lo) and np.array_equal(hi, region.hi):
         return region
     return Region(0.5 * (lo + hi), 0.5 * (hi - lo))
+
+
+def agent_region(scene: Any, duration: float) -> Region:
+    """The frame before a run: `planned_region(scene, duration)`, under its old name (callers
+    that pass `Recording(region=...)` should leave it out: the recording frames the run it
+    logged, `run_region`)."""
+    return planned_region(scene, duration)

@@ -222,7 +222,12 @@ class ContactMonitor:
 
     def touching(self) -> bool:
         """Is any chassis in contact with anything right now (by the contact-count sensors)?"""
-        return any(map(self._sd.__getitem__, self._touch_adr))  # no generator frame
+        sd, hit = self._sd, False
+        for a in self._touch_adr:  # a loop: half the time of any(generator) per period
+            if sd[a]:
+                hit = True
+                break
+        return hit
 
     def untouched(self) -> None:
         """`update()` for a step after which `touching()` is False (it returns no onset), without
