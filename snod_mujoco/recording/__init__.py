@@ -35,7 +35,8 @@ controller, seed, duration, versions), `controller_params`, `network`, `physics`
 Faults: `close()` (idempotent, meant for a `finally`) writes what is buffered and the file's
 footer, so a run that stops on an exception leaves a valid recording of what was simulated. A
 process killed outright loses the steps not yet written (the buffer, perhaps the chunk in
-flight) and leaves a file without footer: `read_*` below still read it, and
+flight) and the blueprint (written at close) and leaves a file without footer, which the viewer
+shows in its own default layout: `read_*` below still read it, and
 `rerun rrd migrate FILE.rrd` rewrites it into one that `rerun rrd verify` accepts. Bad input is
 rejected before the file is created (`InputError`), and `discard()` deletes a file already open.
 
