@@ -92,7 +92,6 @@ def record_peer(scenario: Scenario, peer: str, run: PeerRun, path: str | os.Path
     """
     from snod_mujoco.recording import Recording
     from snod_mujoco.sim.episode import make_scene
-    from snod_mujoco.sim.framing import agent_region
 
     scene = make_scene(scenario)
     model, data = scene.model, scene.data
@@ -107,8 +106,7 @@ def record_peer(scenario: Scenario, peer: str, run: PeerRun, path: str | os.Path
     nan = np.full(scene.n_robots, np.nan)
     rec = Recording(
         path, scene, scenario=scenario.name, controller=peer,
-        properties=peer_properties(scenario, peer, run),
-        region=agent_region(scene, scenario.duration), playback_speed=playback_speed,
+        properties=peer_properties(scenario, peer, run), playback_speed=playback_speed,
     )  # fmt: skip
     try:
         for k in range(len(run.commands)):

@@ -9,7 +9,6 @@ import numpy as np
 
 from snod_mujoco.recording.properties import run_properties
 from snod_mujoco.recording.writer import Recording
-from snod_mujoco.sim.framing import agent_region
 
 if TYPE_CHECKING:
     from snod_mujoco.sim.episode import Episode, StepInfo
@@ -43,7 +42,6 @@ class RecordingObserver:
             controller=episode.controller_name,
             flush_every=self.flush_every,
             properties=run_properties(episode),
-            region=agent_region(episode.scene, episode.duration),
             playback_speed=self.playback_speed,
         )
 
@@ -52,13 +50,16 @@ class RecordingObserver:
         assert rec is not None
         # The clearance the metrics use (MuJoCo geometry at the end of the period); h where the
         # controller reports it (`ControlOutput.h`), else a gap in its plot.
+        # Kept by reference (copy=False): the outputs are new every period, and the clearance
+        # array is replaced, never changed, when the state changes (`ContactMonitor`).
         rec.log_step(
             info.t, episode.scene.data, out.z, out.us, out.u, out.gain,
             h=out.h if len(out.h) else None,
-            clearance=episode.contacts.human_clearance(), v=out.v, omega=out.omega,
+            clearance=episode.contacts.human_clearance(), v=out.v, omega=out.omega, copy=False,
         )  # fmt: skip
-        for i in np.flatnonzero(out.spikes):
-            rec.log_spike(info.t, int(i), int(out.spikes[i]), info.positions[i])
+        if any(out.spikes):
+            for i in np.flatnonzero(out.spikes):
+                rec.log_spike(info.t, int(i), int(out.spikes[i]), info.positions[i])
         names = episode.scene.robot_names
         for ev in info.events:
             rec.log_collision(ev.time, names.index(ev.robot), ev.kind, ev.other, ev.position)
