@@ -23,6 +23,7 @@ and `snod map` commands) with the usual one-line `InputError`.
 | `MAX_SAMPLES` | 100000 | a campaign's `samples` (its task list is built up front) |
 | `MAX_WORKERS` | 1024 | `--workers` of `snod campaign` and `snod map` |
 | `MAX_MAP_GRID`, `MAX_MAP_STEPS` | 2000 per axis, 10^6 | `snod map`: grid points, RK4 steps |
+| `MAX_CONNECT_TIMEOUT` | 3600 s | `--connect-timeout` of `snod campaign` and `snod map` (Ray) |
 """
 
 from __future__ import annotations
@@ -47,6 +48,7 @@ MAX_SAMPLES = 100_000
 MAX_WORKERS = 1024
 MAX_MAP_GRID = 2000  # points along each axis of `snod map`
 MAX_MAP_STEPS = 1_000_000
+MAX_CONNECT_TIMEOUT = 3600.0  # [s]: reaching a Ray cluster (`campaign.cluster.probe`)
 # Relative tolerance of "a whole number of control periods" (7.3 s / 0.1 s = 72.99999999999999).
 _WHOLE = 1e-9
 

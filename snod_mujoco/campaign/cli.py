@@ -1,8 +1,9 @@
 """`snod campaign`: the arguments of the campaign commands (wired into `snod_mujoco.cli` with
 `add_parser(subparsers)` and dispatched to `main(args)`).
 
-    snod campaign CAMPAIGN [--workers N] [--backend local|ray] [--address ADDR] [--out DIR]
-                           [--samples N] [--variants NAME,...] [--fresh] [--no-progress]
+    snod campaign CAMPAIGN [--workers N] [--backend local|ray] [--address ADDR]
+                           [--connect-timeout S] [--out DIR] [--samples N]
+                           [--variants NAME,...] [--fresh] [--no-progress]
     snod campaign export CAMPAIGN INDEX     one sample as a scenario file, on stdout
     snod campaign summary DIR               re-summarise results already in DIR
     snod campaign verify DIR [--samples K]  re-run K samples' rows (default 3), check them
@@ -16,7 +17,8 @@ variant has, e.g. nod, means every variant of its sweep). A variant whose contro
 extra that is not installed (the navground peers) is skipped with a note, and the summary lists
 it. A run writes `DIR/<campaign>/rows/*.parquet`, `summary.md`, `summary.json` and, with
 matplotlib, `success_collisions.png` and `ku_sweep.png`; started again with the same command it
-runs only what is missing.
+runs only what is missing. --address joins a running Ray cluster; one that does not answer
+within --connect-timeout seconds (default 30) is an error, before anything is written.
 
 Bad input raises `InputError` (one line, exit 2, printed by `snod_mujoco.cli`).
 """
@@ -28,6 +30,7 @@ import sys
 from pathlib import Path
 from typing import Any
 
+from snod_mujoco.campaign.cluster import CONNECT_TIMEOUT, check_timeout
 from snod_mujoco.errors import InputError
 from snod_mujoco.limits import MAX_WORKERS
 from snod_mujoco.outputs import check_folder
@@ -37,8 +40,8 @@ BACKENDS = ("local", "ray")  # = run.BACKENDS, RUNS_DIR: not imported, so that b
 RUNS_DIR = "runs/campaigns"  # `snod` parser imports neither pyarrow nor MuJoCo
 USAGE = (
     "snod campaign CAMPAIGN [--workers N] [--backend {local,ray}] [--address ADDR]\n"
-    "                              [--out DIR] [--samples N] [--variants NAME,...]\n"
-    "                              [--fresh] [--no-progress]\n"
+    "                              [--connect-timeout S] [--out DIR] [--samples N]\n"
+    "                              [--variants NAME,...] [--fresh] [--no-progress]\n"
     "       snod campaign export CAMPAIGN INDEX\n"
     "       snod campaign summary DIR\n"
     "       snod campaign verify DIR [--samples K] [--workers N]\n"
@@ -65,6 +68,10 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
         "--address", default=None, metavar="ADDR", help="Ray cluster address (with --backend ray)"
     )
     p.add_argument(
+        "--connect-timeout", type=float, default=None, metavar="S",
+        help=f"seconds --address may take to answer (default {CONNECT_TIMEOUT:g})",
+    )  # fmt: skip
+    p.add_argument(
         "--out", default=RUNS_DIR, metavar="DIR", help=f"results folder (default {RUNS_DIR})"
     )
     p.add_argument(
@@ -80,7 +87,8 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
 
 
 def _run_options_given(args: argparse.Namespace) -> list[str]:
-    defaults = {"workers": 1, "backend": "local", "address": None, "out": RUNS_DIR,
+    defaults = {"workers": 1, "backend": "local", "address": None, "connect_timeout": None,
+                "out": RUNS_DIR,
                 "samples": None, "variants": None, "fresh": False,
                 "no_progress": False}  # fmt: skip
     given = [k for k, v in defaults.items() if getattr(args, k) != v]
@@ -193,6 +201,16 @@ def _diff(words: list[str]) -> int:
     return 0
 
 
+def connect_timeout(args: argparse.Namespace, prog: str) -> float:
+    """`--connect-timeout` [s] checked (with --address only; default `CONNECT_TIMEOUT`); shared
+    with `snod map`."""
+    if args.connect_timeout is None:
+        return CONNECT_TIMEOUT
+    if not args.address:
+        raise InputError(prog, "--connect-timeout", "needs --address (a Ray cluster to join)")
+    return check_timeout(args.connect_timeout, prog, "--connect-timeout")
+
+
 def _names(value: str) -> list[str]:
     """`--variants a,b` -> ["a", "b"]; an empty name is an InputError."""
     names = [n.strip() for n in value.split(",")]
@@ -214,6 +232,7 @@ def _run(args: argparse.Namespace, path: str) -> int:
     check_folder(args.out, "--out")  # before any work: a file, a read-only folder
     if args.address and args.backend != "ray":
         raise InputError(PROG, "--address", "needs --backend ray")
+    timeout = connect_timeout(args, PROG)
     campaign = load_campaign(path)
     names = None if args.variants is None else _names(args.variants)
     chosen, skipped = campaign.runnable(campaign.select(names, "--variants"))
@@ -233,12 +252,16 @@ def _run(args: argparse.Namespace, path: str) -> int:
             samples=args.samples,
             fresh=args.fresh,
             variants=names,
+            connect_timeout=timeout,
         )
     except KeyboardInterrupt as err:  # SIGINT, or SIGTERM (errors.Interrupted)
         folder = Path(args.out) / campaign.name
         name = getattr(err, "signal_name", "SIGINT")
-        print(f"interrupted: the finished episodes are kept in {folder}; the same command "
-              f"resumes ({name})", file=sys.stderr)  # fmt: skip
+        if folder.is_dir():
+            print(f"interrupted: the finished episodes are kept in {folder}; the same command "
+                  f"resumes ({name})", file=sys.stderr)  # fmt: skip
+        else:  # before the first write (reaching the Ray cluster)
+            print(f"interrupted: {name}: nothing written", file=sys.stderr)
         return getattr(err, "exit_status", 130)
     except CampaignChanged as err:
         raise InputError(err.file, err.field, f"{err.what}; --fresh deletes them") from None

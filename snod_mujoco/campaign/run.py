@@ -37,6 +37,7 @@ from concurrent.futures.process import BrokenProcessPool
 from pathlib import Path
 from typing import Any
 
+from snod_mujoco.campaign.cluster import CONNECT_TIMEOUT, check_timeout, ray_session
 from snod_mujoco.campaign.progress import Progress
 from snod_mujoco.campaign.results import (
     RowStore,
@@ -240,17 +241,14 @@ def _retry_or_fail(queue: list, task: Task, tries: int, err: BaseException, sink
         sink(task, err)
 
 
-def _run_ray(tasks: Sequence[Task], workers: int, address: str | None, sink: Sink) -> None:
-    """Tasks as Ray tasks on a local instance of `workers` CPUs, or on the cluster at
-    `address`; Ray retries a task that raises or whose worker dies."""
-    from snod_mujoco.campaign.cluster import start_ray
-
-    ray, started = start_ray(workers, address)
+def _run_ray(ray: Any, tasks: Sequence[Task], workers: int, sink: Sink) -> None:
+    """Tasks as Ray tasks on the instance `cluster.ray_session` started or joined; Ray retries
+    a task that raises or whose worker dies."""
+    remote = ray.remote(max_retries=TASK_ATTEMPTS - 1, retry_exceptions=True)(run_task)
+    queue = list(reversed(tasks))
+    running: dict[Any, Task] = {}
+    window = 2 * max(workers, int(ray.cluster_resources().get("CPU", workers)))
     try:
-        remote = ray.remote(max_retries=TASK_ATTEMPTS - 1, retry_exceptions=True)(run_task)
-        queue = list(reversed(tasks))
-        running: dict[Any, Task] = {}
-        window = 2 * max(workers, int(ray.cluster_resources().get("CPU", workers)))
         while queue or running:
             while queue and len(running) < window:
                 task = queue.pop()
@@ -263,13 +261,10 @@ def _run_ray(tasks: Sequence[Task], workers: int, address: str | None, sink: Sin
                 except Exception as err:  # after Ray's retries
                     result = getattr(err, "cause", None) or err
                 sink(task, result)
-        running.clear()
     finally:
         with contextlib.suppress(Exception):
             for ref in running:
                 ray.cancel(ref, force=True)
-        if started:
-            ray.shutdown()
 
 
 @contextlib.contextmanager
@@ -303,6 +298,7 @@ def run_campaign(
     batch_rows: int = 64,
     start_method: str = START_METHOD,
     variants: Sequence[str] | None = None,
+    connect_timeout: float = CONNECT_TIMEOUT,
 ) -> Path:
     """Run every (sample < samples, variant) pair of a campaign that has no row yet, and write
     the rows and the summary under `out_dir/<campaign.name>/`; returns that folder.
@@ -311,7 +307,7 @@ def run_campaign(
         campaign: a loaded `Campaign` (its `source` is the file whose sha256 keys the results).
         workers: processes (local) or CPUs of the local Ray instance.
         backend: "local" (a process pool) or "ray".
-        address: the Ray cluster to join (default: start a local instance).
+        address: the Ray cluster to join (default: a local instance), reached before any write.
         out_dir: parent of the campaign's result folder.
         progress: show progress on stderr.
         samples: run only the first `samples` samples (default: the campaign's `samples`).
@@ -322,11 +318,12 @@ def run_campaign(
             "fork").
         variants: the variants to run (`Campaign.select`; default: all). One whose extra is
             not installed (a peer without navground) is skipped: manifest `skipped`, summary.
+        connect_timeout: how long `address` may take to answer [s].
 
     Raises:
         InputError: bad arguments; `results.CampaignChanged` (field `campaign`): the folder
             holds results of another version of the file; field `results`: another run is
-            writing the folder.
+            writing the folder; field `--address ADDR`: no Ray cluster answered there.
     """
     if backend not in BACKENDS:
         raise InputError("run_campaign", "backend", f"{backend!r} is not one of local, ray")
@@ -334,6 +331,7 @@ def run_campaign(
         raise InputError("run_campaign", "workers", f"{workers!r} must be an integer >= 1")
     if samples is not None and not (isinstance(samples, int) and samples >= 1):
         raise InputError("run_campaign", "samples", f"{samples!r} must be an integer >= 1")
+    check_timeout(connect_timeout, "run_campaign", "connect_timeout")
     chosen, skipped = campaign.runnable(campaign.select(variants))
     if not chosen:
         from snod_mujoco.baselines import missing_extra_message
@@ -352,7 +350,10 @@ def run_campaign(
                 "provenance": provenance(),
                 "campaign_toml": text}  # fmt: skip
     n = campaign.samples if samples is None else min(samples, campaign.samples)
-    with _folder_lock(folder):
+    session = (ray_session(workers, address, connect_timeout) if backend == "ray"
+               else contextlib.nullcontext())  # fmt: skip
+    # Ray first: a cluster that does not answer is an error before anything is written.
+    with _terminate_as_interrupt(), session as ray, _folder_lock(folder):
         store = RowStore.open(folder, manifest, fresh=fresh, batch_rows=batch_rows)
         tasks = []
         for index in range(n):
@@ -371,11 +372,10 @@ def run_campaign(
 
         bar.start()
         try:
-            with _terminate_as_interrupt():
-                if backend == "ray":
-                    _run_ray(tasks, workers, address, sink)
-                else:
-                    _run_local(tasks, workers, sink, start_method)
+            if backend == "ray":
+                _run_ray(ray, tasks, workers, sink)
+            else:
+                _run_local(tasks, workers, sink, start_method)
         finally:
             store.close()
             bar.close()

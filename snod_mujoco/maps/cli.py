@@ -2,7 +2,8 @@
 `add_parser(subparsers)` and dispatched to `main(args)`).
 
     snod map [--grid N] [--t-end S] [--dt S] [--u0 LO HI] [--b LO HI] [--workers N]
-             [--backend local|ray] [--address ADDR] [--out DIR] [--no-progress]
+             [--backend local|ray] [--address ADDR] [--connect-timeout S] [--out DIR]
+             [--no-progress]
 
 Defaults: the CDC-2025 map (Ku = 3, Kus = 22, d = a = 1, tau_us / tau_z = 20), a 500 x 500
 grid over u0 in [0.7, 1.1], b in [0, 0.1], t in [0, 600] s, RK4 step 0.2 s, all CPUs. Writes
@@ -19,6 +20,8 @@ import os
 import sys
 from typing import Any
 
+from snod_mujoco.campaign.cli import connect_timeout
+from snod_mujoco.campaign.cluster import CONNECT_TIMEOUT
 from snod_mujoco.errors import InputError
 from snod_mujoco.limits import MAX_MAP_GRID, MAX_MAP_STEPS, MAX_WORKERS
 from snod_mujoco.outputs import check_folder
@@ -47,6 +50,8 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
                    help="processes / Ray CPUs (default: all CPUs)")  # fmt: skip
     p.add_argument("--backend", choices=BACKENDS, default="local", help="default: local")
     p.add_argument("--address", default=None, metavar="ADDR", help="Ray cluster (--backend ray)")
+    p.add_argument("--connect-timeout", type=float, default=None, metavar="S",
+                   help=f"seconds --address may take to answer ({CONNECT_TIMEOUT:g})")  # fmt: skip
     p.add_argument("--out", default=OUT_DIR, metavar="DIR", help=f"output folder ({OUT_DIR})")
     p.add_argument("--no-progress", action="store_true", help="no progress line on stderr")
     return p
@@ -67,6 +72,7 @@ def main(args: argparse.Namespace) -> int:
         raise InputError(PROG, "--workers", f"{workers} must be {bound}")
     if args.address and args.backend != "ray":
         raise InputError(PROG, "--address", "needs --backend ray")
+    timeout = connect_timeout(args, PROG)
     for flag, (lo, hi) in (("--u0", args.u0), ("--b", args.b)):
         if not (math.isfinite(lo) and math.isfinite(hi) and lo < hi):
             raise InputError(PROG, flag, f"LO={lo:g} must be below HI={hi:g}, both finite")
@@ -85,7 +91,8 @@ def main(args: argparse.Namespace) -> int:
                          f"{args.dt:g} ({err})") from None  # fmt: skip
     try:
         fmap = frequency_map(spec, workers=workers, backend=args.backend,
-                             address=args.address, progress=not args.no_progress)  # fmt: skip
+                             address=args.address, progress=not args.no_progress,
+                             connect_timeout=timeout)  # fmt: skip
     except KeyboardInterrupt as err:  # SIGINT, or SIGTERM (errors.Interrupted)
         name = getattr(err, "signal_name", "SIGINT")
         print(f"interrupted: {name}: nothing written", file=sys.stderr)

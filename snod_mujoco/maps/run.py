@@ -19,9 +19,11 @@ import time
 from collections.abc import Callable, Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
+from snod_mujoco.campaign.cluster import CONNECT_TIMEOUT, check_timeout, ray_session
 from snod_mujoco.campaign.progress import Progress
 from snod_mujoco.errors import InputError
 from snod_mujoco.maps.grid import MapSpec, integrate_points
@@ -97,13 +99,8 @@ def _run_local(spec: MapSpec, batches: Sequence[tuple[int, int]], workers: int, 
             raise
 
 
-def _run_ray(
-    spec: MapSpec, batches: Sequence[tuple[int, int]], workers: int, address: str | None,
-    sink: Sink,
-) -> None:  # fmt: skip
-    from snod_mujoco.campaign.cluster import start_ray
-
-    ray, started = start_ray(workers, address)
+def _run_ray(ray: Any, spec: MapSpec, batches: Sequence[tuple[int, int]], sink: Sink) -> None:
+    """The batches as Ray tasks on the instance `cluster.ray_session` started or joined."""
     pending: list = []
     try:
         remote = ray.remote(max_retries=1)(run_batch)
@@ -120,8 +117,6 @@ def _run_ray(
         with contextlib.suppress(Exception):
             for ref in pending:
                 ray.cancel(ref, force=True)
-        if started:
-            ray.shutdown()
 
 
 def frequency_map(
@@ -131,6 +126,7 @@ def frequency_map(
     backend: str = "local",
     address: str | None = None,
     progress: bool = True,
+    connect_timeout: float = CONNECT_TIMEOUT,
 ) -> FrequencyMap:
     """Integrate every point of `spec`'s grid and return the map.
 
@@ -140,14 +136,17 @@ def frequency_map(
         backend: "local" (a process pool) or "ray".
         address: the Ray cluster to join (default: start a local instance).
         progress: show progress on stderr.
+        connect_timeout: how long `address` may take to answer [s] (`cluster.probe`).
 
     Raises:
-        InputError: a bad backend or worker count, or Ray missing (field `backend`).
+        InputError: a bad backend or worker count, or Ray missing (field `backend`); no Ray
+            cluster answered at `address` (field `--address ADDR`).
     """
     if backend not in BACKENDS:
         raise InputError("frequency_map", "backend", f"{backend!r} is not one of local, ray")
     if not (isinstance(workers, int) and workers >= 1):
         raise InputError("frequency_map", "workers", f"{workers!r} must be an integer >= 1")
+    check_timeout(connect_timeout, "frequency_map", "connect_timeout")
     n = spec.size
     spikes = np.zeros(n, dtype=np.int64)
     freq = np.zeros(n)
@@ -164,15 +163,18 @@ def frequency_map(
     # Small grids: smaller batches, so that every worker gets some (results do not change).
     per_worker = max(MIN_BATCH, math.ceil(n / (4 * workers))) if workers > 1 else spec.chunk
     batches = spec.replace(chunk=min(spec.chunk, per_worker)).chunks()
-    t = time.perf_counter()
-    bar.start()
-    try:
-        if backend == "ray":
-            _run_ray(spec, batches, workers, address, sink)
-        else:
-            _run_local(spec, batches, workers, sink)
-    finally:
-        bar.close()
+    session = (ray_session(workers, address, connect_timeout) if backend == "ray"
+               else contextlib.nullcontext())  # fmt: skip
+    t = time.perf_counter()  # the wall time includes starting Ray, as it always did
+    with session as ray:  # before the first point: a cluster that does not answer is an error
+        bar.start()
+        try:
+            if backend == "ray":
+                _run_ray(ray, spec, batches, sink)
+            else:
+                _run_local(spec, batches, workers, sink)
+        finally:
+            bar.close()
     wall = time.perf_counter() - t
     u0, b = spec.axes()
     shape = (spec.n_u0, spec.n_b)
