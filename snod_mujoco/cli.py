@@ -20,14 +20,17 @@ from __future__ import annotations
 
 import argparse
 import os
+import re
 import sys
 from collections.abc import Sequence
-from typing import NoReturn
+from typing import Any, NoReturn
 
 from snod_mujoco import __version__, interrupt
 from snod_mujoco.baselines import peer_names
 from snod_mujoco.control import controller_names
 from snod_mujoco.errors import InputError, OutputError, SimulationError
+
+_NEGATIVE_NUMBER = re.compile(r"^-(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?$|^-(inf|infinity|nan)$", re.I)
 
 # What `snod --help` says first: what the tool does for its user.
 DESCRIPTION = (
@@ -40,7 +43,16 @@ DESCRIPTION = (
 
 
 class _Parser(argparse.ArgumentParser):
-    """argparse with the project's one-line errors (`error: <where>: <what>`, exit 2)."""
+    """argparse with the project's one-line errors (`error: <where>: <what>`, exit 2), and
+    negative numbers in any notation taken as values (`--u0 -1e-3 1`)."""
+
+    def __init__(self, *args: Any, **kwargs: Any) -> None:
+        super().__init__(*args, **kwargs)
+        # argparse takes `-1` and `-.5` as values but `-1e-3`, `-1.` and `-inf` as flags (an
+        # unknown one: "expected 2 arguments"); no option of `snod` looks like a number, so
+        # every number is a value. (Python 3.11's pattern, widened; an attribute argparse
+        # reads for every argument that starts with `-`.)
+        self._negative_number_matcher = _NEGATIVE_NUMBER
 
     def error(self, message: str) -> NoReturn:
         print(f"error: {self.prog}: arguments: {message} (see --help)", file=sys.stderr)
@@ -134,6 +146,12 @@ def main(argv: Sequence[str] | None = None) -> int:
         # through it (`snod_mujoco.video` opens EGL or OSMesa itself).
         os.environ.setdefault("MUJOCO_GL", "disable")
         # A closed pipe (`| head`) then raises inside the print below, where it is handled.
+        # A path or name the output encoding cannot write (`café.toml` under
+        # PYTHONIOENCODING=ascii, a non-UTF-8 file name) is printed escaped (caf\xe9.toml),
+        # never a UnicodeEncodeError.
+        for stream in (sys.stdout, sys.stderr):
+            if hasattr(stream, "reconfigure"):
+                stream.reconfigure(errors="backslashreplace")
         if hasattr(sys.stdout, "reconfigure"):
             sys.stdout.reconfigure(line_buffering=True)
     args = _parser().parse_args(argv)

@@ -65,6 +65,9 @@ class AnalysisFigure:
 
 
 def _plt() -> Any:
+    from snod_mujoco.mplconfig import use_writable_config_dir
+
+    use_writable_config_dir()  # before the import: a read-only HOME gets no warning lines
     try:
         import matplotlib
     except ImportError as err:

@@ -21,6 +21,8 @@ and `snod map` commands) with the usual one-line `InputError`.
 | `MAX_SEED` | 2^63 - 1 | the opinion-noise seed (>= 0; stored as int64 in campaign results) |
 | `MAX_FILE_BYTES` | 4 MiB | a scenario or campaign file |
 | `MAX_SAMPLES` | 100000 | a campaign's `samples` (its task list is built up front) |
+| `MAX_VARIANTS` | 1000 | a campaign's variants after sweep expansion (counted before it) |
+| `MAX_EPISODES` | 10^6 | a campaign's samples x variants (its rows are summarised in memory) |
 | `MAX_WORKERS` | 1024 | `--workers` of `snod campaign` and `snod map` |
 | `MAX_MAP_GRID`, `MAX_MAP_STEPS` | 2000 per axis, 10^6 | `snod map`: grid points, RK4 steps |
 | `MAX_CONNECT_TIMEOUT` | 3600 s | `--connect-timeout` of `snod campaign` and `snod map` (Ray) |
@@ -45,6 +47,8 @@ MAX_TIME = 1e6  # [s]
 MAX_SEED = 2**63 - 1
 MAX_FILE_BYTES = 4 * 2**20
 MAX_SAMPLES = 100_000
+MAX_VARIANTS = 1000
+MAX_EPISODES = 1_000_000
 MAX_WORKERS = 1024
 MAX_MAP_GRID = 2000  # points along each axis of `snod map`
 MAX_MAP_STEPS = 1_000_000

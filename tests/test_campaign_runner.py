@@ -294,6 +294,32 @@ def test_a_variant_that_blows_up_is_a_failed_row(tmp_path) -> None:
     assert unstable["n"] == 0 and unstable["failed"] == 2
 
 
+def test_a_campaign_where_every_episode_failed_exits_1_and_lists_them(tmp_path, capsys) -> None:
+    """Every sample lacks the robot its [randomize] names (checked per sample: the family
+    decides how many robots there are): 13 samples x 2 variants, all failed rows. The run says
+    so in one error line with status 1, and the summary lists the failures (issue 20: exit 0,
+    and only "warning: 26 episode(s) failed")."""
+    path = tmp_path / "none_ran.toml"
+    path.write_text(TINY.format(samples=13) + '[randomize]\n"robots[1].heading" = 0.5\n')
+    out = tmp_path / "out"
+    assert snod(["campaign", str(path), "--out", str(out), "--no-progress"]) == 1
+    err = capsys.readouterr().err.splitlines()
+    folder = out / "none_ran"
+    assert err == [f"error: {folder}: results: every episode failed (26): summary.md lists them "
+                   "with their errors"]  # fmt: skip
+    failed = json.loads((folder / "summary.json").read_text())["failed"]
+    rows = read_rows(folder)
+    assert [(f["sample"], f["variant"], f["error"]) for f in failed] == [
+        (r["sample"], r["variant"], r["error"]) for r in rows
+    ]
+    assert all("no [1]" in f["error"] for f in failed) and len(failed) == 26
+    text = (folder / "summary.md").read_text()
+    listed = [line for line in text.splitlines() if line.startswith("- sample ")]
+    assert "Failed episodes (26):" in text and len(listed) == 20
+    assert listed[0] == f"- sample 0, variant nod_Ku0.6: {rows[0]['error']}"
+    assert "- ... and 6 more (summary.json lists all)" in text
+
+
 def test_a_sample_that_cannot_be_drawn_is_retried_then_reported(tiny, tmp_path, monkeypatch):
     import snod_mujoco.campaign as campaign_pkg
 

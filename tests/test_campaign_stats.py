@@ -212,3 +212,21 @@ def test_ku_sweep_has_one_snod_reference_per_metric_and_readable_labels() -> Non
 def test_no_ku_sweep_without_nod_variants() -> None:
     drawn = plots.figures([group("snod", "snod", 10, 0)], "t")
     assert list(drawn) == [plots.SUCCESS_COLLISIONS]
+
+
+def test_long_campaign_and_reference_names_stay_inside_both_figures() -> None:
+    """A long campaign name (the titles) and a long first S-NOD variant (the Ku sweep's title
+    and legend) are shortened or wrapped: every title, label and legend lies in the figure,
+    and the layout gives no warning (issue 20: cut off at both edges before)."""
+    long = "snod_" + "x" * 95
+    groups = [group(long, "snod", 7, 1), *(group(f"nod_Ku{k:g}", "nod", 5, 2, ku=k)
+                                          for k in (0.4, 0.6))]  # fmt: skip
+    drawn = plots.figures(groups, "c" * 200)
+    assert sorted(drawn) == sorted(plots.FIGURES)
+    for fig in drawn.values():
+        renderer = _laid_out(fig)
+        _texts_inside(fig, renderer)
+        for legend in fig.legends:
+            assert _inside(legend.get_window_extent(renderer), fig.bbox)
+            for text in legend.get_texts():
+                assert _inside(text.get_window_extent(renderer), fig.bbox), text.get_text()

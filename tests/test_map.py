@@ -91,8 +91,11 @@ def test_snod_map_writes_the_table_and_the_figure(tmp_path, capsys) -> None:
         (["--t-end", "10", "--dt", "0.3"], "snod map: --t-end: 10 must be a multiple of --dt"),
         (["--u0", "1", "0.5"], "snod map: --u0: LO=1 must be below HI=0.5"),
         (["--address", "x:1"], "snod map: --address: needs --backend ray"),
+        (["--b", "0", "5e-324"], "snod map: --b: [0, 4.94066e-324] is too narrow for 500 "
+         "distinct points (--grid)"),
+        (["--u0", "-1e-3", "-inf"], "snod map: --u0: LO=-0.001 must be below HI=-inf"),
     ],
-)
+)  # fmt: skip
 def test_bad_values_are_one_line_errors(argv, message, capsys) -> None:
     assert cli.main(["map", *argv]) == 2
     err = capsys.readouterr().err
@@ -116,3 +119,30 @@ def test_the_parser_imports_no_pyarrow_scipy_matplotlib_or_ray() -> None:
     )
     res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
     assert res.stdout.strip() == "[]", res.stdout + res.stderr
+
+
+def test_negative_numbers_in_any_notation_are_values(tmp_path, capsys) -> None:
+    """`--u0 -1e-3 1` is a range, not an unknown flag `-1e-3` (argparse's own pattern takes
+    only `-1` and `-.5` as numbers)."""
+    argv = ["map", "--u0", "-1e-3", "1", "--b", "-.5E-1", "0.1", "--grid", "3", "--t-end",
+            "10", "--workers", "1", "--out", str(tmp_path), "--no-progress"]  # fmt: skip
+    assert cli.main(argv) == 0
+    fmap = read_map(tmp_path / "freqmap.parquet")
+    assert (fmap.u0[0], fmap.u0[-1], fmap.b[0], fmap.b[-1]) == (-1e-3, 1.0, -0.05, 0.1)
+
+
+def test_a_map_too_short_to_spike_says_there_was_no_onset(tmp_path, capsys) -> None:
+    """No column spikes in 20 s: one line saying so, no numpy warning, no "+nan" (issue 20)."""
+    import warnings
+
+    argv = ["map", "--grid", "4", "--t-end", "20", "--workers", "1", "--out", str(tmp_path),
+            "--no-progress"]  # fmt: skip
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # numpy's "All-NaN slice encountered" included
+        assert cli.main(argv) == 0
+    out = capsys.readouterr().out
+    line = next(x for x in out.splitlines() if x.startswith("onset within one cell"))
+    assert "nan" not in line and line.endswith(
+        "hopf 0/2 (2 column(s) with no onset on the grid); saddle-node 0/1 (1 column(s) with "
+        "no onset on the grid)"
+    )

@@ -5,8 +5,9 @@
     s = sample(campaign, 37)                                           # s.scenario, s.params
     text = export_toml(s)                                              # an ordinary scenario file
 
-`spec` reads and validates campaign files (its docstring is the file format), `distributions`
-the distributions they declare, `families` the encounter generators (`FAMILIES`, `@family`),
+`spec` reads and validates campaign files (its docstring is the file format; `variants` their
+[[variants]] tables, `randomize` their [randomize] table), `distributions` the distributions
+they declare, `families` the encounter generators (`FAMILIES`, `@family`),
 `sampling` sample i and its TOML export. No MuJoCo here: a sample is validated like a scenario
 file. Sample i depends on the file's content and i only (`sampling` module docstring).
 """
@@ -40,8 +41,8 @@ _EXPORTS = {
     "sample_rng": "sampling",
     "samples": "sampling",
     "Campaign": "spec",
-    "Randomized": "spec",
-    "Variant": "spec",
+    "Randomized": "randomize",
+    "Variant": "variants",
     "campaign_names": "spec",
     "campaigns_dir": "spec",
     "load_campaign": "spec",

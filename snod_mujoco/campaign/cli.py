@@ -31,7 +31,7 @@ from pathlib import Path
 from typing import Any
 
 from snod_mujoco.campaign.cluster import CONNECT_TIMEOUT, check_timeout
-from snod_mujoco.errors import InputError
+from snod_mujoco.errors import InputError, one_line
 from snod_mujoco.limits import MAX_WORKERS
 from snod_mujoco.outputs import check_folder
 
@@ -99,7 +99,7 @@ def _warn_versions(folder: Path) -> None:
     """The summary's warning, on stderr, when the folder's rows come from different versions."""
     import json
 
-    warning = json.loads((folder / "summary.json").read_text()).get("version_warning")
+    warning = json.loads((folder / "summary.json").read_text("utf-8")).get("version_warning")
     if warning:
         print(f"warning: {folder}: {warning}", file=sys.stderr)
 
@@ -141,7 +141,7 @@ def _summary(words: list[str]) -> int:
         raise InputError(PROG, "summary", "needs one DIR")
     for folder in _campaign_folders(Path(words[0])):
         write_summary(folder)
-        print((folder / "summary.md").read_text())
+        print((folder / "summary.md").read_text("utf-8"))
         _warn_versions(folder)
         _figures(folder)
         print(f"summary: {folder / 'summary.md'}")
@@ -271,14 +271,18 @@ def _run(args: argparse.Namespace, path: str) -> int:
         if err.field in flags:
             raise InputError(err.file, flags[err.field], err.what) from None
         raise
-    print((folder / "summary.md").read_text())
+    print((folder / "summary.md").read_text("utf-8"))
     rows = [r for r in read_rows(folder) if args.samples is None or r["sample"] < args.samples]
     failed = sum(r["status"] != "ok" for r in rows)
-    if failed:
-        print(f"warning: {failed} episode(s) failed: see the `error` column", file=sys.stderr)
     _figures(folder)  # written with the summary, by run_campaign
     _warn_versions(folder)
     print(f"results: {folder}")
+    if rows and failed == len(rows):  # nothing ran: as a simulation that failed, status 1
+        print(f"error: {one_line(folder)}: results: every episode failed ({failed}): "
+              "summary.md lists them with their errors", file=sys.stderr)  # fmt: skip
+        return 1
+    if failed:
+        print(f"warning: {failed} episode(s) failed: summary.md lists them", file=sys.stderr)
     return 0
 
 

@@ -33,8 +33,9 @@ import numpy as np
 
 from snod_mujoco.control import ControllerParams, NetworkParams, controller_names
 from snod_mujoco.errors import InputError
-from snod_mujoco.movers import HumanScript
-from snod_mujoco.scenario import Physics, RobotPlacement
+from snod_mujoco.limits import MAX_COORDINATE, MAX_DURATION, MAX_SEED, MAX_TIME
+from snod_mujoco.movers import MAX_ANGLE, ConstantVelocityWalker, HumanScript, WaypointWalker
+from snod_mujoco.scenario import MAX_HEADING, Physics, RobotPlacement
 from snod_mujoco.world.worlds import world_names
 
 Value = float | int | str
@@ -112,11 +113,17 @@ class Normal:
         return float(min(max(self.mean + self.std * x, self.min), self.max))
 
     def support(self) -> tuple[float, float]:
-        """(min, max); infinite where unbounded."""
-        return (self.min, self.max)
+        """(min, max), infinite where unbounded; (mean, mean) for std 0, which always draws
+        its mean (a constant that still takes one number of the stream)."""
+        return (self.mean, self.mean) if self.std == 0.0 else (self.min, self.max)
 
 
 Distribution = Constant | Uniform | Choice | Normal
+
+
+def _shown(x: float) -> str:
+    """A bound in words: an integer whole (2^63 - 1), a float as `:g` writes it."""
+    return str(x) if isinstance(x, int) else f"{x:g}"
 
 
 def _is_number(x: Any) -> bool:
@@ -224,7 +231,9 @@ class Domain:
             return "one of " + ", ".join(repr(c) for c in self.choices)
         words = {"float": "a number", "int": "an integer", "str": "a string"}[self.kind]
         ops = (("ge", ">="), ("gt", ">"), ("le", "<="), ("lt", "<"))
-        limits = [f"{op} {getattr(self, k):g}" for k, op in ops if getattr(self, k) is not None]
+        limits = [
+            f"{op} {_shown(getattr(self, k))}" for k, op in ops if getattr(self, k) is not None
+        ]
         return words + (" " + " and ".join(limits) if limits else "")
 
     def _number_ok(self, x: float) -> bool:
@@ -241,6 +250,8 @@ class Domain:
     def problem(self, dist: Distribution) -> str | None:
         """Why `dist` can draw a value outside this domain, or None when it cannot."""
         must = f"must be {self.describe()}"
+        if isinstance(dist, Normal) and dist.std == 0.0:  # always its mean: judged as one
+            dist = Constant(dist.mean)
         if self.kind != "float" and isinstance(dist, Uniform | Normal):
             kind = "uniform" if isinstance(dist, Uniform) else "normal"
             return f"a {kind} draws real numbers: {must} (use choice or a constant)"
@@ -254,7 +265,7 @@ class Domain:
                 )
                 if bad_type or (self.choices is not None and v not in self.choices):
                     return f"{v!r}: {must}"
-                if not isinstance(v, str) and not self._number_ok(float(v)):
+                if not isinstance(v, str) and not self._number_ok(v):
                     return f"{v!r} is out of range: {must}"
             return None
         lo, hi = support
@@ -280,11 +291,26 @@ _SCENARIO_FIELDS: dict[str, Any] = {
 }  # fmt: skip
 
 
+# Ranges that `__post_init__` checks (not `fields.param` metadata), so that a [randomize]
+# distribution is held to them at load; "elements": per index of a pair (a turn: time, heading).
+_COORD = {"ge": -MAX_COORDINATE, "le": MAX_COORDINATE}
+_ANGLE = {"ge": -MAX_ANGLE, "le": MAX_ANGLE}
+_CHECKED: dict[tuple[type, str], Mapping[str, Any]] = {
+    (RobotPlacement, "start"): _COORD, (RobotPlacement, "goal"): _COORD,
+    (RobotPlacement, "heading"): {"ge": -MAX_HEADING, "le": MAX_HEADING},
+    (WaypointWalker, "start"): _COORD, (WaypointWalker, "waypoints"): _COORD,
+    (WaypointWalker, "heading"): _ANGLE, (ConstantVelocityWalker, "start"): _COORD,
+    (ConstantVelocityWalker, "heading"): _ANGLE,
+    (ConstantVelocityWalker, "turns"): {"elements": ({"ge": 0.0, "le": MAX_TIME}, _ANGLE)},
+}  # fmt: skip
+
+
 def _fields_of(owner: Any) -> dict[str, tuple[Any, Mapping[str, Any]]]:
     """name -> (type, range metadata) of a table type's fields (a tuple: all movers' fields)."""
     if owner is None:
         meta = {
-            "duration": {"gt": 0.0},
+            "duration": {"gt": 0.0, "le": MAX_DURATION},
+            "seed": {"ge": 0, "le": MAX_SEED},
             "world": {"choices": tuple(world_names())},
             "controller": {"choices": controller_names()},
         }
@@ -294,7 +320,7 @@ def _fields_of(owner: Any) -> dict[str, tuple[Any, Mapping[str, Any]]]:
         hints = typing.get_type_hints(cls)
         for f in dataclasses.fields(cls):
             if f.init and f.name not in out and f.name != "type":
-                out[f.name] = (hints[f.name], f.metadata)
+                out[f.name] = (hints[f.name], {**f.metadata, **_CHECKED.get((cls, f.name), {})})
     return out
 
 
@@ -331,7 +357,8 @@ def scenario_field(path: str) -> tuple[tuple[str | int, ...], Domain]:
             raise ValueError(f"unknown field {name!r} (valid: {', '.join(fields)})")
         tp, meta = fields[name]
         keys.append(name)
-        for index in map(int, re.findall(r"\[(\d+)\]", match.group(2))):
+        indices = list(map(int, re.findall(r"\[(\d+)\]", match.group(2))))
+        for index in indices:
             tp = _strip_none(tp)
             args = typing.get_args(tp)
             if typing.get_origin(tp) is not tuple:
@@ -340,6 +367,8 @@ def scenario_field(path: str) -> tuple[tuple[str | int, ...], Domain]:
                 raise ValueError(f"{name} has {len(args)} elements, no [{index}]")
             tp = args[0] if args[1:] == (Ellipsis,) else args[index]
             keys.append(index)
+        if "elements" in meta and len(indices) == 2:  # turns[k][j]: element j's range
+            meta = meta["elements"][indices[1]]
         tp = _strip_none(tp)
         if dataclasses.is_dataclass(tp):
             owner = tp

@@ -3,7 +3,8 @@
 - `success_collisions.png`: horizontal bars, one pair per variant (campaign order, top down):
   success and human-collision rate, with 95 % Wilson intervals. Variant names read
   horizontally; a name longer than `LABEL_CHARS` is shortened in the middle (the summary has it
-  whole), so no name can squeeze the axes away.
+  whole), so no name can squeeze the axes away; so is a campaign name in the titles, which
+  would be cut off at both edges.
 - `ku_sweep.png`: the NOD variants against their `nod_Ku` (x, logarithmic: the sweeps roughly
   double Ku), two panels sharing x: the rate of human-collision and of unsuccessful episodes
   (top), the median time to goal of the successful episodes (bottom; how many there were under
@@ -36,6 +37,9 @@ _BAR = 0.38  # height of one bar, one variant taking 1 [axis units]
 
 
 def _figure(**kwargs: Any) -> Any:
+    from snod_mujoco.mplconfig import use_writable_config_dir
+
+    use_writable_config_dir()  # before the import: a read-only HOME gets no warning lines
     try:
         from matplotlib.figure import Figure
     except ImportError as err:
@@ -114,7 +118,8 @@ def success_collisions(groups: Sequence[dict[str, Any]], title: str) -> Any:
     ax.set_xlim(0, 102)  # room for the error bar of a 100 % bar
     ax.grid(axis="x", alpha=0.3)
     ax.set_axisbelow(True)
-    fig.suptitle(f"{title}: success and human collisions\n({_episodes(groups)}, 95% Wilson)")
+    fig.suptitle(f"{title}: success and human collisions\n({_episodes(groups)}, 95% Wilson)",
+                 wrap=True)  # fmt: skip
     # Outside the axes, under the x label: it covers no bar at any rate.
     fig.legend(loc="outside lower center", ncols=2, frameon=False)
     return fig
@@ -188,12 +193,14 @@ def ku_sweep(groups: Sequence[dict[str, Any]], title: str) -> Any | None:
     for ax in (top, bottom):
         ax.grid(alpha=0.3)
         ax.margins(x=0.08)
-    reference = f"S-NOD ({snod['variant']})" if snod is not None else "no S-NOD variant"
-    fig.suptitle(f"{title}: NOD Ku sweep vs {reference}\n(95% Wilson / bootstrap intervals)")
+    reference = f"S-NOD ({_short(snod['variant'])})" if snod is not None else "no S-NOD variant"
+    fig.suptitle(f"{title}: NOD Ku sweep vs {reference}\n(95% Wilson / bootstrap intervals)",
+                 wrap=True)  # fmt: skip
     labels = [h.get_label() for h in handles[:3]]
     if snod is not None:
         labels.append(f"{reference}: dashed line, 95% band, in the metric's colour")
-    fig.legend(handles, labels, loc="outside lower center", ncols=2, frameon=False, fontsize=8)
+    cols = 2 if max(map(len, labels)) <= 64 else 1  # long names: one entry a line
+    fig.legend(handles, labels, loc="outside lower center", ncols=cols, frameon=False, fontsize=8)
     return fig
 
 
@@ -201,6 +208,7 @@ def figures(groups: Sequence[dict[str, Any]], title: str) -> dict[str, Any]:
     """The campaign's figures, file name (of `FIGURES`) -> `Figure`: `success_collisions.png`
     always, `ku_sweep.png` when there are NOD variants. InputError (field "figures") without
     matplotlib."""
+    title = _short(title)  # a long file stem would run off both edges of the figure
     drawn = {SUCCESS_COLLISIONS: success_collisions(groups, title)}
     sweep = ku_sweep(groups, title)
     if sweep is not None:

@@ -44,81 +44,33 @@ support); that an indexed robot or human exists is checked per sample. Every pro
 
 from __future__ import annotations
 
-import dataclasses
-import itertools
-import re
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from snod_mujoco.baselines import PEER_PARAMS, is_peer, missing_extra, peer_names
+from snod_mujoco.baselines import missing_extra
 from snod_mujoco.campaign.distributions import (
     Distribution,
-    Domain,
     parse_distribution,
-    scenario_field,
 )
 from snod_mujoco.campaign.families import FAMILIES
-from snod_mujoco.control import ControllerParams, controller_names
-from snod_mujoco.errors import FieldError, InputError
-from snod_mujoco.fields import range_problem
-from snod_mujoco.limits import MAX_SAMPLES, MAX_SEED
+from snod_mujoco.campaign.randomize import (
+    Randomized,
+    check_randomized,
+    family_fixed,
+    parse_randomized,
+)
+from snod_mujoco.campaign.variants import Variant, key, parse_variants
+from snod_mujoco.errors import InputError
+from snod_mujoco.limits import MAX_EPISODES, MAX_SAMPLES, MAX_SEED
 from snod_mujoco.resources import scenarios_dir
-from snod_mujoco.scenario import Scenario, parse_scenario, read_toml
+from snod_mujoco.scenario import parse_scenario, read_toml
 
 _TOP = ("description", "family", "samples", "seed", "family_params", "base", "randomize",
         "variants")  # fmt: skip
 _BASE = ("description", "world", "duration", "seed", "controller", "physics",
          "controller_params", "network")  # fmt: skip
-_VARIANT = ("name", "controller", "params", "sweep")
-_NAME = re.compile(r"[A-Za-z0-9_.+-]+")
-_CP_FIELDS = {f.name: f for f in dataclasses.fields(ControllerParams)}
-
-
-def key(k: str) -> str:
-    """A TOML key as written in a field path: bare if it can be, else quoted."""
-    return k if re.fullmatch(r"[A-Za-z0-9_-]+", k) else '"' + k.replace('"', '\\"') + '"'
-
-
-@dataclass(frozen=True)
-class Variant:
-    """A controller and its parameter overrides, run on every sample of the campaign.
-
-    Attributes:
-        name: unique in the campaign, e.g. "nod_Ku0.6".
-        controller: a registered controller name, or a peer's (`baselines.PEERS`).
-        params: `ControllerParams` overrides, field -> value.
-        source: the campaign file, and `where` the variant's table in it (for errors).
-        table: the `name` of its [[variants]] table ("nod" for nod_Ku0.4; its own name when
-            the table has no sweep).
-    """
-
-    name: str
-    controller: str
-    params: dict[str, float] = field(default_factory=dict, hash=False)
-    source: str = ""
-    where: str = ""
-    table: str = ""
-
-    def apply(self, scenario: Scenario) -> Scenario:
-        """A copy of `scenario` run by this variant (controller, controller_params updated)."""
-        try:
-            cp = dataclasses.replace(scenario.controller_params, **self.params)
-        except FieldError as err:
-            what = f"{err.what} (variant {self.name} on {scenario.name})"
-            raise InputError(self.source, f"{self.where}.params.{err.field}", what) from None
-        return dataclasses.replace(scenario, controller=self.controller, controller_params=cp)
-
-
-@dataclass(frozen=True)
-class Randomized:
-    """A `[randomize]` entry: the path as written, its parsed keys, distribution and domain."""
-
-    path: str
-    keys: tuple[str | int, ...]
-    dist: Distribution
-    domain: Domain
 
 
 @dataclass(frozen=True)
@@ -228,112 +180,6 @@ def _base(raw: Mapping[str, Any], file: str) -> dict[str, Any]:
     return dict(raw)
 
 
-def _randomized(path: str, value: Any, file: str) -> Randomized:
-    """Parse and check one `[randomize]` entry against the scenario's fields."""
-    where = f"randomize.{key(path)}"
-    try:
-        keys, domain = scenario_field(path)
-    except ValueError as err:
-        raise InputError(file, where, str(err)) from None
-    dist = parse_distribution(value, file, where)
-    problem = domain.problem(dist)
-    if problem is not None:
-        raise InputError(file, where, problem)
-    return Randomized(path, keys, dist, domain)
-
-
-def _swept_name(name: str, chosen: Mapping[str, float]) -> str:
-    """nod + {nod_Ku: 0.4} -> nod_Ku0.4; snod + {Kus: 16} -> snod_Kus16 (the name once)."""
-    out = name
-    for k, v in chosen.items():
-        out += (k[len(name) :] if k.startswith(f"{name}_") else f"_{k}") + f"{v:g}"
-    return out
-
-
-def _variants(raw: Any, base_cp: Mapping[str, Any], file: str) -> tuple[Variant, ...]:
-    if not isinstance(raw, list) or not raw:
-        raise InputError(file, "variants", "a campaign needs at least one [[variants]] table")
-    out: list[Variant] = []
-    for i, entry in enumerate(raw):
-        where = f"variants[{i}]"
-        if not isinstance(entry, Mapping):
-            raise InputError(file, where, "expected a table [[variants]]")
-        for k in entry:
-            if k not in _VARIANT:
-                raise InputError(file, f"{where}.{key(k)}", f"unknown field (valid: "
-                                 f"{', '.join(_VARIANT)})")  # fmt: skip
-        for k in ("name", "controller"):
-            if not isinstance(entry.get(k), str):
-                raise InputError(file, f"{where}.{k}", f"expected a string, got {entry.get(k)!r}")
-        name, controller = entry["name"], entry["controller"]
-        if not _NAME.fullmatch(name):
-            raise InputError(file, f"{where}.name", f"{name!r}: use letters, digits, _ . + -")
-        _check_controller(controller, file, f"{where}.controller")
-        params = _numbers(entry.get("params", {}), file, f"{where}.params", single=True)
-        sweep = _numbers(entry.get("sweep", {}), file, f"{where}.sweep", single=False)
-        if is_peer(controller):
-            _peer_fields(controller, params, sweep, file, where)
-        combos = itertools.product(*sweep.values()) if sweep else [()]
-        for combo in combos:
-            chosen = dict(zip(sweep, combo, strict=True))
-            variant = Variant(_swept_name(name, chosen), controller, {**params, **chosen},
-                              file, where, name)  # fmt: skip
-            try:
-                ControllerParams(**{**base_cp, **variant.params})
-            except FieldError as err:
-                section = "sweep" if err.field in chosen else "params"
-                raise InputError(file, f"{where}.{section}.{err.field}", err.what) from None
-            out.append(variant)
-    seen: set[str] = set()
-    for v in out:
-        if v.name in seen:
-            raise InputError(file, f"{v.where}.name", f"duplicate variant name {v.name!r}")
-        seen.add(v.name)
-    return tuple(out)
-
-
-def _check_controller(controller: str, file: str, where: str) -> None:
-    """A variant's controller: one of ours or a peer's (a peer whose extra is missing is valid:
-    the runner skips it, `Campaign.runnable`)."""
-    valid = (*controller_names(), *peer_names())
-    if controller not in valid:
-        raise InputError(file, where, f"{controller!r} is not one of {', '.join(valid)}")
-
-
-def _peer_fields(controller: str, params: Mapping[str, Any], sweep: Mapping[str, Any],
-                 file: str, where: str) -> None:  # fmt: skip
-    """A peer variant may set or sweep only the parameters a peer reads (`PEER_PARAMS`)."""
-    for section, fields in (("params", params), ("sweep", sweep)):
-        for name in fields:
-            if name not in PEER_PARAMS:
-                raise InputError(file, f"{where}.{section}.{key(name)}", f"the peer "
-                                 f"{controller!r} uses only {', '.join(PEER_PARAMS)}")  # fmt: skip
-
-
-def _numbers(raw: Any, file: str, where: str, *, single: bool) -> dict[str, Any]:
-    """`params` (field -> number) or `sweep` (field -> non-empty array of numbers), checked."""
-    if not isinstance(raw, Mapping):
-        raise InputError(file, where, f"expected a table, got {type(raw).__name__}")
-    out: dict[str, Any] = {}
-    for name, value in raw.items():
-        here = f"{where}.{key(name)}"
-        if name not in _CP_FIELDS:
-            valid = ", ".join(_CP_FIELDS)
-            raise InputError(file, here, f"not a controller parameter (valid: {valid})")
-        values = [value] if single else value
-        if not single and (not isinstance(value, list) or not value):
-            raise InputError(file, here, f"expected a non-empty array of numbers, got {value!r}")
-        for j, v in enumerate(values):
-            at = here if single else f"{here}[{j}]"
-            if isinstance(v, bool) or not isinstance(v, int | float):
-                raise InputError(file, at, f"expected a number, got {v!r}")
-            problem = range_problem(float(v), _CP_FIELDS[name].metadata)
-            if problem is not None:
-                raise InputError(file, at, problem)
-        out[name] = float(value) if single else [float(v) for v in value]
-    return out
-
-
 def parse_campaign(data: Mapping[str, Any], file: str, name: str) -> Campaign:
     """Validate a parsed campaign document into a Campaign."""
     for k in data:
@@ -349,19 +195,27 @@ def parse_campaign(data: Mapping[str, Any], file: str, name: str) -> Campaign:
         raise InputError(file, "description", f"expected a string, got {description!r}")
     base = _base(_table(data, "base", file), file)
     randomize = tuple(
-        _randomized(path, value, file) for path, value in _table(data, "randomize", file).items()
+        parse_randomized(path, value, file)
+        for path, value in _table(data, "randomize", file).items()
     )
     fparams = _family_params(_table(data, "family_params", file), family, file)
     for r in randomize:
         if r.path in fparams:
             raise InputError(file, f"randomize.{key(r.path)}", f"clashes with the {family} "
                              "parameter of that name")  # fmt: skip
+    samples = _int(data, "samples", 200, 1, MAX_SAMPLES, file)
+    variants = parse_variants(data.get("variants"), base.get("controller_params", {}), file)
+    if samples * len(variants) > MAX_EPISODES:
+        raise InputError(file, "samples", f"{samples} samples x {len(variants)} variants = "
+                         f"{samples * len(variants)} episodes: a campaign has at most "
+                         f"{MAX_EPISODES}")  # fmt: skip
+    check_randomized(randomize, base, variants, family_fixed(FAMILIES[family], fparams), file)
     return Campaign(
         name=name,
         family=family,
-        samples=_int(data, "samples", 200, 1, MAX_SAMPLES, file),
+        samples=samples,
         seed=_int(data, "seed", 0, 0, MAX_SEED, file),
-        variants=_variants(data.get("variants"), base.get("controller_params", {}), file),
+        variants=variants,
         source=file,
         description=description,
         family_params=fparams,

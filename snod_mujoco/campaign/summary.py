@@ -6,6 +6,10 @@ to a temporary beside its path and renames them all at the end (`outputs.OutputS
 anywhere (a figure that raises, a full disk, an interrupt) replaces none of them. A figure this
 summary does not draw (`ku_sweep.png` without NOD variants, every figure without matplotlib) is
 removed after the renames, so no figure from earlier rows sits beside the new summary.
+
+Failed episodes (rows whose status is not "ok") are listed: all of them in `summary.json`
+(`failed`: sample, variant, error), the first `FAILED_SHOWN` in `summary.md` with the first
+line of their error, and how many more there are.
 """
 
 from __future__ import annotations
@@ -25,11 +29,29 @@ from snod_mujoco.campaign.results import (
     summarise,
     summary_markdown,
 )
-from snod_mujoco.errors import OutputError
+from snod_mujoco.errors import OutputError, one_line
 from snod_mujoco.outputs import OutputSet
 
 SUMMARY_MD, SUMMARY_JSON = "summary.md", "summary.json"
 FIELD = "results"  # how errors name these outputs
+FAILED_SHOWN = 20  # failed episodes listed in summary.md (summary.json lists every one)
+
+
+def failed_episodes(rows: Sequence[dict[str, Any]]) -> list[dict[str, Any]]:
+    """(sample, variant, error) of every row that did not finish, in row order."""
+    return [{"sample": r["sample"], "variant": r["variant"], "error": r.get("error") or ""}
+            for r in rows if r["status"] != "ok"]  # fmt: skip
+
+
+def failed_markdown(failed: Sequence[dict[str, Any]]) -> str:
+    """The "Failed episodes" list of summary.md: the first FAILED_SHOWN, then a count."""
+    lines = [f"Failed episodes ({len(failed)}):", ""]
+    for f in failed[:FAILED_SHOWN]:
+        first = one_line((f["error"].splitlines() or ["(no error recorded)"])[0])
+        lines.append(f"- sample {f['sample']}, variant {f['variant']}: {first}")
+    if len(failed) > FAILED_SHOWN:
+        lines.append(f"- ... and {len(failed) - FAILED_SHOWN} more ({SUMMARY_JSON} lists all)")
+    return "\n".join(lines) + "\n"
 
 
 def _finite(obj: Any) -> Any:
@@ -63,9 +85,12 @@ def write_summary(
     if skipped:
         extras = ", ".join(sorted({missing[v] for v in skipped}))
         text += f"\nSkipped: {', '.join(skipped)} (extra not installed: {extras})\n"
+    failed = failed_episodes(rows)
+    if failed:
+        text += "\n" + failed_markdown(failed)
     text += "\n" + "\n\n".join(made_with_markdown(made, warning))
-    summary = {"campaign": name, "groups": groups, "skipped": skipped, "made_with": made,
-               "version_warning": warning}  # fmt: skip
+    summary = {"campaign": name, "groups": groups, "skipped": skipped, "failed": failed,
+               "made_with": made, "version_warning": warning}  # fmt: skip
     drawn = plots.figures(groups, name) if plots.unavailable() is None else {}
     with OutputSet() as outs:
         outs.write_json(folder / SUMMARY_JSON, FIELD, _finite(summary))

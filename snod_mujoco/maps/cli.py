@@ -76,6 +76,7 @@ def main(args: argparse.Namespace) -> int:
     for flag, (lo, hi) in (("--u0", args.u0), ("--b", args.b)):
         if not (math.isfinite(lo) and math.isfinite(hi) and lo < hi):
             raise InputError(PROG, flag, f"LO={lo:g} must be below HI={hi:g}, both finite")
+
     for flag, value in (("--t-end", args.t_end), ("--dt", args.dt)):
         if not (math.isfinite(value) and value > 0):
             raise InputError(PROG, flag, f"{value:g} must be a finite number > 0")
@@ -89,6 +90,10 @@ def main(args: argparse.Namespace) -> int:
     except ValueError as err:
         raise InputError(PROG, "--t-end", f"{args.t_end:g} must be a multiple of --dt "
                          f"{args.dt:g} ({err})") from None  # fmt: skip
+    for flag, axis in zip(("--u0", "--b"), spec.axes(), strict=True):
+        if not (axis[1:] > axis[:-1]).all():  # a range a few ulps wide: points that coincide
+            raise InputError(PROG, flag, f"[{axis[0]:g}, {axis[-1]:g}] is too narrow for "
+                             f"{len(axis)} distinct points (--grid)")  # fmt: skip
     try:
         fmap = frequency_map(spec, workers=workers, backend=args.backend,
                              address=args.address, progress=not args.no_progress,
@@ -120,8 +125,8 @@ def main(args: argparse.Namespace) -> int:
 
 def _agreement(fmap: Any) -> str:
     """Per onset kind: how many u0 columns start spiking within one grid cell of the analytic
-    b*(u0), and the median offset in cells (near a SNIC the period grows like
-    (b - b*)^(-1/2), so a short run starts late there)."""
+    b*(u0), the median offset in cells of those that spike at all (near a SNIC the period
+    grows like (b - b*)^(-1/2), so a short run starts late there), and how many never do."""
     import numpy as np
 
     b, b_star = fmap.b, fmap.onset.b_star
@@ -133,6 +138,10 @@ def _agreement(fmap: Any) -> str:
         mask = inside & (fmap.onset.kind == kind)
         if mask.any():
             ok = int(np.sum(np.abs(offset[mask]) <= 1.0))
-            parts.append(f"{kind} {ok}/{int(mask.sum())} (median offset "
-                         f"{np.nanmedian(offset[mask]):+.2f} cells)")  # fmt: skip
+            found = offset[mask][np.isfinite(offset[mask])]  # columns that spike somewhere
+            none = int(mask.sum()) - len(found)
+            median = f"median offset {np.median(found):+.2f} cells" if len(found) else ""
+            missing = f"{none} column(s) with no onset on the grid" if none else ""
+            why = "; ".join(filter(None, (median, missing)))
+            parts.append(f"{kind} {ok}/{int(mask.sum())} ({why})")
     return f"onset within one cell ({cell:.2g}) of b*(u0): " + ("; ".join(parts) or "no column")

@@ -1,0 +1,210 @@
+"""A campaign file's `[[variants]]` tables: a controller, its parameters, and sweeps expanded.
+
+    [[variants]]
+    name = "nod"                     [A-Za-z0-9_.+-]+
+    controller = "nod"               ours (`control.controller_names()`) or a peer's
+    params = { u0 = 0.7 }            optional: `ControllerParams` overrides
+    sweep = { nod_Ku = [0.4, 0.6] }  optional: one variant per value (per combination)
+
+A sweep's variants are named <name>_<field><value>, the name once (nod_Ku0.4; snod + Kus ->
+snod_Kus16), the value as `:g` writes it when that reads back exactly, else as `repr` does
+(0.40000001, not 0.4), so two values give two names. Refused, with the field named: a value
+repeated in one sweep, a field both set in `params` and swept, duplicate names, more than
+`limits.MAX_VARIANTS` variants in all (counted from the sweeps' lengths before anything is
+expanded: a 100 x 100 x 100 sweep is refused at once, not after building 10^6 variants).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import itertools
+import math
+import re
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from typing import Any
+
+from snod_mujoco.baselines import PEER_PARAMS, is_peer, peer_names
+from snod_mujoco.control import ControllerParams, controller_names
+from snod_mujoco.errors import FieldError, InputError
+from snod_mujoco.fields import range_problem
+from snod_mujoco.limits import MAX_VARIANTS
+from snod_mujoco.scenario import Scenario
+
+_VARIANT = ("name", "controller", "params", "sweep")
+_NAME = re.compile(r"[A-Za-z0-9_.+-]+")
+_CP_FIELDS = {f.name: f for f in dataclasses.fields(ControllerParams)}
+
+
+def key(k: str) -> str:
+    """A TOML key as written in a field path: bare if it can be, else quoted."""
+    return k if re.fullmatch(r"[A-Za-z0-9_-]+", k) else '"' + k.replace('"', '\\"') + '"'
+
+
+@dataclass(frozen=True)
+class Variant:
+    """A controller and its parameter overrides, run on every sample of the campaign.
+
+    Attributes:
+        name: unique in the campaign, e.g. "nod_Ku0.6".
+        controller: a registered controller name, or a peer's (`baselines.PEERS`).
+        params: `ControllerParams` overrides, field -> value.
+        source: the campaign file, and `where` the variant's table in it (for errors).
+        table: the `name` of its [[variants]] table ("nod" for nod_Ku0.4; its own name when
+            the table has no sweep).
+        swept: the fields of `params` its table's sweep set (the rest: its `params`).
+    """
+
+    name: str
+    controller: str
+    params: dict[str, float] = field(default_factory=dict, hash=False)
+    source: str = ""
+    where: str = ""
+    table: str = ""
+    swept: tuple[str, ...] = ()
+
+    def apply(self, scenario: Scenario) -> Scenario:
+        """A copy of `scenario` run by this variant (controller, controller_params updated)."""
+        try:
+            cp = dataclasses.replace(scenario.controller_params, **self.params)
+        except FieldError as err:
+            what = f"{err.what} (variant {self.name} on {scenario.name})"
+            raise InputError(self.source, f"{self.where}.params.{err.field}", what) from None
+        return dataclasses.replace(scenario, controller=self.controller, controller_params=cp)
+
+
+def value_name(v: float) -> str:
+    """A swept value as it appears in a variant's name: `:g` (0.4, 16, 1e-05) when that reads
+    back as the same float, else its shortest exact form, `repr` (0.40000001)."""
+    short = f"{v:g}"
+    return short if float(short) == v else repr(float(v))
+
+
+def _swept_name(name: str, chosen: Mapping[str, float]) -> str:
+    """nod + {nod_Ku: 0.4} -> nod_Ku0.4; snod + {Kus: 16} -> snod_Kus16 (the name once)."""
+    out = name
+    for k, v in chosen.items():
+        out += (k[len(name) :] if k.startswith(f"{name}_") else f"_{k}") + value_name(v)
+    return out
+
+
+def _count(raw: list, file: str) -> None:
+    """Refuse more than MAX_VARIANTS variants from the tables' sweep lengths alone, before any
+    value is checked or any variant built."""
+    total = 0
+    for i, entry in enumerate(raw):
+        sweep = entry.get("sweep") if isinstance(entry, Mapping) else None
+        values = sweep.values() if isinstance(sweep, Mapping) else ()
+        lengths = [len(v) for v in values if isinstance(v, list)]
+        n = math.prod(lengths)
+        total += n
+        if n > MAX_VARIANTS:
+            sizes = " x ".join(map(str, lengths))
+            raise InputError(file, f"variants[{i}].sweep", f"{sizes} = {n} variants: a "
+                             f"campaign has at most {MAX_VARIANTS}")  # fmt: skip
+        if total > MAX_VARIANTS:
+            raise InputError(file, "variants", f"{total} variants after sweep expansion by "
+                             f"variants[{i}]: a campaign has at most {MAX_VARIANTS}")  # fmt: skip
+
+
+def parse_variants(raw: Any, base_cp: Mapping[str, Any], file: str) -> tuple[Variant, ...]:
+    """The `[[variants]]` tables as variants, in file order, sweeps expanded (module
+    docstring); `base_cp`: the `[base.controller_params]` every variant's parameters go over.
+    InputError naming the field."""
+    if not isinstance(raw, list) or not raw:
+        raise InputError(file, "variants", "a campaign needs at least one [[variants]] table")
+    _count(raw, file)
+    out: list[Variant] = []
+    for i, entry in enumerate(raw):
+        where = f"variants[{i}]"
+        if not isinstance(entry, Mapping):
+            raise InputError(file, where, "expected a table [[variants]]")
+        for k in entry:
+            if k not in _VARIANT:
+                raise InputError(file, f"{where}.{key(k)}", f"unknown field (valid: "
+                                 f"{', '.join(_VARIANT)})")  # fmt: skip
+        for k in ("name", "controller"):
+            if not isinstance(entry.get(k), str):
+                raise InputError(file, f"{where}.{k}", f"expected a string, got {entry.get(k)!r}")
+        name, controller = entry["name"], entry["controller"]
+        if not _NAME.fullmatch(name):
+            raise InputError(file, f"{where}.name", f"{name!r}: use letters, digits, _ . + -")
+        _check_controller(controller, file, f"{where}.controller")
+        params = _numbers(entry.get("params", {}), file, f"{where}.params", single=True)
+        sweep = _numbers(entry.get("sweep", {}), file, f"{where}.sweep", single=False)
+        for k in sweep:
+            if k in params:
+                raise InputError(file, f"{where}.sweep.{key(k)}", "is also set in params: "
+                                 "set it or sweep it, not both")  # fmt: skip
+        if is_peer(controller):
+            _peer_fields(controller, params, sweep, file, where)
+        combos = itertools.product(*sweep.values()) if sweep else [()]
+        for combo in combos:
+            chosen = dict(zip(sweep, combo, strict=True))
+            variant = Variant(_swept_name(name, chosen), controller, {**params, **chosen},
+                              file, where, name, tuple(chosen))  # fmt: skip
+            try:
+                ControllerParams(**{**base_cp, **variant.params})
+            except FieldError as err:
+                section = "sweep" if err.field in chosen else "params"
+                raise InputError(file, f"{where}.{section}.{err.field}", err.what) from None
+            out.append(variant)
+    seen: set[str] = set()
+    for v in out:
+        if v.name in seen:
+            raise InputError(file, f"{v.where}.name", f"duplicate variant name {v.name!r}")
+        seen.add(v.name)
+    return tuple(out)
+
+
+def _check_controller(controller: str, file: str, where: str) -> None:
+    """A variant's controller: one of ours or a peer's (a peer whose extra is missing is valid:
+    the runner skips it, `Campaign.runnable`)."""
+    valid = (*controller_names(), *peer_names())
+    if controller not in valid:
+        raise InputError(file, where, f"{controller!r} is not one of {', '.join(valid)}")
+
+
+def _peer_fields(controller: str, params: Mapping[str, Any], sweep: Mapping[str, Any],
+                 file: str, where: str) -> None:  # fmt: skip
+    """A peer variant may set or sweep only the parameters a peer reads (`PEER_PARAMS`)."""
+    for section, fields in (("params", params), ("sweep", sweep)):
+        for name in fields:
+            if name not in PEER_PARAMS:
+                raise InputError(file, f"{where}.{section}.{key(name)}", f"the peer "
+                                 f"{controller!r} uses only {', '.join(PEER_PARAMS)}")  # fmt: skip
+
+
+def _numbers(raw: Any, file: str, where: str, *, single: bool) -> dict[str, Any]:
+    """`params` (field -> number) or `sweep` (field -> non-empty array of distinct numbers),
+    checked."""
+    if not isinstance(raw, Mapping):
+        raise InputError(file, where, f"expected a table, got {type(raw).__name__}")
+    out: dict[str, Any] = {}
+    for name, value in raw.items():
+        here = f"{where}.{key(name)}"
+        if name not in _CP_FIELDS:
+            valid = ", ".join(_CP_FIELDS)
+            raise InputError(file, here, f"not a controller parameter (valid: {valid})")
+        values = [value] if single else value
+        if not single and (not isinstance(value, list) or not value):
+            raise InputError(file, here, f"expected a non-empty array of numbers, got {value!r}")
+        numbers: list[float] = []
+        for j, v in enumerate(values):
+            at = here if single else f"{here}[{j}]"
+            if isinstance(v, bool) or not isinstance(v, int | float):
+                raise InputError(file, at, f"expected a number, got {v!r}")
+            try:
+                x = float(v)
+            except OverflowError:  # an integer of hundreds of digits
+                raise InputError(file, at, "is too large a number") from None
+            problem = range_problem(x, _CP_FIELDS[name].metadata)
+            if problem is not None:
+                raise InputError(file, at, problem)
+            if x in numbers:  # == : also 0.0 and -0.0
+                first = numbers.index(x)
+                raise InputError(file, at, f"{v!r} repeats {here}[{first}] = {values[first]!r}: "
+                                 "each value of a sweep once")  # fmt: skip
+            numbers.append(x)
+        out[name] = numbers[0] if single else numbers
+    return out
