@@ -37,8 +37,10 @@ A sample is the family's document, then `[base]` (scalars replace, tables merge 
 `[randomize]` in file order (`sampling.sample`). Without `seed` in `[base]`, each sample gets its
 own opinion-noise seed. A `[randomize]` path is checked against the scenario fields when the file
 is loaded (names, indexes into fixed-size arrays, the field's range against the distribution's
-support); that an indexed robot or human exists is checked per sample. Every problem is an
-`InputError(file, field, what)` with the dotted field, e.g.
+support), and so is what every sample must pass (`randomize` module: timing, the floor, robot
+models); that an indexed robot or human exists is checked per sample. `[[variants]]` are the
+`variants` module's. At most `limits.MAX_VARIANTS` variants and `limits.MAX_EPISODES` samples x
+variants. Every problem is an `InputError(file, field, what)` with the dotted field, e.g.
 `randomize."controller_params.k_z".normal`.
 """
 
