@@ -133,3 +133,26 @@ def test_a_damaged_manifest_is_one_line_and_resume_writes_it_anew(made, tmp_path
     assert (folder / ROWS / QUARANTINE / MANIFEST).read_text() == "{ not json"
     assert json.loads((folder / MANIFEST).read_text())["campaign"] == "tiny"
     assert len(read_rows(folder)) == 6
+
+
+@pytest.mark.parametrize(
+    ("manifest", "what"),
+    [
+        ({"campaign": 5}, "campaign: expected a string, got int 5"),
+        ({"variants": "snod"}, "variants: expected a list of names, got str snod"),
+        ({"variants": ["snod", 1]}, "variants: expected a list of names, got int 1"),
+        ({"skipped": ["navground_hl"]}, "skipped: expected an object of names, got list"),
+        ({"skipped": {"navground_hl": 3}}, "skipped: expected an object of names, got int 3"),
+    ],
+)
+def test_a_manifest_with_fields_of_the_wrong_type_is_one_line(made, manifest, what, tmp_path):
+    """Valid JSON, wrong types (an edit by hand, another tool's file): `snod campaign summary`
+    names the field in one line, exit 2 (it raised IndexError or TypeError)."""
+    folder = tmp_path / made[1].name
+    shutil.copytree(made[1], folder)
+    (folder / MANIFEST).write_text(json.dumps({**json.loads((folder / MANIFEST).read_text()),
+                                               **manifest}))  # fmt: skip
+    res = _snod("campaign", "summary", str(folder))
+    assert res.returncode == 2 and "Traceback" not in res.stderr, res.stderr
+    assert res.stderr.startswith(f"error: {folder / MANIFEST}: manifest: {what}"), res.stderr
+    assert res.stderr.count("\n") == 1

@@ -22,6 +22,7 @@ from typing import Any
 
 from snod_mujoco.campaign import plots
 from snod_mujoco.campaign.results import (
+    MANIFEST,
     made_with,
     made_with_markdown,
     read_manifest,
@@ -29,6 +30,7 @@ from snod_mujoco.campaign.results import (
     summarise,
     summary_markdown,
 )
+from snod_mujoco.campaign.store import DamagedManifest
 from snod_mujoco.errors import OutputError, one_line
 from snod_mujoco.outputs import OutputSet
 
@@ -59,6 +61,25 @@ def _finite(obj: Any) -> Any:
     return json.loads(json.dumps(obj), parse_constant=lambda _: None)
 
 
+_TYPES = {"campaign": str, "variants": list, "skipped": dict}  # the manifest's fields used here
+
+
+def _manifest(folder: Path) -> dict[str, Any]:
+    """The folder's manifest, its fields used here of the right JSON type (`DamagedManifest`,
+    one line, for an edited or foreign one: not a traceback)."""
+    manifest = read_manifest(folder)
+    for key, kind in _TYPES.items():
+        value = manifest.get(key, kind())
+        if kind is not str and isinstance(value, kind):  # its entries are names too
+            entries = value.values() if isinstance(value, dict) else value
+            value = next((v for v in entries if not isinstance(v, str)), value)
+        if not isinstance(value, kind):
+            want = {str: "a string", list: "a list of names", dict: "an object of names"}[kind]
+            raise DamagedManifest(str(folder / MANIFEST), "manifest", f"{key}: expected {want}, "
+                                  f"got {type(value).__name__} {one_line(value, 40)}")  # fmt: skip
+    return manifest
+
+
 def write_summary(
     folder: str | os.PathLike,
     rows: Sequence[dict[str, Any]] | None = None,
@@ -71,7 +92,7 @@ def write_summary(
     and manifest unless given. Returns the groups. `OutputError` (field "results") when a file
     cannot be written; whatever a figure raises, with nothing replaced."""
     folder = Path(folder)
-    manifest = read_manifest(folder)
+    manifest = _manifest(folder)
     rows = read_rows(folder) if rows is None else rows
     name = name or manifest.get("campaign", folder.name)
     variants = manifest.get("variants", []) if variants is None else variants
