@@ -209,6 +209,13 @@ def main(argv: Sequence[str] | None = None) -> int:
     except KeyboardInterrupt as err:  # SIGINT / SIGTERM (errors.Interrupted), or Ctrl-C
         print(interrupt.message(err), file=sys.stderr)
         return getattr(err, "exit_status", 130)
+    except RuntimeError as err:  # MuJoCo's import refuses a MUJOCO_GL it does not know
+        if not str(err).startswith("invalid value for environment variable MUJOCO_GL"):
+            raise
+        value = os.environ.get("MUJOCO_GL", "")
+        what = "is not a value MuJoCo accepts (egl, osmesa, glfw, disable; or unset it)"
+        print(f"error: MUJOCO_GL: environment: {value!r} {what}", file=sys.stderr)
+        return 2
     except BrokenPipeError:
         # The reader went away (`snod run | head -3`): stop quietly, like any Unix tool.
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())

@@ -181,3 +181,14 @@ def test_the_command_line_refuses_them_with_one_line(tmp_path, capsys) -> None:
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and err.startswith(f'error: {path}: randomize."robots[0].heading"')
     assert not (tmp_path / "out").exists()
+
+
+def test_a_campaign_path_that_is_not_a_regular_file_says_so(tmp_path) -> None:
+    import os
+
+    fifo = tmp_path / "pipe.toml"
+    os.mkfifo(fifo)  # reading it would block: it is refused before any read
+    with pytest.raises(InputError) as caught:
+        load_campaign(fifo)
+    assert caught.value.field == "campaign"
+    assert caught.value.what.startswith("is not a regular file, and no shipped campaign")

@@ -85,3 +85,13 @@ def test_a_home_matplotlib_cannot_write_to_gives_no_warning_lines(tmp_path) -> N
         assert figure.stat().st_size > 0
         assert "matplotlib" not in res.stderr.lower() and "mkdir" not in res.stderr, res.stderr
     assert not list(tmp_path.glob("snod-matplotlib-*"))  # removed at exit
+
+
+def test_a_mujoco_gl_that_mujoco_refuses_is_one_line(tmp_path) -> None:
+    """MuJoCo's import raises RuntimeError for an unknown MUJOCO_GL: one line, exit 2."""
+    res = _snod(["run", "head_on", "--no-record", "--duration", "0.5"], tmp_path,
+                MUJOCO_GL="vulkan")  # fmt: skip
+    assert res.returncode == 2 and res.stderr == (
+        "error: MUJOCO_GL: environment: 'vulkan' is not a value MuJoCo accepts (egl, osmesa, "
+        "glfw, disable; or unset it)\n"
+    ), res.stderr

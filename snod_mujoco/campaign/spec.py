@@ -245,7 +245,8 @@ def load_campaign(campaign: str | Path) -> Campaign:
         shipped = campaigns_dir() / f"{campaign}.toml"
         path = shipped if shipped.is_file() else path
     if not path.is_file():
-        what = "is a directory" if path.is_dir() else "no such file"
+        what = ("is a directory" if path.is_dir() else "is not a regular file" if path.exists()
+                else "no such file")  # fmt: skip
         valid = ", ".join(campaign_names())
         raise InputError(str(campaign), "campaign", f"{what}, and no shipped campaign of that "
                          f"name (shipped: {valid})")  # fmt: skip
