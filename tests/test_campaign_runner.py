@@ -302,11 +302,15 @@ def test_a_campaign_where_every_episode_failed_exits_1_and_lists_them(tmp_path, 
     path = tmp_path / "none_ran.toml"
     path.write_text(TINY.format(samples=13) + '[randomize]\n"robots[1].heading" = 0.5\n')
     out = tmp_path / "out"
-    assert snod(["campaign", str(path), "--out", str(out), "--no-progress"]) == 1
+    argv = ["campaign", str(path), "--out", str(out), "--no-progress", "--samples", "99"]
+    assert snod(argv) == 1
     err = capsys.readouterr().err.splitlines()
     folder = out / "none_ran"
-    assert err == [f"error: {folder}: results: every episode failed (26): summary.md lists them "
-                   "with their errors"]  # fmt: skip
+    assert err == [
+        "note: --samples 99: none_ran has 13 samples; running all of them",  # not silently
+        f"error: {folder}: results: every episode failed (26): summary.md lists them with their "
+        "errors",
+    ]
     failed = json.loads((folder / "summary.json").read_text())["failed"]
     rows = read_rows(folder)
     assert [(f["sample"], f["variant"], f["error"]) for f in failed] == [

@@ -234,6 +234,9 @@ def _run(args: argparse.Namespace, path: str) -> int:
         raise InputError(PROG, "--address", "needs --backend ray")
     timeout = connect_timeout(args, PROG)
     campaign = load_campaign(path)
+    if args.samples is not None and args.samples > campaign.samples:
+        print(f"note: --samples {args.samples}: {campaign.name} has {campaign.samples} samples; "
+              "running all of them", file=sys.stderr)  # fmt: skip
     names = None if args.variants is None else _names(args.variants)
     chosen, skipped = campaign.runnable(campaign.select(names, "--variants"))
     if skipped and chosen:  # none left: run_campaign says so (InputError)
