@@ -5,8 +5,9 @@ MuJoCo; the caps bound each factor, and with them memory (the metrics history an
 recording grow by one row per period). The largest accepted run (16 robots, 64 humans,
 3600 s) takes about 7 minutes on one core and records about 1 GB (28 kB per control period);
 any run stops cleanly on SIGINT / SIGTERM (`snod_mujoco.interrupt`). Each cap is checked where
-the value is read (`scenario.py`, `movers.py`, `sim.Episode`, `runner.py`, the `snod campaign`
-and `snod map` commands) with the usual one-line `InputError`.
+the value is read (`scenario.py`, `movers.py`, `sim.Episode`, `runner.py`, `campaign/spec.py`
+and `campaign/variants.py`, the `snod campaign` and `snod map` commands) with the usual one-line
+`InputError`.
 
 | cap | value | what it bounds |
 |---|---|---|
