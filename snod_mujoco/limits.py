@@ -5,8 +5,9 @@ MuJoCo; the caps bound each factor, and with them memory (the metrics history an
 recording grow by one row per period). The largest accepted run (16 robots, 64 humans,
 3600 s) takes about 7 minutes on one core and records about 1 GB (28 kB per control period);
 any run stops cleanly on SIGINT / SIGTERM (`snod_mujoco.interrupt`). Each cap is checked where
-the value is read (`scenario.py`, `movers.py`, `sim.Episode`, `runner.py`, the `snod campaign`
-and `snod map` commands) with the usual one-line `InputError`.
+the value is read (`scenario.py`, `movers.py`, `sim.Episode`, `runner.py`, `campaign/spec.py`
+and `campaign/variants.py`, the `snod campaign` and `snod map` commands) with the usual one-line
+`InputError`.
 
 | cap | value | what it bounds |
 |---|---|---|
@@ -21,8 +22,11 @@ and `snod map` commands) with the usual one-line `InputError`.
 | `MAX_SEED` | 2^63 - 1 | the opinion-noise seed (>= 0; stored as int64 in campaign results) |
 | `MAX_FILE_BYTES` | 4 MiB | a scenario or campaign file |
 | `MAX_SAMPLES` | 100000 | a campaign's `samples` (its task list is built up front) |
+| `MAX_VARIANTS` | 1000 | a campaign's variants after sweep expansion (counted before it) |
+| `MAX_EPISODES` | 10^6 | a campaign's samples x variants (its rows are summarised in memory) |
 | `MAX_WORKERS` | 1024 | `--workers` of `snod campaign` and `snod map` |
 | `MAX_MAP_GRID`, `MAX_MAP_STEPS` | 2000 per axis, 10^6 | `snod map`: grid points, RK4 steps |
+| `MAX_CONNECT_TIMEOUT` | 3600 s | `--connect-timeout` of `snod campaign` and `snod map` (Ray) |
 """
 
 from __future__ import annotations
@@ -44,9 +48,12 @@ MAX_TIME = 1e6  # [s]
 MAX_SEED = 2**63 - 1
 MAX_FILE_BYTES = 4 * 2**20
 MAX_SAMPLES = 100_000
+MAX_VARIANTS = 1000
+MAX_EPISODES = 1_000_000
 MAX_WORKERS = 1024
 MAX_MAP_GRID = 2000  # points along each axis of `snod map`
 MAX_MAP_STEPS = 1_000_000
+MAX_CONNECT_TIMEOUT = 3600.0  # [s]: reaching a Ray cluster (`campaign.cluster.probe`)
 # Relative tolerance of "a whole number of control periods" (7.3 s / 0.1 s = 72.99999999999999).
 _WHOLE = 1e-9
 

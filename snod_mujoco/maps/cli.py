@@ -2,7 +2,8 @@
 `add_parser(subparsers)` and dispatched to `main(args)`).
 
     snod map [--grid N] [--t-end S] [--dt S] [--u0 LO HI] [--b LO HI] [--workers N]
-             [--backend local|ray] [--address ADDR] [--out DIR] [--no-progress]
+             [--backend local|ray] [--address ADDR] [--connect-timeout S] [--out DIR]
+             [--no-progress]
 
 Defaults: the CDC-2025 map (Ku = 3, Kus = 22, d = a = 1, tau_us / tau_z = 20), a 500 x 500
 grid over u0 in [0.7, 1.1], b in [0, 0.1], t in [0, 600] s, RK4 step 0.2 s, all CPUs. Writes
@@ -19,6 +20,8 @@ import os
 import sys
 from typing import Any
 
+from snod_mujoco.campaign.cli import connect_timeout
+from snod_mujoco.campaign.cluster import CONNECT_TIMEOUT
 from snod_mujoco.errors import InputError
 from snod_mujoco.limits import MAX_MAP_GRID, MAX_MAP_STEPS, MAX_WORKERS
 from snod_mujoco.outputs import check_folder
@@ -47,6 +50,8 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
                    help="processes / Ray CPUs (default: all CPUs)")  # fmt: skip
     p.add_argument("--backend", choices=BACKENDS, default="local", help="default: local")
     p.add_argument("--address", default=None, metavar="ADDR", help="Ray cluster (--backend ray)")
+    p.add_argument("--connect-timeout", type=float, default=None, metavar="S",
+                   help=f"seconds --address may take to answer ({CONNECT_TIMEOUT:g})")  # fmt: skip
     p.add_argument("--out", default=OUT_DIR, metavar="DIR", help=f"output folder ({OUT_DIR})")
     p.add_argument("--no-progress", action="store_true", help="no progress line on stderr")
     return p
@@ -67,9 +72,11 @@ def main(args: argparse.Namespace) -> int:
         raise InputError(PROG, "--workers", f"{workers} must be {bound}")
     if args.address and args.backend != "ray":
         raise InputError(PROG, "--address", "needs --backend ray")
+    timeout = connect_timeout(args, PROG)
     for flag, (lo, hi) in (("--u0", args.u0), ("--b", args.b)):
         if not (math.isfinite(lo) and math.isfinite(hi) and lo < hi):
             raise InputError(PROG, flag, f"LO={lo:g} must be below HI={hi:g}, both finite")
+
     for flag, value in (("--t-end", args.t_end), ("--dt", args.dt)):
         if not (math.isfinite(value) and value > 0):
             raise InputError(PROG, flag, f"{value:g} must be a finite number > 0")
@@ -83,9 +90,14 @@ def main(args: argparse.Namespace) -> int:
     except ValueError as err:
         raise InputError(PROG, "--t-end", f"{args.t_end:g} must be a multiple of --dt "
                          f"{args.dt:g} ({err})") from None  # fmt: skip
+    for flag, axis in zip(("--u0", "--b"), spec.axes(), strict=True):
+        if not (axis[1:] > axis[:-1]).all():  # a range a few ulps wide: points that coincide
+            raise InputError(PROG, flag, f"[{axis[0]:g}, {axis[-1]:g}] is too narrow for "
+                             f"{len(axis)} distinct points (--grid)")  # fmt: skip
     try:
         fmap = frequency_map(spec, workers=workers, backend=args.backend,
-                             address=args.address, progress=not args.no_progress)  # fmt: skip
+                             address=args.address, progress=not args.no_progress,
+                             connect_timeout=timeout)  # fmt: skip
     except KeyboardInterrupt as err:  # SIGINT, or SIGTERM (errors.Interrupted)
         name = getattr(err, "signal_name", "SIGINT")
         print(f"interrupted: {name}: nothing written", file=sys.stderr)
@@ -113,8 +125,8 @@ def main(args: argparse.Namespace) -> int:
 
 def _agreement(fmap: Any) -> str:
     """Per onset kind: how many u0 columns start spiking within one grid cell of the analytic
-    b*(u0), and the median offset in cells (near a SNIC the period grows like
-    (b - b*)^(-1/2), so a short run starts late there)."""
+    b*(u0), the median offset in cells of those that spike at all (near a SNIC the period
+    grows like (b - b*)^(-1/2), so a short run starts late there), and how many never do."""
     import numpy as np
 
     b, b_star = fmap.b, fmap.onset.b_star
@@ -126,6 +138,10 @@ def _agreement(fmap: Any) -> str:
         mask = inside & (fmap.onset.kind == kind)
         if mask.any():
             ok = int(np.sum(np.abs(offset[mask]) <= 1.0))
-            parts.append(f"{kind} {ok}/{int(mask.sum())} (median offset "
-                         f"{np.nanmedian(offset[mask]):+.2f} cells)")  # fmt: skip
+            found = offset[mask][np.isfinite(offset[mask])]  # columns that spike somewhere
+            none = int(mask.sum()) - len(found)
+            median = f"median offset {np.median(found):+.2f} cells" if len(found) else ""
+            missing = f"{none} column(s) with no onset on the grid" if none else ""
+            why = "; ".join(filter(None, (median, missing)))
+            parts.append(f"{kind} {ok}/{int(mask.sum())} ({why})")
     return f"onset within one cell ({cell:.2g}) of b*(u0): " + ("; ".join(parts) or "no column")
