@@ -24,7 +24,7 @@ from snod_mujoco.scenario import load_scenario
 from snod_mujoco.sim import Episode
 
 # Long enough that the signal always arrives mid-run (about 10 s of wall time).
-LONG = ["run", "team_agree", "--duration", "900"]
+LONG = ["run", "team_agree", "--duration", "3600"]  # minutes of wall time: never over first
 
 
 def _digest(path: Path) -> str:
@@ -40,12 +40,14 @@ def _start(argv: list[str], cwd: Path) -> subprocess.Popen:
 
 
 def _wait_for_recording(folder: Path, proc: subprocess.Popen) -> None:
-    """Until the run's temporary recording has grown past its static part (it is running)."""
+    """Until the run's temporary recording exists, then a second more: the run is in its loop.
+    (The file stays empty until the run closes it: `recording/sink.py` holds the stream in
+    memory, so its size says nothing; LONG lasts far longer than that second.)"""
     deadline = time.monotonic() + 60
     while time.monotonic() < deadline and proc.poll() is None:
-        temps = list(folder.glob(".a.rrd.*.partial.rrd"))
-        if temps and temps[0].stat().st_size > 0:
+        if list(folder.glob(".a.rrd.*.partial.rrd")):
             time.sleep(1.0)  # well into the run
+            assert proc.poll() is None, "the run ended before the signal: LONG is too short"
             return
         time.sleep(0.05)
     pytest.fail(f"the run did not start recording: {proc.poll()}")
