@@ -35,7 +35,7 @@ def timed(f):  # wall, process CPU, main-thread CPU [s]; the same clocks in both
     return time.perf_counter() - w, time.process_time() - c, time.thread_time() - t
 
 B._timed = timed  # bare_physics times its replay with it too
-from snod_mujoco.scenario import load_scenario
+from snod_mujoco.scenario.load import load_scenario
 from snod_mujoco.sim import Episode
 sc = load_scenario(sys.argv[1])
 episode = Episode(sc, "snod")

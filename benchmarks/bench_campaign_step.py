@@ -24,7 +24,7 @@ from pathlib import Path
 from snod_mujoco.baselines import navground_available, run_peer
 from snod_mujoco.campaign import load_campaign, sample
 from snod_mujoco.campaign.sampling import CAMPAIGN_TIMESTEP
-from snod_mujoco.resources import scenarios_dir
+from snod_mujoco.io.resources import scenarios_dir
 from snod_mujoco.sim import Episode
 
 VARIANTS = (("snod", {}), ("nod", {"nod_Ku": 0.4}), ("goal", {}))

@@ -34,7 +34,7 @@ from typing import Any
 import mujoco
 import numpy as np
 
-from snod_mujoco.scenario import Scenario, load_scenario, scenario_names
+from snod_mujoco.scenario.load import Scenario, load_scenario, scenario_names
 from snod_mujoco.sim import Episode, make_scene
 
 

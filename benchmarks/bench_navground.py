@@ -22,7 +22,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from snod_mujoco.scenario import load_scenario
+from snod_mujoco.scenario.load import load_scenario
 from snod_mujoco.sim import Episode
 
 RADIUS, AGENTS, DURATION = 5.0, 5, 20.0

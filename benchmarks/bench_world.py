@@ -22,7 +22,7 @@ from collections.abc import Callable
 import mujoco
 from bench_closed_loop import CommandLog, bare_physics
 
-from snod_mujoco.scenario import load_scenario
+from snod_mujoco.scenario.load import load_scenario
 from snod_mujoco.sim import Episode, HistoryObserver, MetricsObserver
 from snod_mujoco.world import stepping
 

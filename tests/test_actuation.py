@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 from conftest import yaw_of
 
-from snod_mujoco.scenario import RobotPlacement
+from snod_mujoco.scenario.load import RobotPlacement
 from snod_mujoco.world.actuation import Actuation
 from snod_mujoco.world.scene import build_scene
 from snod_mujoco.world.sensing import Sensing

@@ -15,12 +15,12 @@ import pytest
 
 import snod_mujoco
 from snod_mujoco import cli, control
-from snod_mujoco.compare import comparison
+from snod_mujoco.cli.compare import comparison
 from snod_mujoco.control.opinion import OpinionController
 from snod_mujoco.control.params import ControllerParams
-from snod_mujoco.errors import FieldError, InputError, SimulationError, SnodError
+from snod_mujoco.core.errors import FieldError, InputError, SimulationError, SnodError
 from snod_mujoco.model import SnodParams
-from snod_mujoco.scenario import load_scenario
+from snod_mujoco.scenario.load import load_scenario
 from snod_mujoco.sim import Episode
 
 PACKAGE = Path(snod_mujoco.__file__).parent
@@ -37,7 +37,7 @@ def imported_after(code: str) -> set[str]:
 
 def test_scenarios_load_and_validate_without_mujoco() -> None:
     code = (
-        "from snod_mujoco.scenario import load_scenario, scenario_names\n"
+        "from snod_mujoco.scenario.load import load_scenario, scenario_names\n"
         "for name in scenario_names(): load_scenario(name)\n"
     )
     assert not {"mujoco", "rerun"} & imported_after(code)
@@ -51,7 +51,7 @@ def test_model_and_controllers_import_neither_mujoco_nor_rerun(module: str) -> N
 
 def test_a_run_without_recording_imports_no_rerun() -> None:
     code = (
-        "from snod_mujoco.scenario import load_scenario\nfrom snod_mujoco.sim import run\n"
+        "from snod_mujoco.scenario.load import load_scenario\nfrom snod_mujoco.sim import run\n"
         "run(load_scenario('empty'), duration=0.5)\n"
     )
     assert "rerun" not in imported_after(code)
@@ -67,16 +67,37 @@ def test_every_error_the_package_raises_has_one_root() -> None:
 
 def test_only_the_command_line_knows_its_flags() -> None:
     """Inner layers name their own fields; the CLI maps them to flags (`--save`, ...)."""
-    allowed = {"cli.py", "runner.py"}
     offenders = []
     for path in PACKAGE.rglob("*.py"):
-        if path.name in allowed:
+        if path.parent == PACKAGE / "cli":
             continue
         for node in ast.walk(ast.parse(path.read_text())):
             is_str = isinstance(node, ast.Constant) and isinstance(node.value, str)
             if is_str and re.fullmatch(r"--[a-z][a-z-]*", node.value):
                 offenders.append(f"{path.relative_to(PACKAGE)}: {node.value!r}")
     assert offenders == []
+
+
+def test_library_code_never_imports_a_command_module() -> None:
+    """`cli/` depends on the library, never the other way round (a command is a leaf)."""
+    offenders = []
+    for path in PACKAGE.rglob("*.py"):
+        if path.parent == PACKAGE / "cli" or path.name == "__main__.py":
+            continue
+        for node in ast.walk(ast.parse(path.read_text())):
+            names = []
+            if isinstance(node, ast.ImportFrom) and node.module:
+                names = [node.module] + [f"{node.module}.{a.name}" for a in node.names]
+            elif isinstance(node, ast.Import):
+                names = [a.name for a in node.names]
+            if any(n == "snod_mujoco.cli" or n.startswith("snod_mujoco.cli.") for n in names):
+                offenders.append(str(path.relative_to(PACKAGE)))
+    assert offenders == []
+
+
+def test_the_top_level_holds_packages_and_at_most_ten_modules() -> None:
+    modules = sorted(p.name for p in PACKAGE.glob("*.py"))
+    assert len(modules) <= 10, modules
 
 
 def test_no_module_is_over_400_lines() -> None:

@@ -19,8 +19,8 @@ from snod_mujoco.baselines.navground import PeerRun, geometry, simulate
 from snod_mujoco.campaign import load_campaign, sample
 from snod_mujoco.campaign.results import read_rows
 from snod_mujoco.campaign.run import run_campaign
-from snod_mujoco.errors import InputError
-from snod_mujoco.scenario import Scenario, parse_scenario
+from snod_mujoco.core.errors import InputError
+from snod_mujoco.scenario.load import Scenario, parse_scenario
 
 pytest.importorskip("navground")  # importing the package above needs no navground
 

@@ -38,9 +38,9 @@ from snod_mujoco.campaign import (
     parse_distribution,
     sample,
 )
-from snod_mujoco.errors import InputError
-from snod_mujoco.movers import WaypointWalker
-from snod_mujoco.scenario import Scenario, load_scenario, parse_scenario, scenario_names
+from snod_mujoco.core.errors import InputError
+from snod_mujoco.humans.scripts import WaypointWalker
+from snod_mujoco.scenario.load import Scenario, load_scenario, parse_scenario, scenario_names
 
 ROOT = Path(__file__).resolve().parent.parent
 CAMPAIGNS = ROOT / "scenarios" / "campaigns"

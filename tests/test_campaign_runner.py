@@ -27,8 +27,8 @@ from snod_mujoco.campaign.results import (
 )
 from snod_mujoco.campaign.summary import write_summary
 from snod_mujoco.control import ControllerParams
-from snod_mujoco.errors import InputError, OutputError
-from snod_mujoco.provenance import provenance
+from snod_mujoco.core.errors import InputError, OutputError
+from snod_mujoco.core.provenance import provenance
 
 TINY = """\
 family = "head_on"

@@ -16,7 +16,7 @@ from snod_mujoco import cli
 from snod_mujoco.baselines import missing_extra_message
 from snod_mujoco.campaign import campaign_names, campaigns_dir, load_campaign
 from snod_mujoco.campaign.results import MANIFEST, read_rows
-from snod_mujoco.errors import InputError
+from snod_mujoco.core.errors import InputError
 
 # A process in which `import navground` fails, as in an install without the `navground` extra.
 NO_NAVGROUND = "import sys; sys.modules['navground'] = None\n"

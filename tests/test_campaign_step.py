@@ -16,8 +16,8 @@ from snod_mujoco.campaign import run as crun
 from snod_mujoco.campaign.diff import first_difference
 from snod_mujoco.campaign.results import read_rows
 from snod_mujoco.campaign.sampling import CAMPAIGN_TIMESTEP
-from snod_mujoco.resources import scenarios_dir
-from snod_mujoco.scenario import Physics, load_scenario, scenario_names
+from snod_mujoco.io.resources import scenarios_dir
+from snod_mujoco.scenario.load import Physics, load_scenario, scenario_names
 
 TINY = """\
 family = "sharp_turn"

@@ -13,8 +13,8 @@ import pytest
 
 from snod_mujoco import __version__, cli
 from snod_mujoco.campaign.progress import terminal_progress
-from snod_mujoco.errors import install_hint
-from snod_mujoco.runner import FAILURE_STATUS
+from snod_mujoco.cli.run import FAILURE_STATUS
+from snod_mujoco.core.errors import install_hint
 
 SNOD = [sys.executable, "-m", "snod_mujoco"]
 
@@ -146,7 +146,7 @@ def test_a_video_without_its_encoder_is_one_clear_line_and_exit_2(tmp_path: Path
 
 
 def test_times_in_the_expectation_verdict_print_rounded() -> None:
-    from snod_mujoco.expect import Expectation, check
+    from snod_mujoco.scenario.expect import Expectation, check
 
     robot = {"name": "robot0", "reached_goal": True, "time_to_goal": 20.200000000000003,
              "min_clearance_human": 1.0, "collisions": {"human": 0, "robot": 0, "wall": 0},

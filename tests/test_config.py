@@ -9,8 +9,8 @@ from pathlib import Path
 import pytest
 
 from snod_mujoco import cli
-from snod_mujoco.errors import InputError
-from snod_mujoco.scenario import load_scenario, scenario_names
+from snod_mujoco.core.errors import InputError
+from snod_mujoco.scenario.load import load_scenario, scenario_names
 
 GOOD = """
 description = "one robot, no humans"

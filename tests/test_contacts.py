@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 from conftest import warning_count
 
-from snod_mujoco.movers import ConstantVelocityWalker, WaypointWalker
-from snod_mujoco.scenario import RobotPlacement
+from snod_mujoco.humans.scripts import ConstantVelocityWalker, WaypointWalker
+from snod_mujoco.scenario.load import RobotPlacement
 from snod_mujoco.world.actuation import Actuation
 from snod_mujoco.world.contacts import ContactMonitor
 from snod_mujoco.world.mocap import HumanDriver

@@ -1,5 +1,5 @@
 """Every shipped scenario's `[expect.<controller>]` tables hold when the scenario is run through
-MuJoCo, and the checker and the loader do what they say (snod_mujoco/expect.py).
+MuJoCo, and the checker and the loader do what they say (snod_mujoco/scenario/expect.py).
 
 The paper's statements are among these tables: Fig. 1 in `sharp_turn` (S-NOD decides right, then
 left when the human turns into that side, passes and arrives; NOD at the paper's Ku locks its
@@ -14,10 +14,10 @@ import tomllib
 
 import pytest
 
-from snod_mujoco.errors import InputError
-from snod_mujoco.expect import Expectation, check, turns_of
-from snod_mujoco.resources import scenarios_dir
-from snod_mujoco.scenario import load_scenario, parse_scenario, scenario_names
+from snod_mujoco.core.errors import InputError
+from snod_mujoco.io.resources import scenarios_dir
+from snod_mujoco.scenario.expect import Expectation, check, turns_of
+from snod_mujoco.scenario.load import load_scenario, parse_scenario, scenario_names
 from snod_mujoco.sim import Episode
 
 CASES = [

@@ -19,15 +19,15 @@ import numpy as np
 import pytest
 
 from snod_mujoco.cli import main
-from snod_mujoco.encounter_figures import EncounterFigure, fig1, fig6
-from snod_mujoco.encounters import EncounterRun, encounter_run
-from snod_mujoco.errors import InputError
-from snod_mujoco.events import CollisionEvent
-from snod_mujoco.figures import CYCLE_COLOUR, FIG2_KU, AnalysisFigure, fig2, fig3, fig4, fig5
+from snod_mujoco.core.errors import InputError
+from snod_mujoco.core.events import CollisionEvent
 from snod_mujoco.model import FIG3, FIG4, FIG5, SnodParams
 from snod_mujoco.model import analysis as an
 from snod_mujoco.model.paper import fig5_adjacency
-from snod_mujoco.scenario import load_scenario
+from snod_mujoco.paper.encounter_figures import EncounterFigure, fig1, fig6
+from snod_mujoco.paper.encounters import EncounterRun, encounter_run
+from snod_mujoco.paper.figures import CYCLE_COLOUR, FIG2_KU, AnalysisFigure, fig2, fig3, fig4, fig5
+from snod_mujoco.scenario.load import load_scenario
 from snod_mujoco.sim import run
 
 NAMES = [
@@ -102,10 +102,10 @@ def test_cli_prints_the_paths(cli_run):
 
 def test_import_is_cheap_and_missing_matplotlib_is_an_input_error():
     code = (
-        "import sys, snod_mujoco.figures as f\n"
+        "import sys, snod_mujoco.paper.figures as f\n"
         "assert 'matplotlib' not in sys.modules, 'imported eagerly'\n"
         "sys.modules['matplotlib'] = None\n"  # makes `import matplotlib` raise ImportError
-        "from snod_mujoco.errors import InputError\n"
+        "from snod_mujoco.core.errors import InputError\n"
         "try:\n    f.write_figures('unused_dir')\nexcept InputError as e:\n    print(e)\n"
     )
     res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)

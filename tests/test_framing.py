@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from snod_mujoco.scenario import load_scenario, scenario_names
+from snod_mujoco.scenario.load import load_scenario, scenario_names
 from snod_mujoco.sim import Episode
 from snod_mujoco.sim.framing import (
     MARGIN,

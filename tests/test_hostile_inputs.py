@@ -15,13 +15,14 @@ from pathlib import Path
 import pytest
 from conftest import toml_text
 
-from snod_mujoco import cli, limits
+from snod_mujoco import cli
 from snod_mujoco.campaign import load_campaign
 from snod_mujoco.control import ControllerParams, NetworkParams
-from snod_mujoco.errors import InputError, SnodError
-from snod_mujoco.expect import Expectation
-from snod_mujoco.movers import ConstantVelocityWalker, WaypointWalker
-from snod_mujoco.scenario import Physics, RobotPlacement, load_scenario, scenario_notes
+from snod_mujoco.core.errors import InputError, SnodError
+from snod_mujoco.humans.scripts import ConstantVelocityWalker, WaypointWalker
+from snod_mujoco.scenario import limits
+from snod_mujoco.scenario.expect import Expectation
+from snod_mujoco.scenario.load import Physics, RobotPlacement, load_scenario, scenario_notes
 from snod_mujoco.sim import Episode
 
 GOOD = {

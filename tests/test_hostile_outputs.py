@@ -17,10 +17,10 @@ import pytest
 from conftest import assert_rrd_verifies, toml_text
 
 from snod_mujoco import cli
-from snod_mujoco.errors import OutputError, SimulationError
-from snod_mujoco.outputs import OutputSet, partial_path, rrd_problem, write_json_atomic
+from snod_mujoco.core.errors import OutputError, SimulationError
+from snod_mujoco.io.outputs import OutputSet, partial_path, rrd_problem, write_json_atomic
 from snod_mujoco.recording import read_scalars
-from snod_mujoco.scenario import load_scenario
+from snod_mujoco.scenario.load import load_scenario
 from snod_mujoco.sim import Episode
 
 ROBOT = {"start": [0.0, 0.0], "heading": 0.0, "goal": [8.0, 0.0]}

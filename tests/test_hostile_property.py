@@ -14,10 +14,10 @@ from hypothesis import strategies as st
 
 from snod_mujoco.campaign.spec import load_campaign, parse_campaign
 from snod_mujoco.control import ControllerParams, NetworkParams
-from snod_mujoco.errors import InputError
-from snod_mujoco.expect import Expectation
-from snod_mujoco.movers import ConstantVelocityWalker, WaypointWalker
-from snod_mujoco.scenario import Physics, RobotPlacement, load_scenario, parse_scenario
+from snod_mujoco.core.errors import InputError
+from snod_mujoco.humans.scripts import ConstantVelocityWalker, WaypointWalker
+from snod_mujoco.scenario.expect import Expectation
+from snod_mujoco.scenario.load import Physics, RobotPlacement, load_scenario, parse_scenario
 
 # Every name a scenario or campaign file knows, so that random tables hit real fields.
 NAMES = sorted(

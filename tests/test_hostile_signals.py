@@ -16,11 +16,11 @@ from pathlib import Path
 import pytest
 from conftest import assert_rrd_verifies
 
-from snod_mujoco import interrupt
-from snod_mujoco.errors import Interrupted
-from snod_mujoco.outputs import partial_path
+from snod_mujoco.core.errors import Interrupted
+from snod_mujoco.io import interrupt
+from snod_mujoco.io.outputs import partial_path
 from snod_mujoco.recording import read_scalars
-from snod_mujoco.scenario import load_scenario
+from snod_mujoco.scenario.load import load_scenario
 from snod_mujoco.sim import Episode
 
 # Long enough that the signal always arrives mid-run (about 10 s of wall time).

@@ -10,7 +10,7 @@ from conftest import yaw_of
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from snod_mujoco.movers import ConstantVelocityWalker, WaypointWalker
+from snod_mujoco.humans.scripts import ConstantVelocityWalker, WaypointWalker
 from snod_mujoco.world.mocap import HumanDriver
 from snod_mujoco.world.scene import build_scene
 

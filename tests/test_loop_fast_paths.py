@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 
 from snod_mujoco.control import ControlOutput
-from snod_mujoco.errors import SimulationError
-from snod_mujoco.scenario import load_scenario
+from snod_mujoco.core.errors import SimulationError
+from snod_mujoco.scenario.load import load_scenario
 from snod_mujoco.sim import Episode
 from snod_mujoco.sim.episode import _check_commands
 from snod_mujoco.world.actuation import Actuation

@@ -10,7 +10,7 @@ import pyarrow.parquet as pq
 import pytest
 
 from snod_mujoco import cli
-from snod_mujoco.errors import InputError
+from snod_mujoco.core.errors import InputError
 from snod_mujoco.maps import MapSpec, frequency_map, read_map, write_map
 
 # 6 x 5 points straddling the analytic curve, short runs: about 0.1 s in one process.

@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 from snod_mujoco import cli
-from snod_mujoco.scenario import load_scenario, scenario_names
+from snod_mujoco.scenario.load import load_scenario, scenario_names
 from snod_mujoco.sim import Episode
 from snod_mujoco.sim.metrics import mean_jerk, path_to_goal, time_to_collision
 

@@ -13,7 +13,7 @@ import pytest
 from snod_mujoco import cli
 from snod_mujoco.control import controller_names
 from snod_mujoco.control.params import ControllerParams
-from snod_mujoco.scenario import load_scenario, parse_scenario, scenario_names
+from snod_mujoco.scenario.load import load_scenario, parse_scenario, scenario_names
 from snod_mujoco.sim import Episode, run
 
 _cache: dict[tuple[str, str], dict] = {}
@@ -57,7 +57,7 @@ def test_sharp_turn_snod_passes_where_nod_lags_and_collides() -> None:
 def _perturbed_sharp_turns() -> list:
     """`sharp_turn` with its human 10 % slower or faster, turning 0.5 m earlier or later, and
     walking 0.1 m nearer or farther from the robot's line (27 encounters, same turn angle)."""
-    from snod_mujoco.movers import WaypointWalker
+    from snod_mujoco.humans.scripts import WaypointWalker
 
     base = load_scenario("sharp_turn")
     (h,) = base.humans

@@ -16,7 +16,7 @@ from pathlib import Path
 
 import pytest
 
-from snod_mujoco import resources
+from snod_mujoco.io import resources
 
 CHECKOUT = Path(__file__).resolve().parent.parent
 DATA = ("models", "scenarios")  # shipped as snod_mujoco/models/, snod_mujoco/scenarios/
@@ -106,7 +106,7 @@ def test_an_installed_wheel_finds_campaigns_by_name_and_hints_at_the_wheel(
     zipfile.ZipFile(wheel).extractall(site)
     probe = (
         "import json; from snod_mujoco.campaign import load_campaign, campaign_names\n"
-        "from snod_mujoco.errors import install_hint\n"
+        "from snod_mujoco.core.errors import install_hint\n"
         "c = load_campaign('sharp_turn')\n"
         "print(json.dumps([c.source, campaign_names(), install_hint('ray')]))"
     )

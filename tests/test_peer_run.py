@@ -15,9 +15,9 @@ from conftest import assert_rrd_verifies
 
 from snod_mujoco import cli
 from snod_mujoco.baselines import PEERS
+from snod_mujoco.cli.run import FAILURE_STATUS
 from snod_mujoco.recording import read_column, read_events, read_properties, read_scalars
-from snod_mujoco.runner import FAILURE_STATUS
-from snod_mujoco.scenario import load_scenario
+from snod_mujoco.scenario.load import load_scenario
 
 F32 = 1e-6  # Rerun stores poses as float32
 # A process in which `import navground` fails, as in an install without the `navground` extra.

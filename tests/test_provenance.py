@@ -22,8 +22,8 @@ from snod_mujoco import cli
 from snod_mujoco.campaign import load_campaign
 from snod_mujoco.campaign import run as crun
 from snod_mujoco.campaign.results import ROWS, made_with, read_rows
+from snod_mujoco.core.provenance import mismatch, provenance
 from snod_mujoco.maps.output import read_map_provenance
-from snod_mujoco.provenance import mismatch, provenance
 from snod_mujoco.recording import read_properties
 
 REPO = Path(__file__).resolve().parent.parent

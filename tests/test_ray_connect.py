@@ -18,7 +18,7 @@ from pathlib import Path
 import pytest
 
 from snod_mujoco.campaign.cluster import probe
-from snod_mujoco.errors import InputError
+from snod_mujoco.core.errors import InputError
 
 TINY = """\
 family = "head_on"

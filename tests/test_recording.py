@@ -19,7 +19,7 @@ import pytest
 from conftest import assert_rrd_verifies
 from rerun.chunk import RrdReader
 
-from snod_mujoco.errors import InputError
+from snod_mujoco.core.errors import InputError
 from snod_mujoco.recording import (
     SERIES,
     Recording,
@@ -30,7 +30,7 @@ from snod_mujoco.recording import (
     read_scalars,
     robot_color,
 )
-from snod_mujoco.scenario import load_scenario
+from snod_mujoco.scenario.load import load_scenario
 from snod_mujoco.sim import Episode
 
 SCENARIO = "team_disagree"  # three robots, two humans, the open world

@@ -11,14 +11,20 @@ from pathlib import Path
 import pytest
 
 from snod_mujoco import cli
-from snod_mujoco.movers import MOVER_TYPES
-from snod_mujoco.reference import TABLES, init_fields, reference, top_level_defaults
-from snod_mujoco.reference_text import DOC, EXAMPLE, SCENARIO_DERIVED, SCENARIO_TABLES, TOP_LEVEL
-from snod_mujoco.scenario import Scenario, load_scenario, parse_scenario, scenario_names
-from snod_mujoco.scenario_check import scenario_toml
+from snod_mujoco.humans.scripts import MOVER_TYPES
+from snod_mujoco.scenario.load import Scenario, load_scenario, parse_scenario, scenario_names
+from snod_mujoco.scenario.reference import TABLES, init_fields, reference, top_level_defaults
+from snod_mujoco.scenario.reference_text import (
+    DOC,
+    EXAMPLE,
+    SCENARIO_DERIVED,
+    SCENARIO_TABLES,
+    TOP_LEVEL,
+)
+from snod_mujoco.scenario.write import scenario_toml
 
 DOC_FILE = Path(__file__).resolve().parents[1] / "docs" / "scenarios.md"
-REGENERATE = "python -m snod_mujoco.reference docs/scenarios.md"
+REGENERATE = "python -m snod_mujoco.scenario.reference docs/scenarios.md"
 
 
 def test_the_committed_reference_is_the_generated_one() -> None:

@@ -11,9 +11,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from snod_mujoco.errors import InputError
-from snod_mujoco.resources import models_dir
-from snod_mujoco.scenario import load_scenario
+from snod_mujoco.core.errors import InputError
+from snod_mujoco.io.resources import models_dir
+from snod_mujoco.scenario.load import load_scenario
 from snod_mujoco.sim import Episode
 from snod_mujoco.world.actuation import Actuation
 from snod_mujoco.world.robots import load_robot, robot_models
@@ -155,8 +155,8 @@ def test_worlds_are_the_files_in_models_worlds() -> None:
 def test_scene_timestep_gives_no_attach_conflict_and_no_log_file(tmp_path: Path) -> None:
     """The MJCF files set no timestep of their own, so any scenario timestep attaches cleanly."""
     code = (
-        "from snod_mujoco.scenario import RobotPlacement\n"
-        "from snod_mujoco.movers import WaypointWalker\n"
+        "from snod_mujoco.scenario.load import RobotPlacement\n"
+        "from snod_mujoco.humans.scripts import WaypointWalker\n"
         "from snod_mujoco.world.scene import build_scene\n"
         "s = build_scene('corridor', [RobotPlacement((0, 0), 0, (1, 0))],\n"
         "                [WaypointWalker(start=(3.0, 0.0))], timestep=0.004)\n"

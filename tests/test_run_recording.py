@@ -27,7 +27,7 @@ from snod_mujoco.recording import (
 )
 from snod_mujoco.recording.layout import TAN_HALF_FOV, VIEW_ASPECT
 from snod_mujoco.recording.styling import LEGEND_WIDTH
-from snod_mujoco.scenario import load_scenario, parse_scenario
+from snod_mujoco.scenario.load import load_scenario, parse_scenario
 from snod_mujoco.sim import run
 from snod_mujoco.sim.framing import MARGIN, NEAR
 

@@ -8,8 +8,8 @@ import mujoco
 import numpy as np
 import pytest
 
-from snod_mujoco.movers import ConstantVelocityWalker, WaypointWalker
-from snod_mujoco.scenario import RobotPlacement
+from snod_mujoco.humans.scripts import ConstantVelocityWalker, WaypointWalker
+from snod_mujoco.scenario.load import RobotPlacement
 from snod_mujoco.world.mocap import HumanDriver
 from snod_mujoco.world.scene import build_scene
 from snod_mujoco.world.sensing import Observations, Sensing

@@ -8,8 +8,8 @@ import dataclasses
 import numpy as np
 import pytest
 
-from snod_mujoco.movers import WaypointWalker
-from snod_mujoco.scenario import load_scenario
+from snod_mujoco.humans.scripts import WaypointWalker
+from snod_mujoco.scenario.load import load_scenario
 from snod_mujoco.sim import Episode
 
 ROBOTS_HEAD_ON = """

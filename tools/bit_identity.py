@@ -54,7 +54,7 @@ def _controllers() -> list[str]:
 
 
 def table() -> dict[str, dict]:
-    from snod_mujoco.scenario import load_scenario, scenario_names
+    from snod_mujoco.scenario.load import load_scenario, scenario_names
 
     out: dict[str, dict] = {}
     for scen in scenario_names():
@@ -62,8 +62,7 @@ def table() -> dict[str, dict]:
             key = f"{scen}/{ctrl}"
             if ctrl.startswith("navground_"):
                 from snod_mujoco.baselines.navground import simulate
-
-                from snod_mujoco.errors import InputError
+                from snod_mujoco.core.errors import InputError
 
                 try:
                     res = simulate(load_scenario(scen), ctrl)

@@ -23,10 +23,10 @@ import importlib.util
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
-from snod_mujoco.errors import install_hint
+from snod_mujoco.core.errors import install_hint
 
 if TYPE_CHECKING:
-    from snod_mujoco.scenario import Scenario
+    from snod_mujoco.scenario.load import Scenario
 
 EXTRA = "navground"  # the optional extra the peers need
 # The `ControllerParams` fields a peer reads: its optimal speed and its goal tolerance.

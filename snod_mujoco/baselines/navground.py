@@ -41,9 +41,9 @@ from typing import Any, NamedTuple
 import numpy as np
 
 from snod_mujoco.baselines import PEERS, missing_extra_message
-from snod_mujoco.errors import InputError
-from snod_mujoco.events import CollisionEvent
-from snod_mujoco.scenario import Scenario
+from snod_mujoco.core.errors import InputError
+from snod_mujoco.core.events import CollisionEvent
+from snod_mujoco.scenario.load import Scenario
 from snod_mujoco.sim.metrics import SocialInputs, metrics_json, robot_metrics
 from snod_mujoco.world.contacts import INTIMATE_ZONE, PERSONAL_ZONE
 

@@ -32,7 +32,7 @@ import numpy as np
 
 if TYPE_CHECKING:
     from snod_mujoco.baselines.navground import PeerRun
-    from snod_mujoco.scenario import Scenario
+    from snod_mujoco.scenario.load import Scenario
 
 EMPTY_PANELS = "opinion/z, opinion/u_s, opinion/h, attention/u, attention/gain"
 

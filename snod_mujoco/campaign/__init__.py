@@ -14,7 +14,7 @@ file. Sample i depends on the file's content and i only (`sampling` module docst
 
 from __future__ import annotations
 
-from snod_mujoco.lazy import lazy_exports
+from snod_mujoco.core.lazy import lazy_exports
 
 # Each public name and the submodule that defines it. They are imported on first use
 # (PEP 562), so that importing a submodule (the `snod` parser imports `cli`) costs only
@@ -34,7 +34,7 @@ _EXPORTS = {
     "family": "families",
     "Sample": "sampling",
     "assemble": "sampling",
-    "dumps_document": "sampling",
+    "dumps_document": "sampling",  # re-exported from scenario.write
     "export_toml": "sampling",
     "noise_seed": "sampling",
     "sample": "sampling",

@@ -26,8 +26,8 @@ import time
 from collections.abc import Iterator
 from typing import Any
 
-from snod_mujoco.errors import InputError, install_hint
-from snod_mujoco.limits import MAX_CONNECT_TIMEOUT
+from snod_mujoco.core.errors import InputError, install_hint
+from snod_mujoco.scenario.limits import MAX_CONNECT_TIMEOUT
 
 CONNECT_TIMEOUT = 30.0  # [s] default bound on reaching a Ray cluster (`--connect-timeout`)
 # The child: SIGALRM's default action ends it even inside Ray's C++ retries (argv: address,

@@ -20,7 +20,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
-from snod_mujoco.events import COLLISION_KINDS
+from snod_mujoco.core.events import COLLISION_KINDS
 
 OUTCOME = ("success", "all_reached", *(f"collisions_{k}" for k in COLLISION_KINDS))
 IGNORED = ("wall_time", "provenance")  # may differ between two runs of the same episode

@@ -32,10 +32,15 @@ from typing import Any
 import numpy as np
 
 from snod_mujoco.control import ControllerParams, NetworkParams, controller_names
-from snod_mujoco.errors import InputError
-from snod_mujoco.limits import MAX_COORDINATE, MAX_DURATION, MAX_SEED, MAX_TIME
-from snod_mujoco.movers import MAX_ANGLE, ConstantVelocityWalker, HumanScript, WaypointWalker
-from snod_mujoco.scenario import MAX_HEADING, Physics, RobotPlacement
+from snod_mujoco.core.errors import InputError
+from snod_mujoco.humans.scripts import (
+    MAX_ANGLE,
+    ConstantVelocityWalker,
+    HumanScript,
+    WaypointWalker,
+)
+from snod_mujoco.scenario.limits import MAX_COORDINATE, MAX_DURATION, MAX_SEED, MAX_TIME
+from snod_mujoco.scenario.load import MAX_HEADING, Physics, RobotPlacement
 from snod_mujoco.world.worlds import world_names
 
 Value = float | int | str

@@ -26,7 +26,7 @@ from typing import Any, NoReturn
 import numpy as np
 
 from snod_mujoco.campaign.distributions import Choice, Constant, Distribution, Domain, Uniform
-from snod_mujoco.errors import InputError
+from snod_mujoco.core.errors import InputError
 
 BOX = 18.0  # [m]: every position stays within |x|, |y| <= BOX
 GOAL = (12.0, 0.0)  # [m]: the goal of the one-robot families

@@ -26,7 +26,8 @@ import math
 from collections.abc import Sequence
 from typing import Any
 
-from snod_mujoco.errors import InputError, install_hint
+from snod_mujoco.core.errors import InputError
+from snod_mujoco.paper.plotting import figure
 
 SUCCESS, COLLISION, FAILURE, TIME = "#2a9d8f", "#d1495b", "#8d6a9f", "#3d5a80"
 SUCCESS_COLLISIONS, KU_SWEEP = "success_collisions.png", "ku_sweep.png"
@@ -36,23 +37,10 @@ LABEL_CHARS = 36  # longest variant label drawn whole [characters]
 _BAR = 0.38  # height of one bar, one variant taking 1 [axis units]
 
 
-def _figure(**kwargs: Any) -> Any:
-    from snod_mujoco.mplconfig import use_writable_config_dir
-
-    use_writable_config_dir()  # before the import: a read-only HOME gets no warning lines
-    try:
-        from matplotlib.figure import Figure
-    except ImportError as err:
-        raise InputError(
-            "matplotlib", "figures", f"install the 'figures' extra: {install_hint('figures')}"
-        ) from err
-    return Figure(layout="constrained", **kwargs)
-
-
 def unavailable() -> str | None:
     """Why no figure can be drawn (matplotlib is not installed), or None."""
     try:
-        _figure()
+        figure()
     except InputError as err:
         return err.what
     return None
@@ -94,7 +82,7 @@ def success_collisions(groups: Sequence[dict[str, Any]], title: str) -> Any:
     labels = [_label(g, families) for g in groups]
     longest = max((len(s) for s in labels), default=0)
     # Height: a row per variant; width: the plot plus the labels (about 0.075 in a character).
-    fig = _figure(figsize=(5.5 + 0.075 * longest, 1.8 + 0.36 * len(groups)))
+    fig = figure(figsize=(5.5 + 0.075 * longest, 1.8 + 0.36 * len(groups)))
     ax = fig.add_subplot()
     y = range(len(groups))
     for offset, key, colour, name in (
@@ -153,7 +141,7 @@ def ku_sweep(groups: Sequence[dict[str, Any]], title: str) -> Any | None:
     if not nod:
         return None
     snod = next((g for g in groups if g["controller"] == "snod"), None)
-    fig = _figure(figsize=(6.4, 6.0))
+    fig = figure(figsize=(6.4, 6.0))
     top, bottom = fig.subplots(2, 1, sharex=True, height_ratios=[1.25, 1])
     ku = [g["controller_params"]["nod_Ku"] for g in nod]
     handles = []

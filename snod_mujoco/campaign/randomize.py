@@ -45,11 +45,12 @@ from snod_mujoco.campaign.distributions import (
     scenario_field,
 )
 from snod_mujoco.campaign.families import Draws, Family
-from snod_mujoco.campaign.variants import Variant, key
+from snod_mujoco.campaign.variants import Variant
 from snod_mujoco.control import ControllerParams
-from snod_mujoco.errors import FieldError, InputError
-from snod_mujoco.limits import check_rk4_steps, run_periods
-from snod_mujoco.scenario import Physics
+from snod_mujoco.core.errors import FieldError, InputError
+from snod_mujoco.scenario.limits import check_rk4_steps, run_periods
+from snod_mujoco.scenario.load import Physics
+from snod_mujoco.scenario.write import key
 
 _TIMING = ("physics.timestep", "physics.control_period", "duration", "controller_params.ode_dt")
 _COMBINATIONS = 100_000  # timing combinations checked at most (choices of a 4 MiB file)

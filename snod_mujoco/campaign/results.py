@@ -31,8 +31,8 @@ from snod_mujoco.campaign.store import (
     read_rows,
     write_parquet_atomic,
 )
-from snod_mujoco.events import COLLISION_KINDS
-from snod_mujoco.provenance import mismatch, versions_line
+from snod_mujoco.core.events import COLLISION_KINDS
+from snod_mujoco.core.provenance import mismatch, versions_line
 
 __all__ = [
     "COLUMNS",

@@ -46,9 +46,9 @@ from snod_mujoco.campaign.results import (
     read_rows,
 )
 from snod_mujoco.campaign.summary import write_summary
-from snod_mujoco.errors import InputError, Interrupted
-from snod_mujoco.outputs import check_folder
-from snod_mujoco.provenance import provenance
+from snod_mujoco.core.errors import InputError, Interrupted
+from snod_mujoco.core.provenance import provenance
+from snod_mujoco.io.outputs import check_folder
 
 BACKENDS = ("local", "ray")
 RUNS_DIR = Path("runs") / "campaigns"

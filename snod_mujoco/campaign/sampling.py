@@ -18,7 +18,6 @@ from __future__ import annotations
 
 import copy
 import itertools
-import json
 import math
 import re
 from collections.abc import Iterable, Iterator
@@ -28,10 +27,11 @@ from typing import Any
 import numpy as np
 
 from snod_mujoco.campaign.families import FAMILIES, Draws
-from snod_mujoco.campaign.spec import Campaign, key
+from snod_mujoco.campaign.spec import Campaign
 from snod_mujoco.control import ControllerParams
-from snod_mujoco.errors import InputError
-from snod_mujoco.scenario import Scenario, parse_scenario
+from snod_mujoco.core.errors import InputError
+from snod_mujoco.scenario.load import Scenario, parse_scenario
+from snod_mujoco.scenario.write import dumps_document, inline, key
 
 Params = dict[str, float | int | str]
 # The physics step of every campaign sample [s] unless the file's `[base.physics]` sets one;
@@ -148,49 +148,10 @@ def samples(campaign: Campaign, indices: Iterable[int] | None = None) -> Iterato
         yield sample(campaign, i)
 
 
-def _inline(value: Any) -> str:
-    """One TOML value on one line."""
-    if isinstance(value, bool):
-        return "true" if value else "false"
-    if isinstance(value, int | np.integer):
-        return str(int(value))
-    if isinstance(value, float | np.floating):
-        if not math.isfinite(value):
-            raise ValueError(f"TOML scenario values must be finite, got {value!r}")
-        return repr(float(value))
-    if isinstance(value, str):
-        return json.dumps(value).replace("\x7f", "\\u007f")  # JSON escapes are TOML escapes
-    if isinstance(value, list | tuple):
-        return "[" + ", ".join(_inline(v) for v in value) + "]"
-    if isinstance(value, dict):
-        return "{ " + ", ".join(f"{key(k)} = {_inline(v)}" for k, v in value.items()) + " }"
-    raise TypeError(f"cannot write {type(value).__name__} as TOML")
-
-
-def _is_tables(value: Any) -> bool:
-    return isinstance(value, list) and bool(value) and all(isinstance(v, dict) for v in value)
-
-
-def dumps_document(document: dict[str, Any]) -> str:
-    """A scenario document as TOML text: scalars, then [tables], then [[arrays of tables]]."""
-    lines = []
-    scalars = {k: v for k, v in document.items() if not isinstance(v, dict) and not _is_tables(v)}
-    lines += [f"{key(k)} = {_inline(v)}" for k, v in scalars.items()]
-    for k, v in document.items():
-        if isinstance(v, dict):
-            lines += ["", f"[{key(k)}]", *(f"{key(a)} = {_inline(b)}" for a, b in v.items())]
-    for k, v in document.items():
-        if _is_tables(v):
-            for entry in v:
-                lines += ["", f"[[{key(k)}]]"]
-                lines += [f"{key(a)} = {_inline(b)}" for a, b in entry.items()]
-    return "\n".join(lines) + "\n"
-
-
 def _comment_value(value: Any) -> str:
     if isinstance(value, float) and not math.isfinite(value):
         return "(none)"
-    return _inline(value)
+    return inline(value)
 
 
 def export_toml(s: Sample) -> str:

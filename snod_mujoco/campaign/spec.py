@@ -63,11 +63,12 @@ from snod_mujoco.campaign.randomize import (
     family_fixed,
     parse_randomized,
 )
-from snod_mujoco.campaign.variants import Variant, key, parse_variants
-from snod_mujoco.errors import InputError
-from snod_mujoco.limits import MAX_EPISODES, MAX_SAMPLES, MAX_SEED
-from snod_mujoco.resources import scenarios_dir
-from snod_mujoco.scenario import parse_scenario, read_toml
+from snod_mujoco.campaign.variants import Variant, parse_variants
+from snod_mujoco.core.errors import InputError
+from snod_mujoco.io.resources import scenarios_dir
+from snod_mujoco.scenario.limits import MAX_EPISODES, MAX_SAMPLES, MAX_SEED
+from snod_mujoco.scenario.load import parse_scenario, read_toml
+from snod_mujoco.scenario.write import key
 
 _TOP = ("description", "family", "samples", "seed", "family_params", "base", "randomize",
         "variants")  # fmt: skip

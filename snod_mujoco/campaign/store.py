@@ -31,10 +31,10 @@ import numpy as np
 import pyarrow as pa
 import pyarrow.parquet as pq
 
-from snod_mujoco.errors import InputError
-from snod_mujoco.events import COLLISION_KINDS
-from snod_mujoco.outputs import atomic_path, write_json_atomic
-from snod_mujoco.provenance import provenance
+from snod_mujoco.core.errors import InputError
+from snod_mujoco.core.events import COLLISION_KINDS
+from snod_mujoco.core.provenance import provenance
+from snod_mujoco.io.outputs import atomic_path, write_json_atomic
 
 ROWS = "rows"
 QUARANTINE = "quarantine"  # rows/quarantine/: damaged parts moved aside, never deleted

@@ -31,8 +31,8 @@ from snod_mujoco.campaign.results import (
     summary_markdown,
 )
 from snod_mujoco.campaign.store import DamagedManifest
-from snod_mujoco.errors import OutputError, one_line
-from snod_mujoco.outputs import OutputSet
+from snod_mujoco.core.errors import OutputError, one_line
+from snod_mujoco.io.outputs import OutputSet
 
 SUMMARY_MD, SUMMARY_JSON = "summary.md", "summary.json"
 FIELD = "results"  # how errors name these outputs

@@ -26,19 +26,15 @@ from typing import Any
 
 from snod_mujoco.baselines import PEER_PARAMS, is_peer, peer_names
 from snod_mujoco.control import ControllerParams, controller_names
-from snod_mujoco.errors import FieldError, InputError
-from snod_mujoco.fields import range_problem
-from snod_mujoco.limits import MAX_VARIANTS
-from snod_mujoco.scenario import Scenario
+from snod_mujoco.core.errors import FieldError, InputError
+from snod_mujoco.scenario.fields import range_problem
+from snod_mujoco.scenario.limits import MAX_VARIANTS
+from snod_mujoco.scenario.load import Scenario
+from snod_mujoco.scenario.write import key
 
 _VARIANT = ("name", "controller", "params", "sweep")
 _NAME = re.compile(r"[A-Za-z0-9_.+-]+")
 _CP_FIELDS = {f.name: f for f in dataclasses.fields(ControllerParams)}
-
-
-def key(k: str) -> str:
-    """A TOML key as written in a field path: bare if it can be, else quoted."""
-    return k if re.fullmatch(r"[A-Za-z0-9_-]+", k) else '"' + k.replace('"', '\\"') + '"'
 
 
 @dataclass(frozen=True)

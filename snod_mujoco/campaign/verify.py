@@ -25,9 +25,9 @@ from typing import Any
 from snod_mujoco.baselines import missing_extra, missing_extra_message
 from snod_mujoco.campaign.diff import VariantDiff, compare_rows
 from snod_mujoco.campaign.results import MANIFEST, read_manifest, read_rows, row_provenance
-from snod_mujoco.errors import InputError
-from snod_mujoco.provenance import differs_from_here
-from snod_mujoco.resources import scenarios_dir
+from snod_mujoco.core.errors import InputError
+from snod_mujoco.core.provenance import differs_from_here
+from snod_mujoco.io.resources import scenarios_dir
 
 
 @dataclass(frozen=True)

@@ -19,7 +19,7 @@ import numpy as np
 
 from snod_mujoco.control.base import Controller, ControlOutput, OpinionState
 from snod_mujoco.control.params import ControllerParams, NetworkParams
-from snod_mujoco.errors import InputError
+from snod_mujoco.core.errors import InputError
 
 __all__ = [
     "ControlOutput",

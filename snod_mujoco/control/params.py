@@ -5,9 +5,9 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from snod_mujoco.errors import FieldError
-from snod_mujoco.fields import check_ranges, param
+from snod_mujoco.core.errors import FieldError
 from snod_mujoco.model.params import SnodParams
+from snod_mujoco.scenario.fields import check_ranges, param
 
 
 @dataclass(frozen=True)

@@ -22,7 +22,7 @@ from __future__ import annotations
 import math
 
 from snod_mujoco.control.params import ControllerParams
-from snod_mujoco.geometry import wrap_angle
+from snod_mujoco.core.geometry import wrap_angle
 
 APPROACH_FLOOR = 0.25  # least speed factor of the goal approach, so a robot still arrives
 

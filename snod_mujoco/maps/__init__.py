@@ -10,7 +10,7 @@ checked against is `snod_mujoco.model.threshold`. Imports numpy only; pyarrow, m
 ray when used.
 """
 
-from snod_mujoco.lazy import lazy_exports
+from snod_mujoco.core.lazy import lazy_exports
 
 # Each public name and the submodule that defines it. They are imported on first use
 # (PEP 562), so that importing a submodule (the `snod` parser imports `cli`) costs only

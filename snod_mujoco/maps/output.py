@@ -10,7 +10,7 @@ Columns of `freqmap.parquet`, rows in grid order (u0-major):
                           "unstable-rest", "never"; `model.threshold`) at the row's u0
 
 The file's metadata key `snod_map` holds the `MapSpec` as JSON, the wall time and the provenance
-(`snod_mujoco.provenance`: versions and machine; also in the PNG's text chunks), so `read_map`
+(`snod_mujoco.core.provenance`: versions and machine; also in the PNG's text chunks), so `read_map`
 rebuilds the `FrequencyMap` and `read_map_provenance` says what made it. Writes are atomic
 (temporary file + os.replace).
 `plot_map` draws the map with the analytic curve over it (matplotlib, imported on use).
@@ -26,12 +26,12 @@ from pathlib import Path
 
 import numpy as np
 
+from snod_mujoco.core.provenance import provenance, versions_line
+from snod_mujoco.io.outputs import atomic_path
 from snod_mujoco.maps.grid import MapSpec
 from snod_mujoco.maps.run import FrequencyMap, frequency_map
 from snod_mujoco.model.params import SnodParams
 from snod_mujoco.model.threshold import ONSET_KINDS, onset_threshold
-from snod_mujoco.outputs import atomic_path
-from snod_mujoco.provenance import provenance, versions_line
 
 __all__ = ["plot_map", "read_map", "read_map_provenance", "write_map"]
 
@@ -119,9 +119,9 @@ def plot_map(fmap: FrequencyMap, path: str | os.PathLike) -> Path:
     """The frequency [1/s] over (u0, b) with the analytic b*(u0) over it: solid black where the
     onset is a Hopf bifurcation, grey at a saddle-node (SNIC), dotted where b* = 0 (no stable
     rest at b = 0). Writes a PNG at `path`; needs matplotlib (the `figures` extra)."""
-    from snod_mujoco.figures import _plt
+    from snod_mujoco.paper.plotting import pyplot
 
-    plt = _plt()
+    plt = pyplot()
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     u0, b = fmap.u0, fmap.b

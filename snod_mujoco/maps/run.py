@@ -25,7 +25,7 @@ import numpy as np
 
 from snod_mujoco.campaign.cluster import CONNECT_TIMEOUT, check_timeout, ray_session
 from snod_mujoco.campaign.progress import Progress
-from snod_mujoco.errors import InputError
+from snod_mujoco.core.errors import InputError
 from snod_mujoco.maps.grid import MapSpec, integrate_points
 from snod_mujoco.model.threshold import Onset, onset_threshold
 

@@ -11,7 +11,7 @@ Shown in the viewer's recording panel (and by `rerun rrd stats`); read back with
     physics             timestep [s], control_period [s]
     scenario            the resolved scenario as TOML (`snod scenario check`'s output): robots,
                         humans, expectations, every default; `snod run FILE` replays it
-    provenance          what made the file (`snod_mujoco.provenance`): versions of snod-mujoco
+    provenance          what made the file (`snod_mujoco.core.provenance`): versions of snod-mujoco
                         (and its git commit), MuJoCo, numpy, scipy, rerun-sdk, Python; the
                         platform, machine and CPU
 """
@@ -26,8 +26,8 @@ import mujoco
 import rerun as rr
 
 import snod_mujoco
-from snod_mujoco.provenance import provenance
-from snod_mujoco.scenario_check import scenario_toml
+from snod_mujoco.core.provenance import provenance
+from snod_mujoco.scenario.write import scenario_toml
 
 if TYPE_CHECKING:
     from snod_mujoco.sim.episode import Episode

@@ -10,8 +10,8 @@ from typing import Any
 import numpy as np
 import rerun as rr
 
-from snod_mujoco.errors import InputError
-from snod_mujoco.outputs import output_path_problem
+from snod_mujoco.core.errors import InputError
+from snod_mujoco.io.outputs import output_path_problem
 from snod_mujoco.recording.columns import Columns, StaticColumns
 from snod_mujoco.recording.events import Collision, Spike, send_events
 from snod_mujoco.recording.layout import (

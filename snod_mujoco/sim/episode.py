@@ -27,13 +27,13 @@ from typing import NamedTuple
 
 import numpy as np
 
-from snod_mujoco import interrupt
 from snod_mujoco.control import ControlOutput, make_controller
-from snod_mujoco.errors import InputError, OutputError, SimulationError, SnodError
-from snod_mujoco.events import CollisionEvent
-from snod_mujoco.limits import check_rk4_steps, check_seed, run_periods
-from snod_mujoco.outputs import OutputSet, output_path_problem, rrd_footer_problem, rrd_problem
-from snod_mujoco.scenario import Scenario
+from snod_mujoco.core.errors import InputError, OutputError, SimulationError, SnodError
+from snod_mujoco.core.events import CollisionEvent
+from snod_mujoco.io import interrupt
+from snod_mujoco.io.outputs import OutputSet, output_path_problem, rrd_footer_problem, rrd_problem
+from snod_mujoco.scenario.limits import check_rk4_steps, check_seed, run_periods
+from snod_mujoco.scenario.load import Scenario
 from snod_mujoco.sim.observers import MetricsObserver, Observer
 from snod_mujoco.world.actuation import Actuation
 from snod_mujoco.world.contacts import ContactMonitor
@@ -295,7 +295,7 @@ class Episode:
                 into place (`snod run` does; about 35 ms), not only its footer (the default).
 
         Raises:
-            errors.Interrupted: a signal noted by `snod_mujoco.interrupt`, raised at the start
+            errors.Interrupted: a signal noted by `snod_mujoco.io.interrupt`, raised at the start
                 of the next control period (`time`: the simulated time reached).
         """
         duration = self.scenario.duration if duration is None else duration

@@ -16,8 +16,8 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
-from snod_mujoco.events import COLLISION_KINDS, CollisionEvent
-from snod_mujoco.provenance import provenance
+from snod_mujoco.core.events import COLLISION_KINDS, CollisionEvent
+from snod_mujoco.core.provenance import provenance
 
 
 class SocialInputs(NamedTuple):

@@ -33,7 +33,7 @@ from typing import NamedTuple
 import mujoco
 import numpy as np
 
-from snod_mujoco.events import COLLISION_KINDS, CollisionEvent
+from snod_mujoco.core.events import COLLISION_KINDS, CollisionEvent
 from snod_mujoco.world.scene import Scene
 
 # Kind of each geom, as an index into COLLISION_KINDS (-1: not an obstacle).

@@ -15,7 +15,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 if TYPE_CHECKING:
-    from snod_mujoco.movers import HumanScript
+    from snod_mujoco.humans.scripts import HumanScript
     from snod_mujoco.world.scene import Scene
 
 # Where a row of poses goes in the mocap arrays: all of them (...), a slice, or body ids.

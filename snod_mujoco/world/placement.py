@@ -28,12 +28,12 @@ from typing import TYPE_CHECKING
 import mujoco
 import numpy as np
 
-from snod_mujoco.errors import InputError
+from snod_mujoco.core.errors import InputError
 from snod_mujoco.world.scene import Scene
 from snod_mujoco.world.worlds import world_path
 
 if TYPE_CHECKING:
-    from snod_mujoco.scenario import Scenario
+    from snod_mujoco.scenario.load import Scenario
 
 _TOUCH = 1e-3  # [m]: a chassis this deep into a wall at the start is inside it
 _FAR = 1.0  # [m]: distances beyond this are not computed exactly (mj_geomDistance distmax)

@@ -17,8 +17,8 @@ import tomllib
 from dataclasses import dataclass, fields
 from pathlib import Path
 
-from snod_mujoco.errors import InputError
-from snod_mujoco.resources import models_dir
+from snod_mujoco.core.errors import InputError
+from snod_mujoco.io.resources import models_dir
 
 DESCRIPTION = "robot.toml"
 DEFAULT_ROBOT = "diffdrive"

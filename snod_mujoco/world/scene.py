@@ -21,13 +21,13 @@ from typing import TYPE_CHECKING
 import mujoco
 import numpy as np
 
-from snod_mujoco.resources import models_dir
+from snod_mujoco.io.resources import models_dir
 from snod_mujoco.world.robots import RobotDescription, load_robot
 from snod_mujoco.world.worlds import world_path
 
 if TYPE_CHECKING:
-    from snod_mujoco.movers import HumanScript
-    from snod_mujoco.scenario import RobotPlacement
+    from snod_mujoco.humans.scripts import HumanScript
+    from snod_mujoco.scenario.load import RobotPlacement
 
 # Element names inside models/human/human.xml (the one human model).
 HUMAN_XML = "human/human.xml"

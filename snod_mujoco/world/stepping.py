@@ -26,8 +26,8 @@ from collections.abc import Callable
 import mujoco
 import numpy as np
 
-from snod_mujoco.errors import SimulationError
-from snod_mujoco.events import CollisionEvent
+from snod_mujoco.core.errors import SimulationError
+from snod_mujoco.core.events import CollisionEvent
 from snod_mujoco.world.contacts import PERSONAL_ZONE, ContactMonitor
 from snod_mujoco.world.mocap import HumanDriver
 from snod_mujoco.world.scene import Scene

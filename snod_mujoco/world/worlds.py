@@ -9,8 +9,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from snod_mujoco.errors import InputError
-from snod_mujoco.resources import models_dir
+from snod_mujoco.core.errors import InputError
+from snod_mujoco.io.resources import models_dir
 
 
 def world_names() -> list[str]:

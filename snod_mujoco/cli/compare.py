@@ -13,7 +13,7 @@ from collections.abc import Callable, Sequence
 from typing import Any
 
 from snod_mujoco.control import controller_names
-from snod_mujoco.scenario import load_scenario, scenario_names
+from snod_mujoco.scenario.load import load_scenario, scenario_names
 from snod_mujoco.sim import Episode
 
 COLUMNS = ("scenario", "controller", "success", "collisions h/r/w", "time to goal [s]",

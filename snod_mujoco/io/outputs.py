@@ -34,8 +34,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from snod_mujoco import interrupt
-from snod_mujoco.errors import InputError, Interrupted, OutputError, SimulationError, one_line
+from snod_mujoco.core.errors import InputError, Interrupted, OutputError, SimulationError, one_line
+from snod_mujoco.io import interrupt
 
 # The end of a complete .rrd (rerun-sdk 0.41): the stream footer's magic, then its version.
 RRD_FOOTER = b"RRF2FOOT"

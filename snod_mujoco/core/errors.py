@@ -127,7 +127,7 @@ class SimulationError(SnodError, RuntimeError):
 
 
 class Interrupted(KeyboardInterrupt):
-    """SIGINT or SIGTERM received (`snod_mujoco.interrupt`): the work stopped at a safe point.
+    """SIGINT or SIGTERM received (`snod_mujoco.io.interrupt`): the work stopped at a safe point.
 
     A subclass of KeyboardInterrupt, so that code catching `Exception` (a campaign's retry
     loop) lets it through, as it lets Ctrl-C through.

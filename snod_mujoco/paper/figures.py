@@ -3,7 +3,7 @@
 Figs. 2-5 (the analysis) are here, computed from `snod_mujoco.model`; parameters are the named
 sets FIG3, FIG4, FIG5 (see their docstrings for what the paper gives and what we chose) and
 FIG2_D, FIG2_A, FIG2_KU below. Figs. 1 and 6 (robots among humans) come from MuJoCo runs, in
-`snod_mujoco.encounter_figures`, imported only by `write_figures`, so that importing this module
+`paper.encounter_figures`, imported only by `write_figures`, so that importing this module
 loads neither MuJoCo nor matplotlib. matplotlib is an optional extra, imported inside the
 functions (Agg backend); the rest of the package works without it.
 
@@ -19,10 +19,10 @@ from typing import Any
 
 import numpy as np
 
-from snod_mujoco.errors import InputError, install_hint
 from snod_mujoco.model import FIG3, FIG4, FIG5, SnodParams, simulate, snod_rhs
 from snod_mujoco.model import analysis as an
 from snod_mujoco.model.paper import fig3_input, fig3_trajectories, fig5_adjacency, fig5_trajectories
+from snod_mujoco.paper.plotting import pyplot
 
 __all__ = ["AnalysisFigure", "Panel", "fig2", "fig3", "fig4", "fig5", "write_figures"]
 
@@ -62,23 +62,6 @@ class AnalysisFigure:
     path: pathlib.Path
     panels: dict[str, Panel]
     results: dict[str, Any] = field(default_factory=dict)
-
-
-def _plt() -> Any:
-    from snod_mujoco.mplconfig import use_writable_config_dir
-
-    use_writable_config_dir()  # before the import: a read-only HOME gets no warning lines
-    try:
-        import matplotlib
-    except ImportError as err:
-        raise InputError(
-            "matplotlib", "figures", f"install the 'figures' extra: {install_hint('figures')}"
-        ) from err
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    plt.rcParams.update({"font.size": 10, "axes.grid": True, "grid.alpha": 0.3})
-    return plt
 
 
 def _panel(ax: Any, renderer: Any) -> Panel:
@@ -143,7 +126,7 @@ def fig2(path: pathlib.Path) -> AnalysisFigure:
     """Paper Fig. 2: NOD bifurcation diagrams for several Ku (a), Prop. 1's p, q vs Ku (b),
     with a dashed vertical at each Ku of (a). Panels "a" (gids "branch/<k>/<j>/<stability>",
     "fold/<k>" for Ku number k, "neutral/...") and "b" ("p", "q", "Ku/<k>")."""
-    plt = _plt()
+    plt = pyplot()
     d, a = FIG2_D, FIG2_A
     fig, (ax, bx) = plt.subplots(1, 2, figsize=(11, 4.5), gridspec_kw={"width_ratios": [1.2, 1]})
     for k, (Ku, kind, colour) in enumerate(_ku_colours(d, a)):
@@ -185,7 +168,7 @@ def fig3(path: pathlib.Path) -> AnalysisFigure:
     with the input below it: "A_input"), and the NOD bifurcation diagrams for the two Ku with
     the input's sign unfolding them (B: "B1" for Ku1, "B2" for Ku2; gids "branch/<+|->/..",
     "state/switch", "state/end"). results: "trajectory" (`fig3_trajectories`)."""
-    plt = _plt()
+    plt = pyplot()
     p = FIG3
     b = fig3_input(p)
     tr = fig3_trajectories(p, record_every=10)
@@ -282,7 +265,7 @@ def fig4(path: pathlib.Path, t_end: float = 300.0) -> AnalysisFigure:
     "spike_counts" ((4, 1, 2): up, down per panel)."""
     from snod_mujoco.model.cycles import fig4_cycles  # scipy.integrate: only when drawing
 
-    plt = _plt()
+    plt = pyplot()
     p = FIG4
     u0, b = np.array(p.panels, dtype=float).T[:, :, None]  # (4, 1) each: one row per panel
     tr = simulate(t_end, 0.01, p.snod, z0=p.z0, us0=p.us0, A=p.a, u=u0, b=b, sigma=p.sigma,
@@ -349,7 +332,7 @@ def fig5(path: pathlib.Path) -> AnalysisFigure:
     agreement a_ik = +0.1 ("a") against disagreement a_ik = -0.1 ("b"); input b_1 to agent 1
     on [t_on, t_off]. Gids "z/<i>" (opinions), "spikes/<i>" (spike onsets, t and z there).
     results: "trajectory" (`fig5_trajectories`), "spikes" (per network, per agent)."""
-    plt = _plt()
+    plt = pyplot()
     q = FIG5
     tr = fig5_trajectories(q, record_every=2)
     spikes = tr.spikes()
@@ -385,10 +368,10 @@ def fig5(path: pathlib.Path) -> AnalysisFigure:
 def write_figures(out_dir: str | pathlib.Path, progress: Any = None) -> list[pathlib.Path]:
     """Figs. 1-6 as fig1_*.png ... fig6_*.png, then the CDC-2025 map (100 x 100 points) as
     freqmap_cdc2025.png, in out_dir (created); the paths. Calls `progress(done, total)`."""
-    _plt()  # fail early, with the InputError, before creating anything
-    from snod_mujoco import encounter_figures as enc  # MuJoCo, only when drawing
+    pyplot()  # fail early, with the InputError, before creating anything
+    from snod_mujoco.io.outputs import write_files  # each file atomic; the folder checked first
     from snod_mujoco.maps.output import cdc2025_figure
-    from snod_mujoco.outputs import write_files  # each file atomic; the folder checked first
+    from snod_mujoco.paper import encounter_figures as enc  # MuJoCo, only when drawing
 
     jobs = [(enc.fig1, "fig1_robot_vs_human"), (fig2, "fig2_bifurcation"),
             (fig3, "fig3_nod_vs_snod"), (fig4, "fig4_phase_portraits"), (fig5, "fig5_three_agents"),

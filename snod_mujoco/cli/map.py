@@ -20,11 +20,11 @@ import os
 import sys
 from typing import Any
 
-from snod_mujoco.campaign.cli import connect_timeout
 from snod_mujoco.campaign.cluster import CONNECT_TIMEOUT
-from snod_mujoco.errors import InputError
-from snod_mujoco.limits import MAX_MAP_GRID, MAX_MAP_STEPS, MAX_WORKERS
-from snod_mujoco.outputs import check_folder
+from snod_mujoco.cli.campaign import connect_timeout
+from snod_mujoco.core.errors import InputError
+from snod_mujoco.io.outputs import check_folder
+from snod_mujoco.scenario.limits import MAX_MAP_GRID, MAX_MAP_STEPS, MAX_WORKERS
 
 PROG = "snod map"
 BACKENDS = ("local", "ray")  # = maps.run.BACKENDS; not imported, so building the parser is cheap

@@ -1,11 +1,12 @@
-"""Matplotlib's configuration and cache folder, quietly a temporary one when the default cannot
-be written.
+"""Matplotlib for every figure of the package: `pyplot()` and `figure()`, the one place that
+imports it (an optional extra: `InputError` with the install hint when it is missing), and its
+configuration and cache folder, quietly a temporary one when the default cannot be written.
 
 Matplotlib keeps its font cache in `$MPLCONFIGDIR`, else (Linux) `$XDG_CONFIG_HOME/matplotlib`
 and `$XDG_CACHE_HOME/matplotlib` (`~/.config`, `~/.cache`). When one of them cannot be created
 or written (a read-only or missing HOME, a container's), Matplotlib makes a temporary folder
 itself but logs two warning lines about it on every import. `use_writable_config_dir()`, called
-before the first `import matplotlib` (`figures._plt`, `campaign.plots`), sees that case first
+before the first `import matplotlib` (`pyplot`, `figure`), sees that case first
 and sets `MPLCONFIGDIR` to a temporary folder of its own, removed at exit, without a word. A
 `MPLCONFIGDIR` the user set is left alone (Matplotlib's own warning then says what is wrong).
 """
@@ -18,6 +19,9 @@ import shutil
 import sys
 import tempfile
 from pathlib import Path
+from typing import Any
+
+from snod_mujoco.core.errors import InputError, install_hint
 
 
 def _writable(folder: Path) -> bool:
@@ -56,3 +60,33 @@ def use_writable_config_dir() -> None:
         return
     os.environ["MPLCONFIGDIR"] = folder
     atexit.register(shutil.rmtree, folder, ignore_errors=True)
+
+
+def _matplotlib() -> Any:
+    """The matplotlib module, configured quietly; InputError when the extra is missing."""
+    use_writable_config_dir()  # before the import: a read-only HOME gets no warning lines
+    try:
+        import matplotlib
+    except ImportError as err:
+        raise InputError(
+            "matplotlib", "figures", f"install the 'figures' extra: {install_hint('figures')}"
+        ) from err
+    return matplotlib
+
+
+def pyplot() -> Any:
+    """matplotlib.pyplot on the Agg backend, with the package's style (grid, 10 pt)."""
+    matplotlib = _matplotlib()
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    plt.rcParams.update({"font.size": 10, "axes.grid": True, "grid.alpha": 0.3})
+    return plt
+
+
+def figure(**kwargs: Any) -> Any:
+    """A `matplotlib.figure.Figure` (constrained layout), without pyplot's global state."""
+    _matplotlib()
+    from matplotlib.figure import Figure
+
+    return Figure(layout="constrained", **kwargs)

@@ -10,58 +10,13 @@ No MuJoCo is imported.
 
 from __future__ import annotations
 
-import dataclasses
 import math
-from typing import Any
 
-from snod_mujoco.campaign.sampling import dumps_document
-from snod_mujoco.movers import MOVER_TYPES
-from snod_mujoco.scenario import Scenario, load_scenario
+from snod_mujoco.scenario.load import Scenario, load_scenario
+from snod_mujoco.scenario.write import scenario_toml
 
 # Angles [rad] beyond this are probably degrees: 2 pi, one full turn.
 _FULL_TURN = 2.0 * math.pi
-
-
-def _plain(value: Any) -> Any:
-    """TOML-ready: tuples to lists, recursively."""
-    if isinstance(value, tuple | list):
-        return [_plain(v) for v in value]
-    return value
-
-
-def table(obj: Any) -> dict[str, Any]:
-    """A dataclass's TOML table: every init field that has a value (TOML has no null)."""
-    out = {}
-    for f in dataclasses.fields(obj):
-        value = getattr(obj, f.name)
-        if f.init and value is not None:
-            out[f.name] = _plain(value)
-    return out
-
-
-def scenario_document(s: Scenario) -> dict[str, Any]:
-    """The scenario as a TOML document with every field, defaults included."""
-    kinds = {cls: name for name, cls in MOVER_TYPES.items()}
-    doc: dict[str, Any] = {
-        "description": s.description,
-        "world": s.world,
-        "duration": s.duration,
-        "seed": s.seed,
-        "controller": s.controller,
-        "physics": table(s.physics),
-        "controller_params": table(s.controller_params),
-        "network": table(s.network),
-        "robots": [table(r) for r in s.robots],
-        "humans": [{"type": kinds[type(h)], **table(h)} for h in s.humans],
-    }
-    if s.expect:
-        doc["expect"] = {name: table(e) for name, e in s.expect.items()}
-    return doc
-
-
-def scenario_toml(s: Scenario) -> str:
-    """The resolved scenario as TOML text (loads back into an equal `Scenario`)."""
-    return dumps_document(scenario_document(s))
 
 
 def warnings(s: Scenario) -> list[str]:

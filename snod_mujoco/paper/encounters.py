@@ -13,8 +13,8 @@ from typing import Any
 
 import numpy as np
 
-from snod_mujoco.events import CollisionEvent
-from snod_mujoco.scenario import load_scenario
+from snod_mujoco.core.events import CollisionEvent
+from snod_mujoco.scenario.load import load_scenario
 from snod_mujoco.sim import Episode, StepInfo
 
 __all__ = ["EncounterRun", "closest_approach", "encounter_run"]

@@ -12,7 +12,7 @@ import dataclasses
 import math
 from typing import Any
 
-from snod_mujoco.errors import FieldError
+from snod_mujoco.core.errors import FieldError
 
 
 def param(

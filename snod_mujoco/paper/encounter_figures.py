@@ -12,7 +12,7 @@ Circles every `every` seconds, filled by time (one colour scale per figure), mar
 instants on the floor and on the z plots; bars on the z plots are spike onsets, X collisions.
 Every function returns an `EncounterFigure`: the runs and what each panel drew, read back from
 its matplotlib artists, so tests check the picture against the runs it came from. matplotlib
-is the optional extra `figures` (`figures._plt`); this module imports MuJoCo (through `sim`).
+is the optional extra `figures` (`paper.plotting`); this module imports MuJoCo (through `sim`).
 """
 
 from __future__ import annotations
@@ -25,8 +25,8 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
-from snod_mujoco.encounters import EncounterRun, closest_approach, encounter_run
-from snod_mujoco.figures import _plt
+from snod_mujoco.paper.encounters import EncounterRun, closest_approach, encounter_run
+from snod_mujoco.paper.plotting import pyplot
 
 __all__ = ["EncounterFigure", "fig1", "fig6"]
 
@@ -230,7 +230,7 @@ def fig1(
     the same circles. runs: `encounter_run("sharp_turn", "nod")` and `(..., "snod")` unless
     given (any runs of one robot).
     """
-    plt = _plt()
+    plt = pyplot()
     runs = tuple(runs or [encounter_run("sharp_turn", c) for c in ("nod", "snod")])
     clock = _clock(runs, every, plt)
     items = []
@@ -267,7 +267,7 @@ def fig6(
     the robots beside each, (c) for run 0 and (d) for run 1 (panels "c", "d"). runs:
     `encounter_run("team_agree", "snod")` and `("team_disagree", "snod")` unless given.
     """
-    plt = _plt()
+    plt = pyplot()
     runs = tuple(runs or [encounter_run(s, "snod") for s in ("team_agree", "team_disagree")])
     clock = _clock(runs, every, plt)
     # One floor region for all runs: where the robots drive and the humans start (the humans

@@ -30,8 +30,8 @@ from typing import TYPE_CHECKING, Any
 import mujoco
 import numpy as np
 
-from snod_mujoco.errors import InputError, install_hint
-from snod_mujoco.outputs import output_path_problem
+from snod_mujoco.core.errors import InputError, install_hint
+from snod_mujoco.io.outputs import output_path_problem
 from snod_mujoco.sim.framing import Region, planned_region, widened
 
 if TYPE_CHECKING:

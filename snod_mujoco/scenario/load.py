@@ -24,10 +24,12 @@ from pathlib import Path
 from typing import Any
 
 from snod_mujoco.control import ControllerParams, NetworkParams, controller_names
-from snod_mujoco.errors import FieldError, InputError
-from snod_mujoco.expect import Expectation
-from snod_mujoco.fields import check_ranges, param, range_problem
-from snod_mujoco.limits import (
+from snod_mujoco.core.errors import FieldError, InputError
+from snod_mujoco.humans.scripts import MOVER_TYPES, HumanScript
+from snod_mujoco.io.resources import scenarios_dir
+from snod_mujoco.scenario.expect import Expectation
+from snod_mujoco.scenario.fields import check_ranges, param, range_problem
+from snod_mujoco.scenario.limits import (
     MAX_COORDINATE,
     MAX_FILE_BYTES,
     MAX_HUMANS,
@@ -36,8 +38,6 @@ from snod_mujoco.limits import (
     check_seed,
     run_periods,
 )
-from snod_mujoco.movers import MOVER_TYPES, HumanScript
-from snod_mujoco.resources import scenarios_dir
 from snod_mujoco.world.robots import DEFAULT_ROBOT, robot_folder
 from snod_mujoco.world.worlds import world_names
 
@@ -119,7 +119,7 @@ class Scenario:
     robots: tuple[RobotPlacement, ...]
     humans: tuple[HumanScript, ...]
     source: str = ""
-    # What each controller's run must show ([expect.<controller>] tables, snod_mujoco.expect).
+    # What each controller's run must show ([expect.<controller>] tables, scenario.expect).
     expect: Mapping[str, Expectation] = dataclasses.field(default_factory=dict, compare=False)
 
 

@@ -20,11 +20,11 @@ from pathlib import Path
 from typing import Any
 
 from snod_mujoco.baselines import is_peer, missing_extra_message, navground_available
-from snod_mujoco.errors import InputError, OutputError
-from snod_mujoco.expect import check
-from snod_mujoco.limits import check_seed, run_periods
-from snod_mujoco.outputs import OutputSet, output_path_problem, rrd_problem
-from snod_mujoco.scenario import Scenario, load_scenario, scenario_notes
+from snod_mujoco.core.errors import InputError, OutputError
+from snod_mujoco.io.outputs import OutputSet, output_path_problem, rrd_problem
+from snod_mujoco.scenario.expect import check
+from snod_mujoco.scenario.limits import check_seed, run_periods
+from snod_mujoco.scenario.load import Scenario, load_scenario, scenario_notes
 from snod_mujoco.sim import run
 from snod_mujoco.sim.metrics import TABLE_LEGEND, summary_table
 
@@ -95,7 +95,10 @@ def run_from_cli(args: argparse.Namespace) -> int:
         print(f"note: {note}", file=sys.stderr)
     observers = []
     if video:
-        from snod_mujoco.video import VideoObserver, video_problem  # rendering: only for a video
+        from snod_mujoco.cli.video import (  # rendering: only for a video
+            VideoObserver,
+            video_problem,
+        )
 
         size = _video_size(args.video_size)
         problem = video_problem(video)

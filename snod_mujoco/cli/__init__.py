@@ -12,7 +12,7 @@ the module it dispatches to: `runner`, `campaign.cli`, `maps.cli`, ...).
     snod map [--grid N] [--t-end S] [--workers N] [--backend local|ray] [--out DIR] ...
 
 Bad input prints one line `error: <file>: <field>: <what is wrong>` and exits with 2; a run that
-finishes with the outcome FAILURE exits with 3 (`runner.FAILURE_STATUS`); output cut short by a
+finishes with the outcome FAILURE exits with 3 (`cli.run.FAILURE_STATUS`); output cut short by a
 closed pipe (`snod run | head -3`) ends quietly with 141 (128 + SIGPIPE), as Unix tools do.
 """
 
@@ -25,10 +25,11 @@ import sys
 from collections.abc import Sequence
 from typing import Any, NoReturn
 
-from snod_mujoco import __version__, interrupt
+from snod_mujoco import __version__
 from snod_mujoco.baselines import peer_names
 from snod_mujoco.control import controller_names
-from snod_mujoco.errors import InputError, OutputError, SimulationError
+from snod_mujoco.core.errors import InputError, OutputError, SimulationError
+from snod_mujoco.io import interrupt
 
 _NEGATIVE_NUMBER = re.compile(r"^-(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?$|^-(inf|infinity|nan)$", re.I)
 
@@ -131,10 +132,10 @@ def _parser() -> argparse.ArgumentParser:
     cmp.add_argument("--seed", type=int, default=None)
     cmp.add_argument("--markdown", action="store_true", help="print a Markdown table")
 
-    from snod_mujoco.campaign.cli import add_parser as add_campaign
+    from snod_mujoco.cli.campaign import add_parser as add_campaign
 
     add_campaign(sub)
-    from snod_mujoco.maps.cli import add_parser as add_map
+    from snod_mujoco.cli.map import add_parser as add_map
 
     add_map(sub)
     return p
@@ -143,7 +144,7 @@ def _parser() -> argparse.ArgumentParser:
 def main(argv: Sequence[str] | None = None) -> int:
     if argv is None:  # the `snod` command itself, not a call from Python
         # MuJoCo's default GL backend (GLFW) costs ~70 ms of import; nothing here renders
-        # through it (`snod_mujoco.video` opens EGL or OSMesa itself).
+        # through it (`snod_mujoco.cli.video` opens EGL or OSMesa itself).
         os.environ.setdefault("MUJOCO_GL", "disable")
         # A closed pipe (`| head`) then raises inside the print below, where it is handled.
         # A path or name the output encoding cannot write (`café.toml` under
@@ -158,42 +159,42 @@ def main(argv: Sequence[str] | None = None) -> int:
     previous = interrupt.install()  # SIGINT, SIGTERM: one line, exit 130 / 143
     try:
         if args.command == "scenario":
-            from snod_mujoco.scenario_check import check_report
+            from snod_mujoco.cli.check import check_report
 
             print(check_report(args.file), end="")
             return 0
         if args.command == "figures":
             from snod_mujoco.campaign.progress import terminal_progress
-            from snod_mujoco.figures import write_figures
+            from snod_mujoco.paper.figures import write_figures
 
             for path in write_figures(args.out, terminal_progress("figures", "figures")):
                 print(path)
             return 0
         if args.command == "list":
-            from snod_mujoco.scenario import list_scenarios
+            from snod_mujoco.scenario.load import list_scenarios
 
             for name, description in list_scenarios():
                 print(f"{name:16s} {description}")
             return 0
         if args.command == "campaign":
-            from snod_mujoco.campaign.cli import main as campaign_main
+            from snod_mujoco.cli.campaign import main as campaign_main
 
             return campaign_main(args)
         if args.command == "map":
-            from snod_mujoco.maps.cli import main as map_main
+            from snod_mujoco.cli.map import main as map_main
 
             return map_main(args)
         if args.command == "compare":
             from snod_mujoco.campaign.progress import terminal_progress
-            from snod_mujoco.compare import comparison, format_table
-            from snod_mujoco.limits import check_seed
+            from snod_mujoco.cli.compare import comparison, format_table
+            from snod_mujoco.scenario.limits import check_seed
 
             if args.seed is not None:
                 check_seed(args.seed, "snod compare", "--seed")
             rows = comparison(args.scenarios, args.seed, terminal_progress("compare", "runs"))
             print(format_table(rows, markdown=args.markdown))
             return 0
-        from snod_mujoco.runner import run_from_cli
+        from snod_mujoco.cli.run import run_from_cli
 
         return run_from_cli(args)
     except InputError as err:

@@ -4,10 +4,10 @@ A run costs about (control periods) x (robots x movers) in Python and (physics s
 MuJoCo; the caps bound each factor, and with them memory (the metrics history and the
 recording grow by one row per period). The largest accepted run (16 robots, 64 humans,
 3600 s) takes about 7 minutes on one core and records about 1 GB (28 kB per control period);
-any run stops cleanly on SIGINT / SIGTERM (`snod_mujoco.interrupt`). Each cap is checked where
-the value is read (`scenario.py`, `movers.py`, `sim.Episode`, `runner.py`, `campaign/spec.py`
-and `campaign/variants.py`, the `snod campaign` and `snod map` commands) with the usual one-line
-`InputError`.
+any run stops cleanly on SIGINT / SIGTERM (`snod_mujoco.io.interrupt`). Each cap is checked
+where the value is read (`scenario/load.py`, `humans/scripts.py`, `sim.Episode`, `cli/run.py`,
+`campaign/spec.py` and `campaign/variants.py`, the `snod campaign` and `snod map` commands)
+with the usual one-line `InputError`.
 
 | cap | value | what it bounds |
 |---|---|---|
@@ -34,7 +34,7 @@ from __future__ import annotations
 import math
 import numbers
 
-from snod_mujoco.errors import InputError
+from snod_mujoco.core.errors import InputError
 
 MAX_DURATION = 3600.0  # [s]
 MAX_PERIODS = 36_000

@@ -6,7 +6,7 @@ Types, defaults and ranges are read from the dataclasses the loader builds (`sce
 units and meanings are in `DOC`, which must name every field and no other
 (tests/test_reference.py checks both, and that docs/scenarios.md is this module's output).
 
-    python -m snod_mujoco.reference docs/scenarios.md     # regenerate
+    python -m snod_mujoco.scenario.reference docs/scenarios.md     # regenerate
 """
 
 from __future__ import annotations
@@ -19,10 +19,10 @@ from pathlib import Path
 from typing import Any
 
 from snod_mujoco.control import ControllerParams, NetworkParams, controller_class, controller_names
-from snod_mujoco.expect import Expectation
-from snod_mujoco.movers import MOVER_TYPES
-from snod_mujoco.reference_text import DOC, EXAMPLE, INTRO, TOP_LEVEL
-from snod_mujoco.scenario import Physics, RobotPlacement, parse_scenario
+from snod_mujoco.humans.scripts import MOVER_TYPES
+from snod_mujoco.scenario.expect import Expectation
+from snod_mujoco.scenario.load import Physics, RobotPlacement, parse_scenario
+from snod_mujoco.scenario.reference_text import DOC, EXAMPLE, INTRO, TOP_LEVEL
 from snod_mujoco.world.robots import robot_models
 from snod_mujoco.world.worlds import world_names
 

@@ -1,0 +1,1 @@
+"""The human movers: scripted walkers today (`scripts`), functions of time."""
