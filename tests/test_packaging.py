@@ -81,7 +81,7 @@ def test_resources_of_an_installed_wheel_are_its_package_data(wheel: Path, tmp_p
     site = tmp_path / "site"
     zipfile.ZipFile(wheel).extractall(site)
     probe = (
-        "import json, snod_mujoco; from snod_mujoco import resources as r; print(json.dumps("
+        "import json, snod_mujoco; from snod_mujoco.io import resources as r; print(json.dumps("
         "[snod_mujoco.__file__, str(r.models_dir()), str(r.scenarios_dir())]))"
     )
     env = {"PYTHONPATH": str(site), "PATH": ""}

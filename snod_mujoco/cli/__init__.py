@@ -1,5 +1,5 @@
 """The `snod` command: the argparse front end, no logic of its own (each command's work is in
-the module it dispatches to: `runner`, `campaign.cli`, `maps.cli`, ...).
+the module it dispatches to: `cli.run`, `cli.campaign`, `cli.map`, ...).
 
     snod run [SCENARIO] [--controller NAME] [--seed N] [--duration S]
              [--save FILE.rrd] [--metrics FILE.json] [--no-record] [--video FILE.mp4]

@@ -22,7 +22,8 @@ from __future__ import annotations
 from pathlib import Path
 
 _MAX_PART = 300  # characters of a file, field or message kept in the one error line
-_CHECKOUT = Path(__file__).resolve().parent.parent  # the repository, when run from a checkout
+# The repository, when run from a checkout: core/ -> snod_mujoco/ -> the checkout.
+_CHECKOUT = Path(__file__).resolve().parents[2]
 
 
 def _in_checkout() -> bool:
