@@ -1,11 +1,12 @@
 """Families of encounters: generators of one scenario document from drawn parameters.
 
-A family is one function decorated with `@family(name, summary, **params)`: each keyword declares
-a parameter with its default distribution and the domain an override must stay in
-(`FamilyParam`). The function receives a `Draws` and returns the family's part of a scenario
+A family is one function decorated with `@family(name, summary, **params)` (`campaign.family`):
+each keyword declares a parameter with its default distribution and the domain an override must
+stay in (`FamilyParam`). The function receives a `Draws` and returns the family's part of a scenario
 document (`world`, `duration`, `robots`, `humans`, maybe `network`); `sampling.sample` adds the
 rest. It draws each parameter by calling `d("name")`, always in the same order, so a sample is a
-function of the generator's stream alone. `FAMILIES` maps each name to its `Family`.
+function of the generator's stream alone. `FAMILIES` maps each name to its `Family`: import it
+from here, which registers every generator below.
 
 Conventions (unless a family says otherwise): the robot starts at (0, 0) heading 0 [rad] with
 its goal 12 m ahead at (12, 0); "ahead" distances are along the robot's path (+x) from where the
@@ -19,98 +20,16 @@ from __future__ import annotations
 
 import itertools
 import math
-from collections.abc import Callable, Mapping
-from dataclasses import dataclass
-from typing import Any, NoReturn
+from typing import Any
 
-import numpy as np
+from snod_mujoco.campaign.distributions import Choice, Constant, Domain, Uniform
+from snod_mujoco.campaign.family import FAMILIES, Document, Draws, Family, FamilyParam, family
 
-from snod_mujoco.campaign.distributions import Choice, Constant, Distribution, Domain, Uniform
-from snod_mujoco.core.errors import InputError
+__all__ = ["BOX", "FAMILIES", "GOAL", "MIN_SEPARATION", "Draws", "Family", "FamilyParam"]
 
 BOX = 18.0  # [m]: every position stays within |x|, |y| <= BOX
 GOAL = (12.0, 0.0)  # [m]: the goal of the one-robot families
 MIN_SEPARATION = 1.5  # [m]: crowd: least distance between two starts, or two goals
-Document = dict[str, Any]
-
-
-@dataclass(frozen=True)
-class FamilyParam:
-    """One declared parameter: its default distribution, allowed domain, unit and meaning."""
-
-    default: Distribution
-    domain: Domain
-    unit: str = ""
-    doc: str = ""
-
-
-class Draws:
-    """The drawing side of one sample: `d("speed")` draws, records and returns a parameter.
-
-    Attributes:
-        params: every value drawn so far, by name (`name[i]` for per-agent draws), in order.
-        cruise_speed: the robot's nominal speed [m/s] the geometry is timed with.
-    """
-
-    def __init__(
-        self,
-        rng: np.random.Generator,
-        dists: Mapping[str, Distribution],
-        spec: Family,
-        cruise_speed: float,
-        file: str = "",
-    ) -> None:
-        self.rng, self.dists, self.spec = rng, dists, spec
-        self.cruise_speed, self.file = cruise_speed, file
-        self.params: dict[str, float | int | str] = {}
-
-    def __call__(self, name: str, slot: int | None = None) -> Any:
-        """Draw parameter `name` (for agent `slot`, recorded as `name[slot]`)."""
-        value = self.spec.params[name].domain.convert(self.dists[name].draw(self.rng))
-        self.params[name if slot is None else f"{name}[{slot}]"] = value
-        return value
-
-    def skip(self, name: str, slot: int) -> None:
-        """Record NaN for an absent agent, so every sample of a campaign has the same keys."""
-        self.params[f"{name}[{slot}]"] = math.nan
-
-    def most(self, name: str) -> int:
-        """The largest value an integer parameter can take (the number of slots to record)."""
-        return int(max(self.dists[name].support()))
-
-    def fail(self, what: str) -> NoReturn:
-        """Raise InputError for drawn values the geometry cannot use."""
-        raise InputError(self.file, "family_params", f"{self.spec.name}: {what}")
-
-
-@dataclass(frozen=True)
-class Family:
-    """A registered family: its name, a one-line summary, declared parameters, generator."""
-
-    name: str
-    summary: str
-    params: Mapping[str, FamilyParam]
-    generate: Callable[[Draws], Document]
-
-    @property
-    def defaults(self) -> dict[str, Distribution]:
-        """Default distribution of each parameter."""
-        return {k: p.default for k, p in self.params.items()}
-
-
-FAMILIES: dict[str, Family] = {}
-
-
-def family(name: str, summary: str, **params: FamilyParam) -> Callable[[Any], Any]:
-    """Decorator: register the generator `fn(d: Draws) -> document` as family `name`."""
-
-    def register(fn: Callable[[Draws], Document]) -> Callable[[Draws], Document]:
-        if name in FAMILIES:
-            raise ValueError(f"family {name!r} registered twice")
-        FAMILIES[name] = Family(name, summary, dict(params), fn)
-        return fn
-
-    return register
 
 
 def _u(lo: float, hi: float, unit: str, doc: str, **domain: float) -> FamilyParam:
@@ -138,9 +57,13 @@ def _edge(p: tuple[float, float], heading: float) -> tuple[float, float]:
 
 
 def _human(
-    d: Draws, start: tuple[float, float], corners: list[tuple[float, float]], heading: float,
-    speed: float, delay: float = 0.0,
-) -> dict[str, Any]:  # fmt: skip
+    d: Draws,
+    start: tuple[float, float],
+    corners: list[tuple[float, float]],
+    heading: float,
+    speed: float,
+    delay: float = 0.0,
+) -> dict[str, Any]:
     """A waypoints mover: start -> corners -> the box edge along `heading`, at one speed."""
     points = [start, *corners]
     if any(abs(c) > BOX for q in points for c in q):
@@ -392,5 +315,10 @@ def crowd(d: Draws) -> Document:
         )
         humans.append(_human(d, start, [], phi + math.pi, speed, delay=d("human_delay", j)))
     network = {"sign": d("sign"), "strength": d("strength"), "decay": d("decay")}
-    return {"world": "open", "duration": 40.0, "network": network, "robots": robots,
-            "humans": humans}  # fmt: skip
+    return {
+        "world": "open",
+        "duration": 40.0,
+        "network": network,
+        "robots": robots,
+        "humans": humans,
+    }

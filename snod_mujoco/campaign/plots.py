@@ -106,8 +106,9 @@ def success_collisions(groups: Sequence[dict[str, Any]], title: str) -> Any:
     ax.set_xlim(0, 102)  # room for the error bar of a 100 % bar
     ax.grid(axis="x", alpha=0.3)
     ax.set_axisbelow(True)
-    fig.suptitle(f"{title}: success and human collisions\n({_episodes(groups)}, 95% Wilson)",
-                 wrap=True)  # fmt: skip
+    fig.suptitle(
+        f"{title}: success and human collisions\n({_episodes(groups)}, 95% Wilson)", wrap=True
+    )
     # Outside the axes, under the x label: it covers no bar at any rate.
     fig.legend(loc="outside lower center", ncols=2, frameon=False)
     return fig
@@ -150,12 +151,23 @@ def ku_sweep(groups: Sequence[dict[str, Any]], title: str) -> Any | None:
         ([_failure(g["success"]) for g in nod], FAILURE, "v", "not successful"),
     ):
         rates, err = _errors(stats, "rate")
-        handles.append(top.errorbar(ku, [100 * r for r in rates], color=colour, marker=marker,
-                                    yerr=[[100 * e for e in s] for s in err], capsize=3,
-                                    label=f"NOD: {name}"))  # fmt: skip
+        handles.append(
+            top.errorbar(
+                ku,
+                [100 * r for r in rates],
+                color=colour,
+                marker=marker,
+                yerr=[[100 * e for e in s] for s in err],
+                capsize=3,
+                label=f"NOD: {name}",
+            )
+        )
     times, err = _errors([g["time_to_goal"] for g in nod], "median")
-    handles.append(bottom.errorbar(ku, times, yerr=err, color=TIME, marker="s", capsize=3,
-                                   label="NOD: median time to goal"))  # fmt: skip
+    handles.append(
+        bottom.errorbar(
+            ku, times, yerr=err, color=TIME, marker="s", capsize=3, label="NOD: median time to goal"
+        )
+    )
     if snod is not None:
         _reference(top, snod["collision_human"], "rate", COLLISION, 100)
         _reference(top, _failure(snod["success"]), "rate", FAILURE, 100)
@@ -176,14 +188,22 @@ def ku_sweep(groups: Sequence[dict[str, Any]], title: str) -> Any | None:
     top.set_ylim(-3, 103)
     bottom.set_ylabel("median time to goal [s]\n(successful episodes)")
     if not any(math.isfinite(t) for t in times):
-        bottom.text(0.5, 0.5, "no successful NOD episode", transform=bottom.transAxes,
-                    ha="center", va="center", color=TIME)  # fmt: skip
+        bottom.text(
+            0.5,
+            0.5,
+            "no successful NOD episode",
+            transform=bottom.transAxes,
+            ha="center",
+            va="center",
+            color=TIME,
+        )
     for ax in (top, bottom):
         ax.grid(alpha=0.3)
         ax.margins(x=0.08)
     reference = f"S-NOD ({_short(snod['variant'])})" if snod is not None else "no S-NOD variant"
-    fig.suptitle(f"{title}: NOD Ku sweep vs {reference}\n(95% Wilson / bootstrap intervals)",
-                 wrap=True)  # fmt: skip
+    fig.suptitle(
+        f"{title}: NOD Ku sweep vs {reference}\n(95% Wilson / bootstrap intervals)", wrap=True
+    )
     labels = [h.get_label() for h in handles[:3]]
     if snod is not None:
         labels.append(f"{reference}: dashed line, 95% band, in the metric's colour")

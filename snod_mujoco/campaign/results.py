@@ -52,7 +52,7 @@ __all__ = [
     "summarise",
     "summary_markdown",
     "write_parquet_atomic",
-]  # fmt: skip
+]
 
 
 def summarise(rows: Sequence[dict[str, Any]], variants: Sequence[str] = ()) -> list[dict]:
@@ -70,10 +70,15 @@ def summarise(rows: Sequence[dict[str, Any]], variants: Sequence[str] = ()) -> l
         members = groups[family, variant]
         ok = [r for r in members if r["status"] == "ok"]
         clear = [r["min_clearance_human"] for r in ok if r["min_clearance_human"] is not None]
-        group = {"family": family, "variant": variant, "controller": members[0]["controller"],
-                 "controller_params": json.loads(members[0]["controller_params"] or "{}"),
-                 "n": len(ok), "failed": len(members) - len(ok),
-                 "success": _rate([r["success"] for r in ok])}  # fmt: skip
+        group = {
+            "family": family,
+            "variant": variant,
+            "controller": members[0]["controller"],
+            "controller_params": json.loads(members[0]["controller_params"] or "{}"),
+            "n": len(ok),
+            "failed": len(members) - len(ok),
+            "success": _rate([r["success"] for r in ok]),
+        }
         for kind in COLLISION_KINDS:
             group[f"collision_{kind}"] = _rate([r[f"collisions_{kind}"] > 0 for r in ok])
         group["time_to_goal"] = _median([r["time_to_goal"] for r in ok if r["success"]])

@@ -42,18 +42,33 @@ MANIFEST = "manifest.json"
 
 # Fixed columns and their Arrow types; `param.<name>` columns follow, typed by their values.
 COLUMNS: dict[str, pa.DataType] = {
-    "campaign": pa.string(), "family": pa.string(), "campaign_sha256": pa.string(),
-    "sample": pa.int64(), "variant": pa.string(), "controller": pa.string(),
-    "variant_params": pa.string(), "controller_params": pa.string(),
-    "status": pa.string(), "error": pa.string(),
-    "seed": pa.int64(), "success": pa.bool_(), "sim_time": pa.float64(), "steps": pa.int64(),
-    "wall_time": pa.float64(), "n_robots": pa.int64(), "all_reached": pa.bool_(),
-    "time_to_goal": pa.float64(), "path_length": pa.float64(),
+    "campaign": pa.string(),
+    "family": pa.string(),
+    "campaign_sha256": pa.string(),
+    "sample": pa.int64(),
+    "variant": pa.string(),
+    "controller": pa.string(),
+    "variant_params": pa.string(),
+    "controller_params": pa.string(),
+    "status": pa.string(),
+    "error": pa.string(),
+    "seed": pa.int64(),
+    "success": pa.bool_(),
+    "sim_time": pa.float64(),
+    "steps": pa.int64(),
+    "wall_time": pa.float64(),
+    "n_robots": pa.int64(),
+    "all_reached": pa.bool_(),
+    "time_to_goal": pa.float64(),
+    "path_length": pa.float64(),
     "min_clearance_human": pa.float64(),
     **{f"collisions_{kind}": pa.int64() for kind in COLLISION_KINDS},
-    "spikes_up": pa.int64(), "spikes_down": pa.int64(), "first_spike_time": pa.float64(),
-    "metrics_json": pa.string(), "provenance": pa.string(),
-}  # fmt: skip
+    "spikes_up": pa.int64(),
+    "spikes_down": pa.int64(),
+    "first_spike_time": pa.float64(),
+    "metrics_json": pa.string(),
+    "provenance": pa.string(),
+}
 
 
 class CampaignChanged(InputError):
@@ -167,9 +182,13 @@ class DamagedPart(InputError):
 
 
 # The columns a part must have, with the kind of Arrow type, to be a part of campaign rows.
-_KEY_TYPES = {"campaign_sha256": pa.types.is_string, "family": pa.types.is_string,
-              "sample": pa.types.is_integer, "variant": pa.types.is_string,
-              "status": pa.types.is_string}  # fmt: skip
+_KEY_TYPES = {
+    "campaign_sha256": pa.types.is_string,
+    "family": pa.types.is_string,
+    "sample": pa.types.is_integer,
+    "variant": pa.types.is_string,
+    "status": pa.types.is_string,
+}
 
 
 def read_part(part: Path) -> list[dict[str, Any]]:

@@ -41,8 +41,11 @@ FAILED_SHOWN = 20  # failed episodes listed in summary.md (summary.json lists ev
 
 def failed_episodes(rows: Sequence[dict[str, Any]]) -> list[dict[str, Any]]:
     """(sample, variant, error) of every row that did not finish, in row order."""
-    return [{"sample": r["sample"], "variant": r["variant"], "error": r.get("error") or ""}
-            for r in rows if r["status"] != "ok"]  # fmt: skip
+    return [
+        {"sample": r["sample"], "variant": r["variant"], "error": r.get("error") or ""}
+        for r in rows
+        if r["status"] != "ok"
+    ]
 
 
 def failed_markdown(failed: Sequence[dict[str, Any]]) -> str:
@@ -75,8 +78,11 @@ def _manifest(folder: Path) -> dict[str, Any]:
             value = next((v for v in entries if not isinstance(v, str)), value)
         if not isinstance(value, kind):
             want = {str: "a string", list: "a list of names", dict: "an object of names"}[kind]
-            raise DamagedManifest(str(folder / MANIFEST), "manifest", f"{key}: expected {want}, "
-                                  f"got {type(value).__name__} {one_line(value, 40)}")  # fmt: skip
+            raise DamagedManifest(
+                str(folder / MANIFEST),
+                "manifest",
+                f"{key}: expected {want}, got {type(value).__name__} {one_line(value, 40)}",
+            )
     return manifest
 
 
@@ -110,8 +116,14 @@ def write_summary(
     if failed:
         text += "\n" + failed_markdown(failed)
     text += "\n" + "\n\n".join(made_with_markdown(made, warning))
-    summary = {"campaign": name, "groups": groups, "skipped": skipped, "failed": failed,
-               "made_with": made, "version_warning": warning}  # fmt: skip
+    summary = {
+        "campaign": name,
+        "groups": groups,
+        "skipped": skipped,
+        "failed": failed,
+        "made_with": made,
+        "version_warning": warning,
+    }
     drawn = plots.figures(groups, name) if plots.unavailable() is None else {}
     with OutputSet() as outs:
         outs.write_json(folder / SUMMARY_JSON, FIELD, _finite(summary))
@@ -128,6 +140,9 @@ def write_summary(
             try:
                 (folder / file_name).unlink(missing_ok=True)
             except OSError as err:
-                raise OutputError(str(folder / file_name), FIELD, f"cannot remove the figure "
-                                  f"of earlier rows: {err.strerror or err}") from None  # fmt: skip
+                raise OutputError(
+                    str(folder / file_name),
+                    FIELD,
+                    f"cannot remove the figure of earlier rows: {err.strerror or err}",
+                ) from None
     return groups

@@ -79,9 +79,10 @@ def campaign_text(folder: Path, manifest: dict[str, Any]) -> tuple[str, str]:
                 return str(path), data.decode("utf-8")
         tried.append(str(path))
     raise InputError(
-        str(folder), "campaign",
+        str(folder),
+        "campaign",
         f"no campaign file with the rows' sha256 {str(digest)[:12]} (tried {', '.join(tried)})",
-    )  # fmt: skip
+    )
 
 
 def verify_folder(folder: str | Path, *, samples: int = 3, workers: int = 1) -> Verdict:
@@ -104,10 +105,15 @@ def verify_folder(folder: str | Path, *, samples: int = 3, workers: int = 1) -> 
             skipped[row["variant"]] = skipped.get(row["variant"], 0) + 1
     chosen = [r for r in chosen if r["variant"] not in skipped]
     tasks = [
-        Task(file, text, manifest["campaign_sha256"], i,
-             tuple(r["variant"] for r in chosen if r["sample"] == i))
+        Task(
+            file,
+            text,
+            manifest["campaign_sha256"],
+            i,
+            tuple(r["variant"] for r in chosen if r["sample"] == i),
+        )
         for i in indexes
-    ]  # fmt: skip
+    ]
     fresh: list[dict[str, Any]] = []
 
     def sink(task: Task, result: list[dict] | BaseException) -> None:
@@ -143,8 +149,10 @@ def report(verdict: Verdict) -> str:
         what = ", ".join(f"{k} {a} (rows) vs {b} (here)" for k, (a, b) in verdict.versions.items())
         lines.append(f"  the rows were made with other versions: {what}")
     elif verdict.recorded:
-        lines.append("  the rows were made with the versions installed here: a change of code, "
-                     "of CPU, or a bug")  # fmt: skip
+        lines.append(
+            "  the rows were made with the versions installed here: a change of code, "
+            "of CPU, or a bug"
+        )
     else:
         lines.append("  the rows recorded no versions: compare with requirements-lock.txt")
     return "\n".join(lines) + note

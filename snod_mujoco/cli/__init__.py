@@ -79,37 +79,58 @@ def _parser() -> argparse.ArgumentParser:
         "<stem>.interrupted.rrd).",
     )
     run.add_argument(
-        "scenario", nargs="?", default=None,
+        "scenario",
+        nargs="?",
+        default=None,
         help="a name from `snod list` or a .toml path (default: sharp_turn)",
-    )  # fmt: skip
+    )
     run.add_argument(
-        "--controller", choices=(*controller_names(), *peer_names()), default=None,
+        "--controller",
+        choices=(*controller_names(), *peer_names()),
+        default=None,
         help="default: the scenario's `controller` (snod in every shipped scenario); the "
         "navground_* peers need the extra `navground`",
-    )  # fmt: skip
+    )
     run.add_argument(
-        "--seed", type=int, default=None,
+        "--seed",
+        type=int,
+        default=None,
         help="opinion-noise seed (default: the scenario's, 0 in the shipped ones); changes "
         "nothing unless the scenario sets controller_params.noise > 0",
-    )  # fmt: skip
+    )
     run.add_argument(
-        "--duration", type=float, default=None, metavar="S",
+        "--duration",
+        type=float,
+        default=None,
+        metavar="S",
         help="simulated time [s] (default: the scenario's `duration`, 30 s for sharp_turn)",
-    )  # fmt: skip
+    )
     run.add_argument(
-        "--save", default=None, metavar="FILE.rrd",
+        "--save",
+        default=None,
+        metavar="FILE.rrd",
         help="Rerun recording path (default: runs/<scenario>_<controller>_seed<seed>.rrd)",
-    )  # fmt: skip
-    run.add_argument("--metrics", default=None, metavar="FILE.json",
-                     help="write the run's metrics JSON here (default: none)")  # fmt: skip
+    )
+    run.add_argument(
+        "--metrics",
+        default=None,
+        metavar="FILE.json",
+        help="write the run's metrics JSON here (default: none)",
+    )
     run.add_argument("--no-record", action="store_true", help="write no Rerun recording")
     run.add_argument(
-        "--video", default=None, metavar="FILE.mp4",
+        "--video",
+        default=None,
+        metavar="FILE.mp4",
         help="also render the run offscreen (MuJoCo, EGL or OSMesa) to an .mp4 (extra "
         "`video`) or .gif file",
-    )  # fmt: skip
-    run.add_argument("--video-size", default="640x480", metavar="WxH",
-                     help="video frame size in pixels (default: 640x480)")  # fmt: skip
+    )
+    run.add_argument(
+        "--video-size",
+        default="640x480",
+        metavar="WxH",
+        help="video frame size in pixels (default: 640x480)",
+    )
 
     sub.add_parser("list", help="list the scenarios that ship")
 

@@ -90,8 +90,13 @@ def gl_context(width: int, height: int) -> tuple[Any, str]:
             return ctx, name
         except Exception as err:  # a missing library raises ImportError, OSError, RuntimeError
             reasons.append(f"{name}: {type(err).__name__}: {err}")
-    raise InputError("offscreen rendering", FIELD, "no OpenGL backend works (" + "; ".join(
-        reasons) + "); install Mesa's EGL or OSMesa, or set MUJOCO_GL")  # fmt: skip
+    raise InputError(
+        "offscreen rendering",
+        FIELD,
+        "no OpenGL backend works ("
+        + "; ".join(reasons)
+        + "); install Mesa's EGL or OSMesa, or set MUJOCO_GL",
+    )
 
 
 class _Writer:
@@ -106,9 +111,15 @@ class _Writer:
             import imageio_ffmpeg
 
             self._mp4 = imageio_ffmpeg.write_frames(
-                str(self.part), size, fps=fps, codec="libx264", pix_fmt_out="yuv420p",
-                quality=7, macro_block_size=8, output_params=["-f", "mp4"],
-            )  # fmt: skip
+                str(self.part),
+                size,
+                fps=fps,
+                codec="libx264",
+                pix_fmt_out="yuv420p",
+                quality=7,
+                macro_block_size=8,
+                output_params=["-f", "mp4"],
+            )
             self._mp4.send(None)
         else:
             self._mp4 = None
@@ -130,8 +141,15 @@ class _Writer:
             elif keep and self._gif:
                 first, *rest = self._gif
                 ms = round(1000.0 / self._fps)
-                first.save(self.part, format="GIF", save_all=True, append_images=rest,
-                           duration=ms, loop=0, optimize=False)  # fmt: skip
+                first.save(
+                    self.part,
+                    format="GIF",
+                    save_all=True,
+                    append_images=rest,
+                    duration=ms,
+                    loop=0,
+                    optimize=False,
+                )
         except BaseException:  # e.g. a full disk: no half-written .part left behind
             with contextlib.suppress(OSError):
                 self.part.unlink()
@@ -159,8 +177,13 @@ class VideoObserver:
             OpenGL backend, at `start` (before the run's first period).
     """
 
-    def __init__(self, path: str | os.PathLike, size: tuple[int, int] = (640, 480),
-                 every: int = 1, speed: float = 1.0) -> None:  # fmt: skip
+    def __init__(
+        self,
+        path: str | os.PathLike,
+        size: tuple[int, int] = (640, 480),
+        every: int = 1,
+        speed: float = 1.0,
+    ) -> None:
         problem = video_problem(path)
         if problem is not None:
             raise InputError(str(path), FIELD, problem)
@@ -246,8 +269,9 @@ class VideoObserver:
         if round(t / episode.dt) % TRAIL_EVERY == 0:
             self._trail.append(xpos[self._agents, :2].copy())
         self._ctx.make_current()
-        mujoco.mjv_updateScene(scene.model, scene.data, self._opt, None, self._cam,
-                               mujoco.mjtCatBit.mjCAT_ALL, scn)  # fmt: skip
+        mujoco.mjv_updateScene(
+            scene.model, scene.data, self._opt, None, self._cam, mujoco.mjtCatBit.mjCAT_ALL, scn
+        )
         for light in scn.lights[: scn.nlight]:  # the model's lights wash a light floor out
             light.ambient[:] = np.asarray(light.ambient) * LIGHT_SCALE
             light.diffuse[:] = np.asarray(light.diffuse) * LIGHT_SCALE
@@ -264,13 +288,23 @@ class VideoObserver:
         names = "\n".join(scene.robot_names)
         values = "\n".join(f"z = {v:+.2f} {_side(v)}" for v in z)
         small = mujoco.mjtFont.mjFONT_NORMAL
-        mujoco.mjr_overlay(mujoco.mjtFont.mjFONT_BIG, mujoco.mjtGridPos.mjGRID_TOPLEFT,
-                           self._rect, f"t = {t:4.1f} s", "", con)  # fmt: skip
-        mujoco.mjr_overlay(small, mujoco.mjtGridPos.mjGRID_TOPRIGHT, self._rect, names,
-                           values, con)  # fmt: skip
-        mujoco.mjr_overlay(small, mujoco.mjtGridPos.mjGRID_BOTTOMLEFT, self._rect,
-                           "blue: left (z > 0)   orange: right (z < 0)   grey: undecided",
-                           "", con)  # fmt: skip
+        mujoco.mjr_overlay(
+            mujoco.mjtFont.mjFONT_BIG,
+            mujoco.mjtGridPos.mjGRID_TOPLEFT,
+            self._rect,
+            f"t = {t:4.1f} s",
+            "",
+            con,
+        )
+        mujoco.mjr_overlay(small, mujoco.mjtGridPos.mjGRID_TOPRIGHT, self._rect, names, values, con)
+        mujoco.mjr_overlay(
+            small,
+            mujoco.mjtGridPos.mjGRID_BOTTOMLEFT,
+            self._rect,
+            "blue: left (z > 0)   orange: right (z < 0)   grey: undecided",
+            "",
+            con,
+        )
         mujoco.mjr_readPixels(self._rgb, None, self._rect, con)
         assert self._writer is not None
         self._writer.write(self._rgb[::-1])  # OpenGL rows start at the bottom
@@ -287,10 +321,12 @@ class VideoObserver:
                 if scn.ngeom >= scn.maxgeom:
                     return
                 g = scn.geoms[scn.ngeom]
-                mujoco.mjv_initGeom(g, mujoco.mjtGeom.mjGEOM_LINE, np.zeros(3), np.zeros(3),
-                                    np.eye(3).ravel(), rgba)  # fmt: skip
-                mujoco.mjv_connector(g, mujoco.mjtGeom.mjGEOM_LINE, 3.0,
-                                     np.array([*p, 0.01]), np.array([*q, 0.01]))  # fmt: skip
+                mujoco.mjv_initGeom(
+                    g, mujoco.mjtGeom.mjGEOM_LINE, np.zeros(3), np.zeros(3), np.eye(3).ravel(), rgba
+                )
+                mujoco.mjv_connector(
+                    g, mujoco.mjtGeom.mjGEOM_LINE, 3.0, np.array([*p, 0.01]), np.array([*q, 0.01])
+                )
                 scn.ngeom += 1
 
     @staticmethod
@@ -303,8 +339,14 @@ class VideoObserver:
         start = np.array([pos[0], pos[1], 0.45])
         end = start + left * (0.3 + 0.9 * min(abs(z), 1.0))
         g = scn.geoms[scn.ngeom]
-        mujoco.mjv_initGeom(g, mujoco.mjtGeom.mjGEOM_ARROW, np.zeros(3), np.zeros(3),
-                            np.eye(3).ravel(), opinion_rgba(z))  # fmt: skip
+        mujoco.mjv_initGeom(
+            g,
+            mujoco.mjtGeom.mjGEOM_ARROW,
+            np.zeros(3),
+            np.zeros(3),
+            np.eye(3).ravel(),
+            opinion_rgba(z),
+        )
         mujoco.mjv_connector(g, mujoco.mjtGeom.mjGEOM_ARROW, 0.08, start, end)
         scn.ngeom += 1
 

@@ -40,8 +40,9 @@ META_KEY = b"snod_map"
 
 def _spec_json(spec: MapSpec) -> dict:
     d = dataclasses.asdict(spec)
-    d["params"] = {f.name: getattr(spec.params, f.name)
-                   for f in dataclasses.fields(SnodParams) if f.init}  # fmt: skip
+    d["params"] = {
+        f.name: getattr(spec.params, f.name) for f in dataclasses.fields(SnodParams) if f.init
+    }
     return d
 
 
@@ -61,18 +62,19 @@ def write_map(fmap: FrequencyMap, path: str | os.PathLike) -> Path:
     path.parent.mkdir(parents=True, exist_ok=True)
     n_u0, n_b = fmap.spikes.shape
     kinds = np.asarray(ONSET_KINDS, dtype=object)[fmap.onset.code]
-    table = pa.table({
-        "u0": np.repeat(fmap.u0, n_b),
-        "b": np.tile(fmap.b, n_u0),
-        "frequency": fmap.frequency.ravel(),
-        "spikes": fmap.spikes.ravel(),
-        "t_first": pa.array(fmap.t_first.ravel(), from_pandas=True),
-        "t_last": pa.array(fmap.t_last.ravel(), from_pandas=True),
-        "b_star": np.repeat(fmap.onset.b_star, n_b),
-        "onset": pa.array(np.repeat(kinds, n_b).tolist(), pa.string()),
-    })  # fmt: skip
-    meta = {"spec": _spec_json(fmap.spec), "wall_time": fmap.wall_time,
-            "provenance": provenance()}  # fmt: skip
+    table = pa.table(
+        {
+            "u0": np.repeat(fmap.u0, n_b),
+            "b": np.tile(fmap.b, n_u0),
+            "frequency": fmap.frequency.ravel(),
+            "spikes": fmap.spikes.ravel(),
+            "t_first": pa.array(fmap.t_first.ravel(), from_pandas=True),
+            "t_last": pa.array(fmap.t_last.ravel(), from_pandas=True),
+            "b_star": np.repeat(fmap.onset.b_star, n_b),
+            "onset": pa.array(np.repeat(kinds, n_b).tolist(), pa.string()),
+        }
+    )
+    meta = {"spec": _spec_json(fmap.spec), "wall_time": fmap.wall_time, "provenance": provenance()}
     table = table.replace_schema_metadata({META_KEY: json.dumps(meta).encode()})
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
     os.close(fd)
@@ -110,9 +112,16 @@ def read_map(path: str | os.PathLike) -> FrequencyMap:
     u0, b = col("u0")[:, 0].copy(), col("b")[0].copy()
     onset = onset_threshold(u0, spec.params, spec.a)
     return FrequencyMap(
-        spec, u0, b, col("spikes", np.int64), col("frequency"), col("t_first"),
-        col("t_last"), onset, float(meta.get("wall_time") or np.nan),
-    )  # fmt: skip
+        spec,
+        u0,
+        b,
+        col("spikes", np.int64),
+        col("frequency"),
+        col("t_first"),
+        col("t_last"),
+        onset,
+        float(meta.get("wall_time") or np.nan),
+    )
 
 
 def plot_map(fmap: FrequencyMap, path: str | os.PathLike) -> Path:
@@ -130,34 +139,50 @@ def plot_map(fmap: FrequencyMap, path: str | os.PathLike) -> Path:
     db = (b[-1] - b[0]) / max(len(b) - 1, 1) / 2
     extent = (u0[0] - du, u0[-1] + du, b[0] - db, b[-1] + db)
     freq = np.where(fmap.spikes >= 2, fmap.frequency, np.nan)
-    img = ax.imshow(freq.T, origin="lower", extent=extent, aspect="auto", cmap="hot_r",
-                    interpolation="nearest")  # fmt: skip
+    img = ax.imshow(
+        freq.T, origin="lower", extent=extent, aspect="auto", cmap="hot_r", interpolation="nearest"
+    )
     fig.colorbar(img, ax=ax, label="spike frequency [1/s]")
     # The analytic curve, drawn on a fine u0 grid of its own (it costs nothing).
     fine = np.linspace(u0[0], u0[-1], 2001)
     curve = onset_threshold(fine, fmap.spec.params, fmap.spec.a)
-    styles = {"hopf": ("k", "-", "Hopf"), "saddle-node": ("0.55", "-", "saddle-node (SNIC)"),
-              "unstable-rest": ("k", ":", "no stable rest at b = 0")}  # fmt: skip
+    styles = {
+        "hopf": ("k", "-", "Hopf"),
+        "saddle-node": ("0.55", "-", "saddle-node (SNIC)"),
+        "unstable-rest": ("k", ":", "no stable rest at b = 0"),
+    }
     kinds = curve.kind
     for kind, (colour, ls, label) in styles.items():
         mask = kinds == kind
         if mask.any():
-            ax.plot(fine, np.where(mask, curve.b_star, np.nan), color=colour, ls=ls, lw=2.5,
-                    label=f"b*(u0): {label}")  # fmt: skip
+            ax.plot(
+                fine,
+                np.where(mask, curve.b_star, np.nan),
+                color=colour,
+                ls=ls,
+                lw=2.5,
+                label=f"b*(u0): {label}",
+            )
     onset = fmap.numeric_onset()
     ax.plot(u0, onset, ".", color="tab:blue", ms=2, label="first spiking grid b")
     ax.set(xlim=extent[:2], ylim=extent[2:], xlabel="basal attention $u_0$", ylabel="input $b$")
     p = fmap.spec.params
-    ax.set_title(f"S-NOD spike frequency, {len(u0)} x {len(b)} grid, t in [0, "
-                 f"{fmap.spec.t_end:g}] s (Ku={p.Ku:g}, Kus={p.Kus:g}, "
-                 f"eps={p.tau_z / p.tau_us:g})", fontsize=9)  # fmt: skip
+    ax.set_title(
+        f"S-NOD spike frequency, {len(u0)} x {len(b)} grid, t in [0, "
+        f"{fmap.spec.t_end:g}] s (Ku={p.Ku:g}, Kus={p.Kus:g}, "
+        f"eps={p.tau_z / p.tau_us:g})",
+        fontsize=9,
+    )
     ax.grid(False)
     ax.legend(loc="upper right", fontsize=8)
     fig.tight_layout()
     with atomic_path(path) as tmp:  # a whole file or none
         # PNG text chunks: what made the figure (`identify -verbose`, or PIL's `.text`)
-        fig.savefig(tmp, dpi=150, metadata={"Software": versions_line(provenance()),
-                                            "Comment": json.dumps(provenance())})  # fmt: skip
+        fig.savefig(
+            tmp,
+            dpi=150,
+            metadata={"Software": versions_line(provenance()), "Comment": json.dumps(provenance())},
+        )
     plt.close(fig)
     return path
 

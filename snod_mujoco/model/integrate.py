@@ -107,9 +107,19 @@ def _rk4_floats(
 
 
 def _rk4_one(
-    z: float, s: float, dt: float, a: float, u: float, b: float, h: float,
-    Ku: float, Kus: float, d: float, inv_tz: float, inv_tus: float,
-) -> tuple[list[float], list[float]]:  # fmt: skip
+    z: float,
+    s: float,
+    dt: float,
+    a: float,
+    u: float,
+    b: float,
+    h: float,
+    Ku: float,
+    Kus: float,
+    d: float,
+    inv_tz: float,
+    inv_tus: float,
+) -> tuple[list[float], list[float]]:
     """`_rk4_floats` for N = 1, operation for operation (so bit for bit the same)."""
     tanh = math.tanh
 
@@ -185,9 +195,15 @@ def rk4_step(z, us, dt, params, *, A, u, b=0.0, h=0.0):
         u, b, h = _per_agent(u, n), _per_agent(b, n), _per_agent(h, n)
         return _rk4_floats(z, us, dt, A, u, b, h, params)
     z_new, us_new = _rk4_arrays(
-        np.asarray(z, dtype=float), np.asarray(us, dtype=float), dt, as_adjacency(A),
-        _held(u), _held(b), _held(h), params,
-    )  # fmt: skip
+        np.asarray(z, dtype=float),
+        np.asarray(us, dtype=float),
+        dt,
+        as_adjacency(A),
+        _held(u),
+        _held(b),
+        _held(h),
+        params,
+    )
     return (z_new.tolist(), us_new.tolist()) if listed else (z_new, us_new)
 
 

@@ -150,9 +150,12 @@ def fig3_trajectories(p: Fig3Params = FIG3, record_every: int = 1) -> Trajectory
     runs = (p.nod_large, p.nod_small, p.snod)
     # One parameter grid (3, 1) over the batch; d, tau_z, tau_us are the same for all three.
     params = SnodParams(
-        Ku=np.array([[r.Ku] for r in runs]), Kus=np.array([[r.Kus] for r in runs]),
-        d=p.d, tau_z=p.tau_z, tau_us=p.tau_us,
-    )  # fmt: skip
+        Ku=np.array([[r.Ku] for r in runs]),
+        Kus=np.array([[r.Kus] for r in runs]),
+        d=p.d,
+        tau_z=p.tau_z,
+        tau_us=p.tau_us,
+    )
     return simulate(
         p.t_end, 0.01, params, z0=p.z0, A=p.a, u=p.u0, b=fig3_input(p), record_every=record_every
     )
@@ -189,6 +192,12 @@ def fig5_trajectories(
     disagreement a_ik = -a_other), from z0, us = 0, under `fig5_input`; dt = 0.01 [s]."""
     A = np.stack([fig5_adjacency(s, topology, p) for s in (1.0, -1.0)])
     return simulate(
-        p.t_end, 0.01, p.snod, z0=np.array(p.z0), A=A, u=p.u0, b=fig5_input(p),
+        p.t_end,
+        0.01,
+        p.snod,
+        z0=np.array(p.z0),
+        A=A,
+        u=p.u0,
+        b=fig5_input(p),
         record_every=record_every,
-    )  # fmt: skip
+    )

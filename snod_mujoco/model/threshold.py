@@ -71,8 +71,9 @@ def branch_input(z: ArrayLike, u0: ArrayLike, params: SnodParams, a: ArrayLike =
     return _branch_input(np.asarray(z, dtype=float), u0, a, params.d, params.Ku, params.Kus)
 
 
-def _branch_input(z: np.ndarray, u0: ArrayLike, a: ArrayLike, d: ArrayLike, Ku: ArrayLike,
-                  Kus: ArrayLike) -> np.ndarray:  # fmt: skip
+def _branch_input(
+    z: np.ndarray, u0: ArrayLike, a: ArrayLike, d: ArrayLike, Ku: ArrayLike, Kus: ArrayLike
+) -> np.ndarray:
     w = z * z
     with np.errstate(divide="ignore"):
         return np.arctanh(d * z) - a * z * (u0 + Ku * w - Kus * w * w)
@@ -85,8 +86,9 @@ def stability_polynomials(
     the stable pieces of the branch: tau_z trace J (as above) and tau_z tau_us det J."""
     d, Ku, Kus = params.d, params.Ku, params.Kus
     eps = params.tau_z / params.tau_us
-    u0, a, d, Ku, Kus, eps = np.broadcast_arrays(*(np.asarray(x, float) for x in
-                                                   (u0, a, d, Ku, Kus, eps)))  # fmt: skip
+    u0, a, d, Ku, Kus, eps = np.broadcast_arrays(
+        *(np.asarray(x, float) for x in (u0, a, d, Ku, Kus, eps))
+    )
     dd = d * d
 
     # a (1 - dd w)(u0 + c1 w - c2 w^2) = a [c2 dd w^3 - (c2 + c1 dd) w^2 + (c1 - u0 dd) w + u0]
@@ -131,8 +133,10 @@ def onset_threshold(u0: ArrayLike, params: SnodParams, a: ArrayLike = 1.0) -> On
     shape = tr.shape[:-1]
     tr, det = tr.reshape(-1, 4), det.reshape(-1, 4)
     n = tr.shape[0]
-    u0, a, d, Ku, Kus = (np.broadcast_to(np.asarray(x, float), shape).reshape(-1, 1)
-                         for x in (u0, a, params.d, params.Ku, params.Kus))  # fmt: skip
+    u0, a, d, Ku, Kus = (
+        np.broadcast_to(np.asarray(x, float), shape).reshape(-1, 1)
+        for x in (u0, a, params.d, params.Ku, params.Kus)
+    )
     w_end = 1.0 / (d * d)  # |z| < 1/d
     # Boundaries in w: 0, the cubics' real roots in (0, w_end), w_end; each tagged by its kind.
     roots = np.concatenate([_cubic_roots(tr), _cubic_roots(det)], axis=1)  # (n, 6)

@@ -84,15 +84,25 @@ def run_periods(
         lo, hi = math.floor(ratio), math.floor(ratio) + 1
         nearest = " or ".join(f"{k * control_period:g}" for k in (lo, hi) if k >= 1)
         raise InputError(
-            file, field, f"{duration:g} s is not a whole number of control periods "
+            file,
+            field,
+            f"{duration:g} s is not a whole number of control periods "
             f"({control_period:g} s): use {nearest}",
-        )  # fmt: skip
+        )
     if n > MAX_PERIODS:
-        raise InputError(file, field, f"{duration:g} s is {n} control periods (at most "
-                         f"{MAX_PERIODS}): shorten it or lengthen the control period")  # fmt: skip
+        raise InputError(
+            file,
+            field,
+            f"{duration:g} s is {n} control periods (at most "
+            f"{MAX_PERIODS}): shorten it or lengthen the control period",
+        )
     if n * substeps > MAX_PHYSICS_STEPS:
-        raise InputError(file, field, f"{duration:g} s is {n * substeps} physics steps (at most "
-                         f"{MAX_PHYSICS_STEPS}): shorten it or lengthen the timestep")  # fmt: skip
+        raise InputError(
+            file,
+            field,
+            f"{duration:g} s is {n * substeps} physics steps (at most "
+            f"{MAX_PHYSICS_STEPS}): shorten it or lengthen the timestep",
+        )
     return n
 
 
@@ -106,8 +116,12 @@ def check_rk4_steps(control_period: float, ode_dt: float, file: str, field: str)
     RK4 steps of at most `ode_dt` [s]."""
     n = rk4_steps(control_period, ode_dt)
     if n > MAX_RK4_STEPS:
-        raise InputError(file, field, f"{ode_dt:g} s gives {n} RK4 steps per control period "
-                         f"({control_period:g} s; at most {MAX_RK4_STEPS})")  # fmt: skip
+        raise InputError(
+            file,
+            field,
+            f"{ode_dt:g} s gives {n} RK4 steps per control period "
+            f"({control_period:g} s; at most {MAX_RK4_STEPS})",
+        )
 
 
 def check_seed(seed: object, file: str, field: str) -> int:

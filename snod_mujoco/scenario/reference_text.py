@@ -80,10 +80,14 @@ TOP_LEVEL = {
     "description": ("string", "", "one line, shown by `snod list` and in the recording"),
     "world": ("string", "", "the static environment: a file of `models/worlds/` without `.xml`"),
     "duration": ("number", "s", "simulated time of a run (`snod run --duration` overrides it)"),
-    "seed": ("integer", "", "seed of the opinion noise (`--seed` overrides it); no effect while "
-             "`controller_params.noise = 0`"),
+    "seed": (
+        "integer",
+        "",
+        "seed of the opinion noise (`--seed` overrides it); no effect while "
+        "`controller_params.noise = 0`",
+    ),
     "controller": ("string", "", "the controller `snod run` uses without `--controller`"),
-}  # fmt: skip
+}
 
 SCENARIO_DERIVED = ("name", "source")  # Scenario fields that are not keys of the file
 SCENARIO_TABLES = ("physics", "controller_params", "network", "robots", "humans", "expect")
