@@ -1,9 +1,11 @@
 """Declaring parameters with their valid ranges, and checking them.
 
 A parameter dataclass declares each field with `param(default, gt=..., ge=..., le=...)`; the range
-lives beside the default, so the scenario loader (`scenario.py`) can reject an out-of-range value
-with the field's name, and `check_ranges` lets code that builds the dataclass directly get the
-same checks.
+lives beside the default, so the scenario loader (`scenario/load.py`) can reject an out-of-range
+value with the field's name, and `check_ranges` lets code that builds the dataclass directly get
+the same checks. A component's field may also carry its unit and meaning (`doc=`, `unit=`), so
+the reference (docs/scenarios.md) documents it from the module that declares it, as navground's
+declared properties do.
 """
 
 from __future__ import annotations
@@ -23,11 +25,23 @@ def param(
     lt: float | None = None,
     le: float | None = None,
     choices: tuple[str, ...] | None = None,
+    doc: str | None = None,
+    unit: str = "",
 ) -> Any:
-    """A dataclass field with a default and an allowed range (bounds on numbers, or choices)."""
-    meta = {"gt": gt, "ge": ge, "lt": lt, "le": le, "choices": choices}
+    """A dataclass field with a default and an allowed range (bounds on numbers, or choices).
+
+    `doc` (one line: what the field does) and `unit` ("m", "s", "rad/s"; "" dimensionless) are
+    what the scenario reference prints for it (`field_doc`)."""
+    meta: dict[str, Any] = {"gt": gt, "ge": ge, "lt": lt, "le": le, "choices": choices}
     metadata = {k: v for k, v in meta.items() if v is not None}
+    if doc is not None:
+        metadata["doc"] = (unit, doc)
     return dataclasses.field(default=default, metadata=metadata)
+
+
+def field_doc(f: dataclasses.Field) -> tuple[str, str] | None:
+    """(unit, meaning) that a field declares with `param(doc=...)`, or None."""
+    return f.metadata.get("doc")
 
 
 def range_problem(value: Any, metadata: Any) -> str | None:
