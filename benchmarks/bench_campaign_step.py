@@ -25,9 +25,10 @@ from snod_mujoco.baselines import navground_available, run_peer
 from snod_mujoco.campaign import load_campaign, sample
 from snod_mujoco.campaign.sampling import CAMPAIGN_TIMESTEP
 from snod_mujoco.io.resources import scenarios_dir
+from snod_mujoco.scenario.controller_tables import set_fields
 from snod_mujoco.sim import Episode
 
-VARIANTS = (("snod", {}), ("nod", {"nod_Ku": 0.4}), ("goal", {}))
+VARIANTS = (("snod", {}), ("nod", {"Ku": 0.4}), ("goal", {}))
 
 
 def scenarios(family: str, n: int, step: float) -> list:
@@ -38,7 +39,7 @@ def scenarios(family: str, n: int, step: float) -> list:
         s = sample(campaign, i).scenario
         s = dataclasses.replace(s, physics=dataclasses.replace(s.physics, timestep=step))
         for controller, params in VARIANTS:
-            cp = dataclasses.replace(s.controller_params, **params)
+            cp = set_fields(s.controller_params, controller, params)
             out.append(dataclasses.replace(s, controller=controller, controller_params=cp))
     return out
 

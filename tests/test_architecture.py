@@ -17,7 +17,6 @@ import snod_mujoco
 from snod_mujoco import cli, control
 from snod_mujoco.cli.compare import comparison
 from snod_mujoco.control.opinion import OpinionController
-from snod_mujoco.control.params import ControllerParams
 from snod_mujoco.core.errors import FieldError, InputError, SimulationError, SnodError
 from snod_mujoco.model import SnodParams
 from snod_mujoco.scenario.load import load_scenario
@@ -115,14 +114,15 @@ def test_every_module_in_controllers_registers_one_controller() -> None:
 
 
 class _Frozen(OpinionController):
-    """A controller a user adds: S-NOD whose slow regulator never rises (Kus = 0, tau_us huge)."""
+    """A controller a user adds on the shared components, with no parameters of its own: S-NOD
+    whose slow regulator never rises (Kus = 0) at S-NOD's default Ku."""
 
     name = "frozen_test"
-    summary = "test only: NOD with S-NOD's Ku"
+    summary = "test only: NOD at Ku = 2.3"
     rank = 100
 
-    def opinion_model(self, params: ControllerParams) -> SnodParams:
-        return params.opinion_model(Ku=params.Ku, Kus=0.0)
+    def opinion_model(self) -> SnodParams:
+        return self.opinion.model(Ku=2.3, Kus=0.0)
 
 
 @pytest.fixture

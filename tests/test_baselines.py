@@ -181,7 +181,7 @@ def test_a_campaign_runs_a_peer_on_the_same_samples(tmp_path: Path) -> None:
         assert peer_row["simulator"].startswith("navground") and ours["simulator"] is None
         # The row depends only on (file, sample, variant): the same run outside the campaign.
         drawn = campaign.variant("hl").apply(sample(campaign, peer_row["sample"]).scenario)
-        assert drawn.controller_params.cruise_speed == 0.7
+        assert drawn.controller_params.task.cruise_speed == 0.7
         again = run_peer(drawn, "navground_hl")
         stored = json.loads(peer_row["metrics_json"])
         stored.pop("wall_time"), again.pop("wall_time")

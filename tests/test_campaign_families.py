@@ -38,6 +38,7 @@ from snod_mujoco.campaign import (
     parse_distribution,
     sample,
 )
+from snod_mujoco.control import controller_class
 from snod_mujoco.core.errors import InputError
 from snod_mujoco.humans.scripts import WaypointWalker
 from snod_mujoco.scenario.load import Scenario, load_scenario, parse_scenario, scenario_names
@@ -113,15 +114,16 @@ def test_every_shipped_campaign_loads_and_expands_its_variants(name: str) -> Non
 def test_variant_apply_sets_the_controller_and_its_params(drawn) -> None:
     campaign, samples = drawn["sharp_turn"]
     scenario = samples[5].scenario
-    nod = campaign.variant("nod_Ku0.6").apply(scenario)
-    assert nod.controller == "nod" and nod.controller_params.nod_Ku == 0.6
-    default = scenario.controller_params.nod_Ku
-    assert dataclasses.replace(nod.controller_params, nod_Ku=default) == scenario.controller_params
+    nod_cls, snod_cls = controller_class("nod"), controller_class("snod")
+    nod = campaign.variant("nod_Ku0.6").apply(scenario)  # sweep = { nod_Ku = ... }: NOD's Ku
+    assert nod.controller == "nod" and nod.controller_params.own(nod_cls).Ku == 0.6
+    default = scenario.controller_params.own(nod_cls).Ku
+    assert nod.controller_params.with_own(nod_cls, Ku=default) == scenario.controller_params
     back = dataclasses.replace(nod, controller=scenario.controller)
     assert dataclasses.replace(back, controller_params=scenario.controller_params) == scenario
     kus = campaign.variant("snod_Kus16").apply(scenario)
-    assert (kus.controller, kus.controller_params.Kus) == ("snod", 16.0)
-    assert scenario.controller_params.Kus == 6.0  # the sample itself is unchanged
+    assert (kus.controller, kus.controller_params.own(snod_cls).Kus) == ("snod", 16.0)
+    assert scenario.controller_params.own(snod_cls).Kus == 6.0  # the sample itself is unchanged
     with pytest.raises(InputError, match="valid: snod, goal"):
         campaign.variant("mpc")
 
@@ -356,7 +358,7 @@ def test_randomize_changes_exactly_its_fields_with_the_declared_distribution(tmp
         changed = {k for k in flat_a.keys() | flat_b.keys() if flat_a.get(k) != flat_b.get(k)}
         assert changed <= paths and "controller_params.k_z" in changed
         assert {k: b.params[k] for k in a.params} == a.params and set(b.params) - set(a.params)
-        assert b.scenario.controller_params.k_z == b.params["controller_params.k_z"]
+        assert b.scenario.controller_params.steering.k_z == b.params["controller_params.k_z"]
         assert b.scenario.robots[0].heading == b.params["robots[0].heading"]
         assert b.scenario.network.sign == b.params["network.sign"]
         k_z.append(b.params["controller_params.k_z"])
@@ -372,7 +374,7 @@ def test_base_fields_apply_to_every_sample_and_time_the_geometry(tmp_path: Path)
     campaign = load_campaign(_campaign(tmp_path, text))
     for i in range(30):
         sc = sample(campaign, i).scenario
-        assert (sc.duration, sc.seed, sc.controller_params.k_z) == (35.0, 7, 3.0)
+        assert (sc.duration, sc.seed, sc.controller_params.steering.k_z) == (35.0, 7, 3.0)
         (_, corner, t_turn), _ = _segments(sc.humans[0])
         assert 2.0 - EPS <= corner[0] - 1.0 * t_turn <= 8.0 + EPS  # timed at 1.0 m/s
 
@@ -485,7 +487,15 @@ BAD = [
     (HEAD + ONE_VARIANT + ONE_VARIANT, "variants[1].name", "duplicate variant name 'snod'"),
     (HEAD + VARIANT_NOD + "sweep = { nod_Ku = [0.4, -1.0] }\n", "variants[0].sweep.nod_Ku[1]",
      "must be >= 0"),
-    (HEAD + VARIANT_NOD + "params = { Ku2 = 1.0 }\n", "variants[0].params.Ku2", "nod_Ku"),
+    (HEAD + VARIANT_NOD + "params = { Ku2 = 1.0 }\n", "variants[0].params.Ku2",
+     "unknown field (valid: Ku, a_self, "),
+    # A variant sets its own controller's fields: NOD has no Kus (S-NOD's own), goal no Ku.
+    (HEAD + VARIANT_NOD + "sweep = { Kus = [6.0] }\n", "variants[0].sweep.Kus",
+     "Kus is snod's own: set it in [controllers.snod]"),
+    (HEAD + '[[variants]]\nname = "g"\ncontroller = "goal"\nparams = { Ku = 1.0 }\n',
+     "variants[0].params.Ku", "Ku is snod and nod's own"),
+    (HEAD + VARIANT_NOD + "sweep = { nod_Ku = [0.4], Ku = [0.6] }\n", "variants[0].sweep.Ku",
+     "also"),
     (HEAD + VARIANT_NOD + "params = { z_off = 0.6 }\n", "variants[0].params.z_off",
      "smaller than z_on"),
     (HEAD.replace("samples = 20", "samples = 0") + ONE_VARIANT, "samples", "must be >= 1"),

@@ -26,7 +26,7 @@ from snod_mujoco.campaign.results import (
     write_parquet_atomic,
 )
 from snod_mujoco.campaign.summary import write_summary
-from snod_mujoco.control import ControllerParams
+from snod_mujoco.control import COMPONENTS, controller_class
 from snod_mujoco.core.errors import InputError, OutputError
 from snod_mujoco.core.provenance import provenance
 
@@ -148,8 +148,11 @@ def test_rows_are_complete_sorted_and_flatten_the_metrics(reference, tiny) -> No
                 name = f"{key}.{sub}" if sub else key
                 if not isinstance(v, list | dict) and name not in ("wall_time", "seed"):
                     assert row[name] == (float(v) if type(v) is int else v), name
-        assert json.loads(row["controller_params"])["nod_Ku"] == (
-            0.6 if row["controller"] == "nod" else ControllerParams().nod_Ku
+        # Every component's parameters the row ran with; NOD's own Ku under controllers.nod.
+        params = json.loads(row["controller_params"])
+        assert set(params) == {*COMPONENTS, "controllers"}
+        assert params["controllers"]["nod"]["Ku"] == (
+            0.6 if row["controller"] == "nod" else controller_class("nod").Params().Ku
         )
     assert len({r["success"] for r in reference}) == 2  # the tiny campaign is not trivial
 

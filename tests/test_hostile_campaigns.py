@@ -169,7 +169,7 @@ def test_randomize_that_every_sample_can_run_loads_and_draws(tmp_path) -> None:
     )
     c = load_campaign(_write(tmp_path, text))
     drawn = [sample(c, i).scenario for i in range(4)]
-    assert {s.controller_params.k_z for s in drawn} == {1.5}
+    assert {s.controller_params.steering.k_z for s in drawn} == {1.5}
     assert all(-0.5 <= s.robots[0].start[1] <= 0.5 for s in drawn)
     assert {s.physics.timestep for s in drawn} <= {0.002, 0.004}
 

@@ -17,7 +17,7 @@ from conftest import toml_text
 
 from snod_mujoco import cli
 from snod_mujoco.campaign import load_campaign
-from snod_mujoco.control import ControllerParams, NetworkParams
+from snod_mujoco.control import NetworkParams, controller_class, controller_fields
 from snod_mujoco.core.errors import InputError, SnodError
 from snod_mujoco.humans.scripts import ConstantVelocityWalker, WaypointWalker
 from snod_mujoco.scenario import limits
@@ -41,18 +41,26 @@ HOSTILE = [
     "text", "", True, [], {}, [[[1.0]]], {"a": {"b": 1}},
     math.nan, math.inf, -math.inf, 10**400, -(10**400), 2**63, -1, 0, 5e-324, 1e308, -1e308,
 ]  # fmt: skip
-# Each table of a scenario file, where it sits in GOOD, and its dataclass.
+
+
+def _names_of(cls: type) -> list[str]:
+    return [f.name for f in dataclasses.fields(cls) if f.init]
+
+
+# Each table of a scenario file, where it sits in GOOD, and its field names: GOOD's controller
+# is S-NOD, whose `[controller_params]` holds its own fields and its components'.
 TABLES = [
-    ("physics", Physics),
-    ("controller_params", ControllerParams),
-    ("network", NetworkParams),
-    ("robots[0]", RobotPlacement),
-    ("humans[0]", WaypointWalker),
-    ("humans[1]", ConstantVelocityWalker),
-    ("expect.snod", Expectation),
+    ("physics", _names_of(Physics)),
+    ("controller_params", list(controller_fields(controller_class("snod")))),
+    ("controllers.nod", _names_of(controller_class("nod").Params)),
+    ("network", _names_of(NetworkParams)),
+    ("robots[0]", _names_of(RobotPlacement)),
+    ("humans[0]", _names_of(WaypointWalker)),
+    ("humans[1]", _names_of(ConstantVelocityWalker)),
+    ("expect.snod", _names_of(Expectation)),
 ]
 TOP = ["description", "world", "duration", "seed", "controller", "physics", "controller_params",
-       "network", "robots", "humans", "expect"]  # fmt: skip
+       "controllers", "network", "robots", "humans", "expect"]  # fmt: skip
 
 
 def _table(doc: dict, where: str) -> dict:
@@ -68,8 +76,8 @@ def _table(doc: dict, where: str) -> dict:
 def corpus() -> list[tuple[str, dict, str]]:
     """(case id, document, the dotted field an error must name or lie under)."""
     cases = []
-    for where, cls in TABLES:
-        names = [f.name for f in dataclasses.fields(cls) if f.init]
+    for where, fields in TABLES:
+        names = list(fields)
         if where.startswith("humans"):
             names.append("type")
         for name in names:
@@ -110,8 +118,8 @@ def _names(err: InputError, where: str) -> bool:
 
 
 def test_the_corpus_covers_every_field_of_every_table() -> None:
-    fields = sum(len([f for f in dataclasses.fields(c) if f.init]) for _, c in TABLES)
-    assert len(CORPUS) >= (fields + len(TOP)) * len(HOSTILE) > 1000
+    fields = sum(len(names) for _, names in TABLES)
+    assert fields > 50 and len(CORPUS) >= (fields + len(TOP)) * len(HOSTILE) > 1000
 
 
 def test_every_malformed_file_is_one_located_line_or_a_scenario_that_runs(tmp_path) -> None:

@@ -13,18 +13,21 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from snod_mujoco.campaign.spec import load_campaign, parse_campaign
-from snod_mujoco.control import ControllerParams, NetworkParams
+from snod_mujoco.control import COMPONENTS, NetworkParams, controller_class, controller_names
 from snod_mujoco.core.errors import InputError
 from snod_mujoco.humans.scripts import ConstantVelocityWalker, WaypointWalker
 from snod_mujoco.scenario.expect import Expectation
 from snod_mujoco.scenario.load import Physics, RobotPlacement, load_scenario, parse_scenario
 
 # Every name a scenario or campaign file knows, so that random tables hit real fields.
+OWN = [controller_class(n).Params for n in controller_names() if controller_class(n).Params]
 NAMES = sorted(
-    {f.name for c in (ControllerParams, NetworkParams, Physics, RobotPlacement, WaypointWalker,
-                      ConstantVelocityWalker, Expectation) for f in dataclasses.fields(c) if f.init}
+    {f.name for c in (*COMPONENTS.values(), *OWN, NetworkParams, Physics, RobotPlacement,
+                      WaypointWalker, ConstantVelocityWalker, Expectation)
+     for f in dataclasses.fields(c) if f.init}
     | {"description", "world", "duration", "seed", "controller", "physics", "controller_params",
-       "network", "robots", "humans", "expect", "type", "snod", "nod", "goal", "family",
+       "controllers", "nod_Ku", "network", "robots", "humans", "expect", "type", "snod", "nod",
+       "goal", "family",
        "samples", "family_params", "base", "randomize", "variants", "name", "params", "sweep",
        "uniform", "choice", "normal", "min", "max"}
 )  # fmt: skip

@@ -110,7 +110,7 @@ def test_every_shipped_collision_comes_with_clearance_at_most_zero() -> None:
         # Goal-only driving forward only (no backing off): it walks into more humans.
         sc = load_scenario(name)
         sc = dataclasses.replace(
-            sc, controller_params=dataclasses.replace(sc.controller_params, reverse_factor=0.0)
+            sc, controller_params=sc.controller_params.with_component("speed", reverse_factor=0.0)
         )
         for r in Episode(sc, "goal").run().metrics["robots"]:
             if r["collisions"]["human"]:
@@ -199,7 +199,7 @@ def test_jerk_by_hand_and_on_straight_and_turning_drives(tmp_path: Path) -> None
 @pytest.mark.parametrize("name", ["sharp_turn", "team_disagree"])
 def test_decision_latency_is_first_spike_after_first_risk(name: str) -> None:
     sc = load_scenario(name)
-    p = sc.controller_params
+    p = sc.controller_params.inputs
     result = Episode(sc, "snod").run()
     # At risk: the riskiest mover's risk reaches 1 / (1 + 2^att_power) (a collision course
     # 2 att_time away), u = u0 + att_gain * risk.
@@ -220,7 +220,7 @@ def test_decision_latency_is_first_spike_after_first_risk(name: str) -> None:
 def test_aggregate_over_a_team() -> None:
     sc = load_scenario("team_agree")  # goal-only, forward only: it walks into the humans
     sc = dataclasses.replace(
-        sc, controller_params=dataclasses.replace(sc.controller_params, reverse_factor=0.0)
+        sc, controller_params=sc.controller_params.with_component("speed", reverse_factor=0.0)
     )
     m = Episode(sc, "goal").run().metrics
     robots, agg = m["robots"], m["aggregate"]

@@ -11,8 +11,7 @@ import numpy as np
 import pytest
 
 from snod_mujoco import cli
-from snod_mujoco.control import controller_names
-from snod_mujoco.control.params import ControllerParams
+from snod_mujoco.control import ControllerParams, controller_class, controller_names
 from snod_mujoco.scenario.load import load_scenario, parse_scenario, scenario_names
 from snod_mujoco.sim import Episode, run
 
@@ -161,7 +160,7 @@ def _strip(m: dict) -> dict:
 def test_same_scenario_and_seed_give_identical_metrics() -> None:
     sc = load_scenario("team_disagree")
     noisy = dataclasses.replace(
-        sc, controller_params=dataclasses.replace(sc.controller_params, noise=0.05)
+        sc, controller_params=sc.controller_params.with_component("opinion", noise=0.05)
     )
     a, b = run(noisy, seed=3), run(noisy, seed=3)
     assert json.dumps(_strip(a.metrics)) == json.dumps(_strip(b.metrics))
@@ -204,12 +203,13 @@ def test_nod_stays_locked_after_the_encounter_while_snod_returns_to_neutral() ->
     proxy input knocks NOD's opinion through zero as the human brushes past).
     """
     base = load_scenario("sharp_turn")
-    sc = dataclasses.replace(base, controller_params=ControllerParams(nod_Ku=2.3))
+    params = ControllerParams().with_own(controller_class("nod"), Ku=2.3)  # else the defaults
+    sc = dataclasses.replace(base, controller_params=params)
     nod = run(sc, controller="nod", stop_at_goal=False)
     snod = run(sc, controller="snod", stop_at_goal=False)
     late = nod.t > sc.duration - 5.0  # long after the human has gone
     assert np.all(np.abs(nod.z[late]) > 0.9)
-    p = sc.controller_params
+    p = sc.controller_params.opinion
     assert np.all(nod.u[late] < p.d / p.a_self)  # attention below critical: z = 0 is stable
     assert np.all(np.abs(snod.z[late]) < 0.05) and np.all(snod.us[late] < 0.05)
 
@@ -235,11 +235,12 @@ def test_the_goal_approach_stops_a_robot_orbiting_its_goal(controller: str) -> N
     }
     base = parse_scenario(doc, "orbit.toml", "orbit")
     runs = {}
-    for radius in (0.0, base.controller_params.approach_radius):
-        cp = dataclasses.replace(base.controller_params, approach_radius=radius)
+    default = base.controller_params.task.approach_radius
+    for radius in (0.0, default):
+        cp = base.controller_params.with_component("task", approach_radius=radius)
         sc = dataclasses.replace(base, controller_params=cp)
         runs[radius] = Episode(sc, controller).run().metrics["robots"][0]
-    orbit, approach = runs[0.0], runs[base.controller_params.approach_radius]
+    orbit, approach = runs[0.0], runs[default]
     assert not orbit["reached_goal"] and orbit["path_length"] > 10.0  # 20 s of circling
     assert approach["reached_goal"] and approach["time_to_goal"] < 3.0
     assert approach["path_length"] < 0.5
@@ -259,14 +260,15 @@ def test_a_parked_robot_lets_a_walker_by_and_comes_back(controller: str) -> None
     }
     base = parse_scenario(doc, "parked.toml", "parked")
     runs = {}
-    for alert in (base.controller_params.alert_risk, 1.0):
-        cp = dataclasses.replace(base.controller_params, alert_risk=alert)
+    task = base.controller_params.task
+    for alert in (task.alert_risk, 1.0):
+        cp = base.controller_params.with_component("task", alert_risk=alert)
         ep = Episode(dataclasses.replace(base, controller_params=cp), controller)
         result = ep.run()
         final = np.linalg.norm(result.positions[-1, 0] - np.array([0.0, 0.0]))
         runs[alert] = (result.metrics["robots"][0], final)
-    (dodged, final), (stood, _) = runs[base.controller_params.alert_risk], runs[1.0]
+    (dodged, final), (stood, _) = runs[task.alert_risk], runs[1.0]
     assert stood["reached_goal"] and stood["collisions"]["human"] > 0
     assert dodged["reached_goal"] and dodged["collisions"]["human"] == 0
     assert dodged["min_clearance_human"] > 0.0
-    assert final < base.controller_params.goal_tolerance  # back at its goal [m]
+    assert final < task.goal_tolerance  # back at its goal [m]

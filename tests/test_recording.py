@@ -339,7 +339,7 @@ def test_spike_events_match_the_spike_counts(run: types.SimpleNamespace) -> None
         assert text.endswith(f"at {ts:.2f} s")
         assert level == "INFO"
         assert abs(t - ts) <= 1e-9
-    z_on = run.episode.scenario.controller_params.z_on
+    z_on = run.episode.scenario.controller_params.opinion.z_on
     for i, name in enumerate(scene.robot_names):
         mine = [s for s in spikes if s[1] == i]
         t3, pos = read_column(path, f"world/events/spikes/{name}", "Points3D:positions")

@@ -11,12 +11,16 @@ from pathlib import Path
 import pytest
 
 from snod_mujoco import cli
+from snod_mujoco.control import controller_class, controller_fields
 from snod_mujoco.humans.scripts import MOVER_TYPES
+from snod_mujoco.scenario.controller_tables import owners
+from snod_mujoco.scenario.fields import field_doc
 from snod_mujoco.scenario.load import Scenario, load_scenario, parse_scenario, scenario_names
-from snod_mujoco.scenario.reference import TABLES, init_fields, reference, top_level_defaults
+from snod_mujoco.scenario.reference import init_fields, reference, tables, top_level_defaults
 from snod_mujoco.scenario.reference_text import (
     DOC,
     EXAMPLE,
+    FOLDED_TABLES,
     SCENARIO_DERIVED,
     SCENARIO_TABLES,
     TOP_LEVEL,
@@ -31,14 +35,17 @@ def test_the_committed_reference_is_the_generated_one() -> None:
     assert DOC_FILE.read_text(encoding="utf-8") == reference(), f"stale: run `{REGENERATE}`"
 
 
-@pytest.mark.parametrize("cls", sorted({t[2] for t in TABLES}, key=lambda c: c.__name__))
+@pytest.mark.parametrize("cls", sorted({t[2] for t in tables()}, key=lambda c: c.__name__))
 def test_every_field_of_every_table_is_described_and_listed(cls: type) -> None:
     names = [f.name for f in init_fields(cls)]
-    assert sorted(DOC[cls.__name__]) == sorted(names), "DOC must name every field, no other"
-    assert all(meaning for _, meaning in DOC[cls.__name__].values())
+    # Each field is described once: where it is declared (`param(doc=...)`), or in DOC.
+    declared = {f.name: field_doc(f) for f in init_fields(cls) if field_doc(f) is not None}
+    listed = DOC.get(cls.__name__, {})
+    assert sorted([*declared, *listed]) == sorted(names), "one description per field, no other"
+    assert all(meaning for _, meaning in [*declared.values(), *listed.values()])
     # Each field is a row of its table's section in the document.
     text = reference()
-    for heading, _, table_cls, _ in TABLES:
+    for heading, _, table_cls, _ in tables():
         if table_cls is not cls:
             continue
         section = text.split(f"## {heading} ")[1].split("\n## ")[0]
@@ -49,12 +56,19 @@ def test_every_field_of_every_table_is_described_and_listed(cls: type) -> None:
 def test_the_top_level_keys_and_tables_are_every_scenario_field() -> None:
     fields = {f.name for f in dataclasses.fields(Scenario)}
     assert set(TOP_LEVEL) | set(SCENARIO_DERIVED) | set(SCENARIO_TABLES) == fields
+    assert set(FOLDED_TABLES.values()) <= fields
     # Defaults are the loader's own, and they are in the document.
     defaults = top_level_defaults()
     assert defaults == {"description": "", "seed": 0, "controller": "snod"}
     assert "| `seed` | integer | - | `0` |" in reference()
-    every_table = {t[2] for t in TABLES}
-    assert set(MOVER_TYPES.values()) <= every_table and len(every_table) == len(TABLES)
+    every_table = {t[2] for t in tables()}
+    assert set(MOVER_TYPES.values()) <= every_table and len(every_table) == len(tables())
+    # Every controller's own parameters have their section, and so does every field they use.
+    own = {controller_class(n).Params for n in owners()}
+    assert own <= every_table
+    documented = {f.name for table in every_table for f in init_fields(table)}
+    for name in ("snod", "nod", "goal"):
+        assert set(controller_fields(controller_class(name))) <= documented
 
 
 def test_units_and_the_fields_a_newcomer_had_to_guess() -> None:
@@ -72,8 +86,9 @@ def test_the_example_is_a_valid_scenario_using_every_table(tmp_path: Path) -> No
     doc = tomllib.loads(EXAMPLE)
     s = parse_scenario(doc, "example.toml", "example")
     assert {type(h).__name__ for h in s.humans} == {c.__name__ for c in MOVER_TYPES.values()}
-    assert s.description and s.controller_params.noise > 0 and s.humans[1].turns
-    assert set(doc) == set(TOP_LEVEL) | set(SCENARIO_TABLES) - {"network"}
+    assert s.description and s.controller_params.opinion.noise > 0 and s.humans[1].turns
+    assert s.controller_params.own(controller_class("nod")).Ku == 0.6
+    assert set(doc) == (set(TOP_LEVEL) | set(SCENARIO_TABLES) | set(FOLDED_TABLES)) - {"network"}
     assert EXAMPLE.strip() in reference()
 
 
@@ -84,7 +99,11 @@ def test_the_resolved_scenario_loads_back_into_the_same_scenario(name: str) -> N
     assert back == s and back.expect == s.expect
     # Every field of every table is written out, defaults included.
     doc = tomllib.loads(scenario_toml(s))
-    assert set(doc["controller_params"]) == {f.name for f in init_fields(type(s.controller_params))}
+    assert set(doc["controller_params"]) == set(controller_fields(controller_class(s.controller)))
+    others = {n: set(controller_fields(controller_class(n))) for n in owners() if n != s.controller}
+    assert {n: set(t) for n, t in doc["controllers"].items()} == {
+        n: {f.name for f in init_fields(controller_class(n).Params)} for n in others
+    }
 
 
 def test_scenario_check_prints_the_resolved_scenario(tmp_path: Path, capsys) -> None:

@@ -7,18 +7,19 @@ import math
 
 import pytest
 
-from snod_mujoco.control import ControllerParams
+from snod_mujoco.control.inputs import InputParams
 from snod_mujoco.control.risk import GAP_CAP, cpa, mover_risk
-from snod_mujoco.control.speed import speed_factor
+from snod_mujoco.control.speed import SpeedParams, speed_factor
+from snod_mujoco.control.task_params import TaskParams
 
-P = ControllerParams()
+P, LAW, TASK = InputParams(), SpeedParams(), TaskParams()  # the defaults of each component
 R = 0.45  # robot 0.2 m + human 0.25 m [m]
 HILL = (P.att_time, P.att_power, P.att_gap, P.side_shift)
 
 
 def risk(rx, ry, vx, vy, heading=0.0, goal_heading=0.0, t_goal=math.inf):
     """A mover at (rx, ry) [m] moving (vx, vy) [m/s], for a robot at the origin at cruise."""
-    return mover_risk(rx, ry, vx, vy, R, heading, goal_heading, P.cruise_speed, *HILL, t_goal)
+    return mover_risk(rx, ry, vx, vy, R, heading, goal_heading, TASK.cruise_speed, *HILL, t_goal)
 
 
 def test_cpa_of_a_mover_walking_straight_at_the_robot() -> None:
@@ -70,9 +71,9 @@ def test_a_turn_into_the_path_raises_the_risk_at_once() -> None:
 def test_a_teammate_beyond_the_goal_is_no_threat() -> None:
     # A parked robot 1 m past the goal, which the robot reaches in 2.5 s.
     hill = (P.att_time, P.att_power, P.robot_gap, P.side_shift)
-    parked = mover_risk(3.0, 0.0, 0.0, 0.0, 0.4, 0.0, 0.0, P.cruise_speed, *hill, 2.5)
+    parked = mover_risk(3.0, 0.0, 0.0, 0.0, 0.4, 0.0, 0.0, TASK.cruise_speed, *hill, 2.5)
     assert parked.risk < 0.1
-    unbounded = mover_risk(3.0, 0.0, 0.0, 0.0, 0.4, 0.0, 0.0, P.cruise_speed, *hill)
+    unbounded = mover_risk(3.0, 0.0, 0.0, 0.0, 0.4, 0.0, 0.0, TASK.cruise_speed, *hill)
     assert unbounded.risk > 0.5
 
 
@@ -85,7 +86,7 @@ def test_the_goal_is_no_refuge_from_a_human_who_walks_through_it() -> None:
     # Walking through 1.5 m beyond the goal instead: the standing robot is passed wide.
     assert risk(3.5, 5.0, 0.0, -1.0, t_goal=2.5).risk < 0.05
     # cpa's second piece: the robot stops at t_max, the mover walks on at its own velocity.
-    t, gap = cpa(2.0, 5.0, -P.cruise_speed, -1.0, R, t_max=2.5, vx=0.0, vy=-1.0)
+    t, gap = cpa(2.0, 5.0, -TASK.cruise_speed, -1.0, R, t_max=2.5, vx=0.0, vy=-1.0)
     assert t == pytest.approx(5.0) and gap == pytest.approx(-R)
 
 
@@ -107,7 +108,7 @@ def test_the_speed_law_runs_from_a_mover_closing_from_behind() -> None:
 
 
 def speed(*movers, heading=0.0):
-    return speed_factor(list(movers), heading, P.cruise_speed, P.top_speed, P.speed_horizon)
+    return speed_factor(list(movers), heading, TASK.cruise_speed, LAW.top_speed, LAW.speed_horizon)
 
 
 def test_the_speed_law_yields_to_a_crossing_human() -> None:
@@ -135,10 +136,10 @@ def test_gap_cap_bounds_the_side_evidence() -> None:
     assert P.att_gap < GAP_CAP
 
 
-def backing(*movers, n_humans=None, factor=P.reverse_factor):
+def backing(*movers, n_humans=None, factor=LAW.reverse_factor):
     """The speed law with backing off as the defaults have it."""
-    return speed_factor(list(movers), 0.0, P.cruise_speed, P.top_speed, P.speed_horizon,
-                        n_humans, factor, P.reverse_gap)  # fmt: skip
+    return speed_factor(list(movers), 0.0, TASK.cruise_speed, LAW.top_speed, LAW.speed_horizon,
+                        n_humans, factor, LAW.reverse_gap)  # fmt: skip
 
 
 # A human crossing from the left at 1.3 m/s, 0.6 m ahead and 1.2 m to the side: every forward
@@ -175,7 +176,7 @@ def test_speeds_that_all_touch_are_ranked_by_how_central_the_contact_is() -> Non
     from snod_mujoco.control.speed import _scores
 
     near = [(0.8, 0.9, -0.5, -1.0, R)]
-    scores = dict(_scores(near, (0.0, 0.5, 1.0, 1.5), P.cruise_speed, 1.0, 0.0, 10.0, 5.0))
+    scores = dict(_scores(near, (0.0, 0.5, 1.0, 1.5), TASK.cruise_speed, 1.0, 0.0, 10.0, 5.0))
     assert max(scores.values()) < 0.0
     assert len(set(scores.values())) == len(scores)  # a strict ranking, no ties at 0
     assert backing(near[0], factor=0.0) == 1.5

@@ -16,7 +16,7 @@ from conftest import assert_rrd_verifies
 
 import snod_mujoco
 from snod_mujoco import cli
-from snod_mujoco.control import ControlOutput
+from snod_mujoco.control import ControlOutput, controller_class
 from snod_mujoco.recording import (
     entity_paths,
     read_blueprint,
@@ -142,8 +142,10 @@ def test_properties_hold_the_seed_every_parameter_and_the_versions(team_run) -> 
     assert run_props["snod_mujoco_version"] == snod_mujoco.__version__
     assert run_props["mujoco_version"] == mujoco.__version__
     assert run_props["rerun_sdk_version"] == rr.__version__
-    for name, params in (("controller_params", scenario.controller_params),
-                         ("network", scenario.network), ("physics", scenario.physics)):  # fmt: skip
+    # Every parameter of the controller that ran, by its [controller_params] name.
+    assert props["controller_params"] == scenario.controller_params.table(controller_class("snod"))
+    assert {"Ku", "Kus", "k_z", "u0", "goal_tolerance"} <= set(props["controller_params"])
+    for name, params in (("network", scenario.network), ("physics", scenario.physics)):
         assert props[name] == {f.name: getattr(params, f.name) for f in dataclasses.fields(params)}
     # The resolved scenario, robots and humans included, is the scenario that ran.
     toml = props["scenario"]["toml"]
@@ -159,8 +161,9 @@ def test_clearance_and_commands_are_plotted_per_robot(team_run) -> None:
     _, v = read_scalars(path, "command/v")
     _, omega = read_scalars(path, "command/omega")
     params = load_scenario("team_disagree").controller_params
-    slowest = -params.reverse_factor * params.cruise_speed  # backing off from a human [m/s]
-    assert v.min() >= slowest - 1e-12 and v.max() <= params.top_speed + 1e-12 and v.max() > 0.5
+    law, cruise = params.speed, params.task.cruise_speed
+    slowest = -law.reverse_factor * cruise  # backing off from a human [m/s]
+    assert v.min() >= slowest - 1e-12 and v.max() <= law.top_speed + 1e-12 and v.max() > 0.5
     assert np.abs(omega).max() > 0.5  # the robots steer around the humans
     _, h = read_scalars(path, "opinion/h")
     if "h" in ControlOutput._fields:  # the controller reports its proxy h: plotted as it is

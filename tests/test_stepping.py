@@ -8,6 +8,7 @@ import dataclasses
 import numpy as np
 import pytest
 
+from snod_mujoco.control import controller_class
 from snod_mujoco.humans.scripts import WaypointWalker
 from snod_mujoco.scenario.load import load_scenario
 from snod_mujoco.sim import Episode
@@ -124,7 +125,7 @@ def test_a_reset_episode_runs_bit_identically_to_a_new_one(name: str, controller
 
 def test_reset_restarts_noise_from_the_seed() -> None:
     sc = load_scenario("head_on")
-    params = dataclasses.replace(sc.controller_params, noise=0.3)
+    params = sc.controller_params.with_component("opinion", noise=0.3)
     noisy = dataclasses.replace(sc, controller_params=params)
     episode = Episode(noisy, "snod")
     a = episode.run(seed=11, duration=8.0)
@@ -136,7 +137,8 @@ def test_reset_restarts_noise_from_the_seed() -> None:
 def test_a_loaded_episode_runs_like_a_new_one() -> None:
     """Controller variants of one sample reuse the world; another world gets a new episode."""
     sc = load_scenario("team_disagree")
-    params = dataclasses.replace(sc.controller_params, Kus=16.0, nod_Ku=0.6)
+    params = sc.controller_params.with_own(controller_class("snod"), Kus=16.0)
+    params = params.with_own(controller_class("nod"), Ku=0.6)
     variant = dataclasses.replace(sc, controller="nod", controller_params=params, seed=4)
     episode = Episode(sc)
     episode.run(duration=5.0)

@@ -19,18 +19,21 @@ without them); `run_peer` imports both when it runs.
 
 from __future__ import annotations
 
+import dataclasses
 import importlib.util
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
+from snod_mujoco.control.task_params import GoalParams
 from snod_mujoco.core.errors import install_hint
 
 if TYPE_CHECKING:
     from snod_mujoco.scenario.load import Scenario
 
 EXTRA = "navground"  # the optional extra the peers need
-# The `ControllerParams` fields a peer reads: its optimal speed and its goal tolerance.
-PEER_PARAMS = ("cruise_speed", "goal_tolerance")
+# The parameters a peer reads: the goal every robot is given (`control.task_params.GoalParams`),
+# navground's optimal speed and its task's tolerance. A peer variant sets or sweeps only these.
+PEER_PARAMS = tuple(f.name for f in dataclasses.fields(GoalParams) if f.init)
 
 
 @dataclass(frozen=True)

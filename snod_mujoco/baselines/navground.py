@@ -136,7 +136,7 @@ def _navground(peer: str, file: str) -> tuple[Any, Any, str]:
 def _robot_agent(core: Any, sim: Any, scenario: Scenario, i: int, planner: str,
                  geo: Geometry) -> Any:  # fmt: skip
     """Robot `i` as a navground agent (module docstring)."""
-    placement, params = scenario.robots[i], scenario.controller_params
+    placement, params = scenario.robots[i], scenario.controller_params.task
     kinematics = core.kinematics.TwoWheelsDifferentialDriveKinematics(
         max_speed=float(geo.max_speed[i]), wheel_axis=float(geo.track_width[i])
     )
@@ -160,8 +160,8 @@ def simulate(scenario: Scenario, peer: str, *, stop_at_goal: bool = False) -> Pe
 
     Args:
         scenario: any scenario on a world without walls (the campaign families use `open`);
-            its `controller` is ignored; of `controller_params` only `cruise_speed` [m/s] and
-            `goal_tolerance` [m] are used.
+            its `controller` is ignored; of its parameters only the task's `cruise_speed` [m/s]
+            and `goal_tolerance` [m] are used (`baselines.PEER_PARAMS`).
         peer: the peer's name, e.g. "navground_hl".
         stop_at_goal: end as soon as every robot has reached its goal (default: the whole
             duration, as `sim.Episode.run` and campaigns do).
@@ -197,7 +197,7 @@ def simulate(scenario: Scenario, peer: str, *, stop_at_goal: bool = False) -> Pe
         agent.ignore_collisions = True
 
     goals = np.array([r.goal for r in scenario.robots], dtype=float).reshape(n_r, 2)
-    tolerance = scenario.controller_params.goal_tolerance
+    tolerance = scenario.controller_params.task.goal_tolerance
     states = np.zeros((len(t), n_r, 2))
     perceived = np.zeros((periods, n_h, 2))
     perceived_v = np.zeros((periods, n_h, 2))
@@ -285,7 +285,7 @@ def _metrics(scenario: Scenario, peer: str, geo: Geometry, states: np.ndarray,
     states, humans: robot and human centres before every step and after the last
     (N + 1, R, 2), (N + 1, M, 2) [m]; reached: goal flags of every period (K, R).
     """
-    physics, params = scenario.physics, scenario.controller_params
+    physics, params = scenario.physics, scenario.controller_params.task
     dt, periods = physics.timestep, len(reached)
     n_r, n_h = states.shape[1], humans.shape[1]
     names = [f"robot{i}" for i in range(n_r)]

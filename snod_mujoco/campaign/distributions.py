@@ -39,6 +39,7 @@ from snod_mujoco.humans.scripts import (
     HumanScript,
     WaypointWalker,
 )
+from snod_mujoco.scenario.controller_tables import every_field
 from snod_mujoco.scenario.limits import MAX_COORDINATE, MAX_DURATION, MAX_SEED, MAX_TIME
 from snod_mujoco.scenario.load import MAX_HEADING, Physics, RobotPlacement
 from snod_mujoco.world.worlds import world_names
@@ -311,7 +312,10 @@ _CHECKED: dict[tuple[type, str], Mapping[str, Any]] = {
 
 
 def _fields_of(owner: Any) -> dict[str, tuple[Any, Mapping[str, Any]]]:
-    """name -> (type, range metadata) of a table type's fields (a tuple: all movers' fields)."""
+    """name -> (type, range metadata) of a table type's fields (a tuple: all movers' fields;
+    `controller_params`: every registered controller's, `scenario.controller_tables`)."""
+    if owner is ControllerParams:
+        return {k: (t, f.metadata) for k, (t, f) in every_field().items()}
     if owner is None:
         meta = {
             "duration": {"gt": 0.0, "le": MAX_DURATION},

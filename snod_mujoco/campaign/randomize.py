@@ -48,8 +48,9 @@ from snod_mujoco.campaign.families import Draws, Family
 from snod_mujoco.campaign.variants import Variant
 from snod_mujoco.control import ControllerParams
 from snod_mujoco.core.errors import FieldError, InputError
+from snod_mujoco.scenario.controller_tables import read_tables
 from snod_mujoco.scenario.limits import check_rk4_steps, run_periods
-from snod_mujoco.scenario.load import Physics
+from snod_mujoco.scenario.load import DEFAULT_CONTROLLER, Physics
 from snod_mujoco.scenario.write import key
 
 _TIMING = ("physics.timestep", "physics.control_period", "duration", "controller_params.ode_dt")
@@ -103,7 +104,7 @@ def family_fixed(family: Family, dists: Mapping[str, Distribution]) -> dict[str,
     (empty if that draw fails: then the samples say what is wrong)."""
     import numpy as np
 
-    draws = Draws(np.random.default_rng(0), dists, family, ControllerParams().cruise_speed)
+    draws = Draws(np.random.default_rng(0), dists, family, ControllerParams().task.cruise_speed)
     try:
         part = family.generate(draws)
     except InputError:
@@ -145,11 +146,12 @@ def _timing(randomize: Sequence[Randomized], base: Mapping[str, Any],
     may have is one a scenario accepts."""
     from snod_mujoco.campaign.sampling import CAMPAIGN_TIMESTEP  # (sampling imports spec)
 
-    physics, cp = base.get("physics", {}), base.get("controller_params", {})
+    physics = base.get("physics", {})
+    opinion = read_tables(base, base.get("controller", DEFAULT_CONTROLLER), file).opinion
     fixed = {"physics.timestep": physics.get("timestep", CAMPAIGN_TIMESTEP),
              "physics.control_period": physics.get("control_period", Physics().control_period),
              "duration": base.get("duration"),  # None: the family's draw failed
-             "controller_params.ode_dt": cp.get("ode_dt", ControllerParams().ode_dt)}  # fmt: skip
+             "controller_params.ode_dt": opinion.ode_dt}  # fmt: skip
     options: dict[str, list[tuple[Any, str | None]]] = {k: [(v, None)] for k, v in fixed.items()}
     for r in randomize:
         if r.path in _TIMING:

@@ -28,9 +28,9 @@ import numpy as np
 
 from snod_mujoco.campaign.families import FAMILIES, Draws
 from snod_mujoco.campaign.spec import Campaign
-from snod_mujoco.control import ControllerParams
 from snod_mujoco.core.errors import InputError
-from snod_mujoco.scenario.load import Scenario, parse_scenario
+from snod_mujoco.scenario.controller_tables import read_tables
+from snod_mujoco.scenario.load import DEFAULT_CONTROLLER, Scenario, parse_scenario
 from snod_mujoco.scenario.write import dumps_document, inline, key
 
 Params = dict[str, float | int | str]
@@ -42,7 +42,7 @@ Params = dict[str, float | int | str]
 # single-human families flip none at 4 or 5 ms (docs/design.md, "The campaigns' physics step";
 # 3 ms does not divide the 0.1 s control period). So campaigns keep 2 ms, as single runs do.
 CAMPAIGN_TIMESTEP = 0.002
-_TABLES = ("physics", "controller_params", "network")
+_TABLES = ("physics", "controller_params", "controllers", "network")
 _ORDER = ("description", "world", "duration", "seed", "controller", *_TABLES, "robots", "humans")
 
 
@@ -102,10 +102,10 @@ def assemble(campaign: Campaign, index: int) -> tuple[dict[str, Any], Params]:
     index = int(index)
     rng = sample_rng(campaign, index)
     base = copy.deepcopy(dict(campaign.base))
-    cruise = base.get("controller_params", {}).get("cruise_speed")
-    cruise = ControllerParams().cruise_speed if cruise is None else float(cruise)
+    # The family times its encounters at the robots' cruise speed: the task's, as `[base]` sets it.
+    task = read_tables(base, base.get("controller", DEFAULT_CONTROLLER), campaign.source).task
     spec = FAMILIES[campaign.family]
-    draws = Draws(rng, campaign.family_params, spec, cruise, campaign.source)
+    draws = Draws(rng, campaign.family_params, spec, task.cruise_speed, campaign.source)
     part = spec.generate(draws)
     merged: dict[str, Any] = {
         "description": f"campaign {campaign.name}, sample {index} (family {campaign.family})",

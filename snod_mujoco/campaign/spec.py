@@ -14,7 +14,8 @@ A campaign file (TOML; shipped ones in `scenarios/campaigns/`, not listed by `sn
     [base]                               optional: fixed scenario fields of every sample, as in a
     duration = 35.0                      scenario file (`description`, `world`, `duration`,
     [base.controller_params]             `seed`, `controller`, `[physics]`, `[controller_params]`,
-    k_z = 3.0                            `[network]`; the family owns robots and humans)
+    k_z = 3.0                            `[controllers.<name>]`, `[network]`; the family owns
+                                         robots and humans)
     [randomize]                          optional: scenario fields drawn directly, by dotted path
     "controller_params.k_z" = { normal = [2.5, 0.3], min = 1.5, max = 3.5 }
     "robots[0].heading" = { uniform = [-0.2, 0.2] }
@@ -26,9 +27,9 @@ A campaign file (TOML; shipped ones in `scenarios/campaigns/`, not listed by `sn
                                          or a peer planner (`baselines.PEERS`: navground_hl,
                                          navground_orca, navground_hrvo; extra `navground`,
                                          without which the runner skips the variant)
-    params = { u0 = 0.7 }                optional: `ControllerParams` overrides (a peer takes
-                                         only `baselines.PEER_PARAMS`: cruise_speed,
-                                         goal_tolerance)
+    params = { u0 = 0.7 }                optional: the variant's controller's fields, by their
+                                         `[controller_params]` names (a peer takes only
+                                         `baselines.PEER_PARAMS`: cruise_speed, goal_tolerance)
     sweep = { nod_Ku = [0.4, 0.6] }      optional: one variant per value (per combination, if
                                          several fields), named <name>_<field><value>, the name
                                          once: nod_Ku0.4, nod_Ku0.6; snod + Kus -> snod_Kus16
@@ -73,7 +74,7 @@ from snod_mujoco.scenario.write import key
 _TOP = ("description", "family", "samples", "seed", "family_params", "base", "randomize",
         "variants")  # fmt: skip
 _BASE = ("description", "world", "duration", "seed", "controller", "physics",
-         "controller_params", "network")  # fmt: skip
+         "controller_params", "controllers", "network")  # fmt: skip
 
 
 @dataclass(frozen=True)
@@ -207,7 +208,7 @@ def parse_campaign(data: Mapping[str, Any], file: str, name: str) -> Campaign:
             raise InputError(file, f"randomize.{key(r.path)}", f"clashes with the {family} "
                              "parameter of that name")  # fmt: skip
     samples = _int(data, "samples", 200, 1, MAX_SAMPLES, file)
-    variants = parse_variants(data.get("variants"), base.get("controller_params", {}), file)
+    variants = parse_variants(data.get("variants"), base, file)
     if samples * len(variants) > MAX_EPISODES:
         raise InputError(file, "samples", f"{samples} samples x {len(variants)} variants = "
                          f"{samples * len(variants)} episodes: a campaign has at most "

@@ -3,8 +3,13 @@
     [[variants]]
     name = "nod"                     [A-Za-z0-9_.+-]+
     controller = "nod"               ours (`control.controller_names()`) or a peer's
-    params = { u0 = 0.7 }            optional: `ControllerParams` overrides
+    params = { u0 = 0.7 }            optional: fields of the variant's controller
     sweep = { nod_Ku = [0.4, 0.6] }  optional: one variant per value (per combination)
+
+`params` and `sweep` name the fields of the variant's controller as its `[controller_params]`
+does (`scenario.controller_tables`: its own, those of the components it uses, and the legacy
+`nod_Ku`, NOD's Ku); a peer takes only `baselines.PEER_PARAMS`. A variant keeps the names as
+written (its rows' `variant_params` too); they are resolved when it is applied.
 
 A sweep's variants are named <name>_<field><value>, the name once (nod_Ku0.4; snod + Kus ->
 snod_Kus16), the value as `:g` writes it when that reads back exactly, else as `repr` does
@@ -26,15 +31,17 @@ from typing import Any
 
 from snod_mujoco.baselines import PEER_PARAMS, is_peer, peer_names
 from snod_mujoco.control import ControllerParams, controller_names
+from snod_mujoco.control.task_params import GoalParams
 from snod_mujoco.core.errors import FieldError, InputError
+from snod_mujoco.scenario.controller_tables import field_of, read_tables, set_fields, unknown_field
 from snod_mujoco.scenario.fields import range_problem
 from snod_mujoco.scenario.limits import MAX_VARIANTS
-from snod_mujoco.scenario.load import Scenario
+from snod_mujoco.scenario.load import DEFAULT_CONTROLLER, Scenario
 from snod_mujoco.scenario.write import key
 
 _VARIANT = ("name", "controller", "params", "sweep")
 _NAME = re.compile(r"[A-Za-z0-9_.+-]+")
-_CP_FIELDS = {f.name: f for f in dataclasses.fields(ControllerParams)}
+_PEER_FIELDS = {f.name: f for f in dataclasses.fields(GoalParams) if f.name in PEER_PARAMS}
 
 
 @dataclass(frozen=True)
@@ -44,7 +51,8 @@ class Variant:
     Attributes:
         name: unique in the campaign, e.g. "nod_Ku0.6".
         controller: a registered controller name, or a peer's (`baselines.PEERS`).
-        params: `ControllerParams` overrides, field -> value.
+        params: the controller's fields to set, by their `[controller_params]` names as written
+            (legacy names too), name -> value.
         source: the campaign file, and `where` the variant's table in it (for errors).
         table: the `name` of its [[variants]] table ("nod" for nod_Ku0.4; its own name when
             the table has no sweep).
@@ -62,11 +70,21 @@ class Variant:
     def apply(self, scenario: Scenario) -> Scenario:
         """A copy of `scenario` run by this variant (controller, controller_params updated)."""
         try:
-            cp = dataclasses.replace(scenario.controller_params, **self.params)
+            cp = with_params(scenario.controller_params, self.controller, self.params)
         except FieldError as err:
             what = f"{err.what} (variant {self.name} on {scenario.name})"
             raise InputError(self.source, f"{self.where}.params.{err.field}", what) from None
         return dataclasses.replace(scenario, controller=self.controller, controller_params=cp)
+
+
+def with_params(
+    params: ControllerParams, controller: str, values: dict[str, float]
+) -> ControllerParams:
+    """`params` with a variant's `values` set for `controller` (ours or a peer: the task's goal
+    fields); FieldError naming the field."""
+    if is_peer(controller):
+        return params.with_component("task", **values)
+    return set_fields(params, controller, values)
 
 
 def value_name(v: float) -> str:
@@ -103,13 +121,14 @@ def _count(raw: list, file: str) -> None:
                              f"variants[{i}]: a campaign has at most {MAX_VARIANTS}")  # fmt: skip
 
 
-def parse_variants(raw: Any, base_cp: Mapping[str, Any], file: str) -> tuple[Variant, ...]:
+def parse_variants(raw: Any, base: Mapping[str, Any], file: str) -> tuple[Variant, ...]:
     """The `[[variants]]` tables as variants, in file order, sweeps expanded (module
-    docstring); `base_cp`: the `[base.controller_params]` every variant's parameters go over.
-    InputError naming the field."""
+    docstring); `base`: the campaign's `[base]` (validated), whose controller tables every
+    variant's parameters go over. InputError naming the field."""
     if not isinstance(raw, list) or not raw:
         raise InputError(file, "variants", "a campaign needs at least one [[variants]] table")
     _count(raw, file)
+    base_params = read_tables(base, base.get("controller", DEFAULT_CONTROLLER), file)
     out: list[Variant] = []
     for i, entry in enumerate(raw):
         where = f"variants[{i}]"
@@ -126,21 +145,19 @@ def parse_variants(raw: Any, base_cp: Mapping[str, Any], file: str) -> tuple[Var
         if not _NAME.fullmatch(name):
             raise InputError(file, f"{where}.name", f"{name!r}: use letters, digits, _ . + -")
         _check_controller(controller, file, f"{where}.controller")
-        params = _numbers(entry.get("params", {}), file, f"{where}.params", single=True)
-        sweep = _numbers(entry.get("sweep", {}), file, f"{where}.sweep", single=False)
+        params = _numbers(entry.get("params", {}), controller, file, f"{where}.params", True)
+        sweep = _numbers(entry.get("sweep", {}), controller, file, f"{where}.sweep", False)
         for k in sweep:
             if k in params:
                 raise InputError(file, f"{where}.sweep.{key(k)}", "is also set in params: "
                                  "set it or sweep it, not both")  # fmt: skip
-        if is_peer(controller):
-            _peer_fields(controller, params, sweep, file, where)
         combos = itertools.product(*sweep.values()) if sweep else [()]
         for combo in combos:
             chosen = dict(zip(sweep, combo, strict=True))
             variant = Variant(_swept_name(name, chosen), controller, {**params, **chosen},
                               file, where, name, tuple(chosen))  # fmt: skip
             try:
-                ControllerParams(**{**base_cp, **variant.params})
+                with_params(base_params, controller, variant.params)
             except FieldError as err:
                 section = "sweep" if err.field in chosen else "params"
                 raise InputError(file, f"{where}.{section}.{err.field}", err.what) from None
@@ -161,27 +178,29 @@ def _check_controller(controller: str, file: str, where: str) -> None:
         raise InputError(file, where, f"{controller!r} is not one of {', '.join(valid)}")
 
 
-def _peer_fields(controller: str, params: Mapping[str, Any], sweep: Mapping[str, Any],
-                 file: str, where: str) -> None:  # fmt: skip
-    """A peer variant may set or sweep only the parameters a peer reads (`PEER_PARAMS`)."""
-    for section, fields in (("params", params), ("sweep", sweep)):
-        for name in fields:
-            if name not in PEER_PARAMS:
-                raise InputError(file, f"{where}.{section}.{key(name)}", f"the peer "
-                                 f"{controller!r} uses only {', '.join(PEER_PARAMS)}")  # fmt: skip
+def _field(controller: str, name: str, file: str, here: str) -> dataclasses.Field:
+    """The field `name` sets for the variant's `controller`; InputError listing the valid ones
+    (a peer: only `PEER_PARAMS`)."""
+    if is_peer(controller):
+        if name not in _PEER_FIELDS:
+            uses = ", ".join(PEER_PARAMS)
+            raise InputError(file, here, f"the peer {controller!r} uses only {uses}")
+        return _PEER_FIELDS[name]
+    found = field_of(controller, name)
+    if found is None:
+        raise InputError(file, here, unknown_field(controller, name))
+    return found
 
 
-def _numbers(raw: Any, file: str, where: str, *, single: bool) -> dict[str, Any]:
-    """`params` (field -> number) or `sweep` (field -> non-empty array of distinct numbers),
-    checked."""
+def _numbers(raw: Any, controller: str, file: str, where: str, single: bool) -> dict[str, Any]:
+    """`params` (field -> number) or `sweep` (field -> non-empty array of distinct numbers) of
+    a variant of `controller`, checked against its fields."""
     if not isinstance(raw, Mapping):
         raise InputError(file, where, f"expected a table, got {type(raw).__name__}")
     out: dict[str, Any] = {}
     for name, value in raw.items():
         here = f"{where}.{key(name)}"
-        if name not in _CP_FIELDS:
-            valid = ", ".join(_CP_FIELDS)
-            raise InputError(file, here, f"not a controller parameter (valid: {valid})")
+        meta = _field(controller, name, file, here).metadata
         values = [value] if single else value
         if not single and (not isinstance(value, list) or not value):
             raise InputError(file, here, f"expected a non-empty array of numbers, got {value!r}")
@@ -194,7 +213,7 @@ def _numbers(raw: Any, file: str, where: str, *, single: bool) -> dict[str, Any]
                 x = float(v)
             except OverflowError:  # an integer of hundreds of digits
                 raise InputError(file, at, "is too large a number") from None
-            problem = range_problem(x, _CP_FIELDS[name].metadata)
+            problem = range_problem(x, meta)
             if problem is not None:
                 raise InputError(file, at, problem)
             if x in numbers:  # == : also 0.0 and -0.0

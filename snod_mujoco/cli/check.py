@@ -50,6 +50,6 @@ def check_report(file: str) -> str:
         "# Resolved: every field, defaults filled in (docs/scenarios.md describes each).",
     ]
     head += [f"# warning: {w}" for w in warnings(s)]
-    if s.controller_params.noise == 0:
+    if s.controller_params.opinion.noise == 0:
         head.append(f"# note: seed {s.seed} changes nothing: controller_params.noise = 0")
     return "\n".join(head) + "\n\n" + scenario_toml(s)

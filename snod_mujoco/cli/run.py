@@ -154,7 +154,7 @@ def _report(scenario: Scenario, controller: str, seed: int, metrics: dict[str, A
     """Print the run's table, seed, verdict and outputs; returns the exit status."""
     print(summary_table(metrics))
     print(TABLE_LEGEND)
-    noise = scenario.controller_params.noise
+    noise = scenario.controller_params.opinion.noise
     if is_peer(controller):
         print(f"seed:    {seed} (changes nothing here: navground's planners draw no noise)")
     else:

@@ -5,8 +5,10 @@
 
 Each controller is one module in `control/controllers/` whose class is decorated with
 `@register`; the folder is scanned on first use, so a new controller needs no edit elsewhere (the
-CLI's `--controller` choices and `snod compare` come from here). Pure Python and numpy: this
-package never imports MuJoCo.
+CLI's `--controller` choices and `snod compare` come from here). A controller declares its own
+parameters and the shared components it uses (`Params`, `uses`; `control.params`), which the
+scenario loader, campaign variants and the reference read. Pure Python and numpy: this package
+never imports MuJoCo.
 """
 
 from __future__ import annotations
@@ -18,16 +20,24 @@ from typing import TypeVar
 import numpy as np
 
 from snod_mujoco.control.base import Controller, ControlOutput, OpinionState
-from snod_mujoco.control.params import ControllerParams, NetworkParams
+from snod_mujoco.control.params import (
+    COMPONENTS,
+    ControllerParams,
+    NetworkParams,
+    check_declaration,
+    controller_fields,
+)
 from snod_mujoco.core.errors import InputError
 
 __all__ = [
+    "COMPONENTS",
     "ControlOutput",
     "Controller",
     "ControllerParams",
     "NetworkParams",
     "OpinionState",
     "controller_class",
+    "controller_fields",
     "controller_names",
     "make_controller",
     "register",
@@ -39,10 +49,12 @@ _C = TypeVar("_C", bound=type)
 
 
 def register(cls: _C) -> _C:
-    """Class decorator: make a controller available under `cls.name`."""
+    """Class decorator: make a controller available under `cls.name` (ValueError: no name, a
+    name taken, or a bad parameter declaration, `params.check_declaration`)."""
     name = getattr(cls, "name", "")
     if not name:
         raise ValueError(f"{cls.__name__}: a controller needs a non-empty `name`")
+    check_declaration(cls)
     if name in _REGISTRY and _REGISTRY[name] is not cls:
         raise ValueError(f"controller {name!r} registered twice")
     _REGISTRY[name] = cls  # type: ignore[assignment]

@@ -4,7 +4,8 @@ A controller turns the robots' observations (`world.sensing.Observations`, never
 body commands (v, omega) once per control period. Its state lives in an `OpinionState`, apart
 from the law, so `reset(seed)` starts a run afresh without rebuilding the controller.
 Controllers register by name (`control.register`) and are built with
-`control.make_controller(name, params, network, goals, dt)`.
+`control.make_controller(name, params, network, goals, dt)`; each declares its own parameters
+and the shared components it uses (`Params`, `uses`: `control.params`).
 """
 
 from __future__ import annotations
@@ -15,7 +16,7 @@ from typing import ClassVar, NamedTuple, Protocol
 
 import numpy as np
 
-from snod_mujoco.control.params import ControllerParams
+from snod_mujoco.control.opinion_model import OpinionParams
 from snod_mujoco.model import SpikeDetector
 from snod_mujoco.world.sensing import Observations
 
@@ -54,7 +55,7 @@ class OpinionState:
     rng: np.random.Generator  # opinion noise (drawn only when params.noise > 0)
 
     @classmethod
-    def initial(cls, n: int, params: ControllerParams, seed: int) -> OpinionState:
+    def initial(cls, n: int, params: OpinionParams, seed: int) -> OpinionState:
         """Neutral opinions, u_s = 0, nobody at the goal, a fresh detector and noise stream."""
         return cls(
             z=[0.0] * n,
@@ -68,13 +69,16 @@ class OpinionState:
 class Controller(Protocol):
     """A navigation controller for R robots (one object drives the whole team).
 
-    Constructed as `cls(params, network, goals, dt)`: goals (R, 2) [m], dt the control
+    Constructed as `cls(params, network, goals, dt)`: params a `control.ControllerParams`
+    (it takes `params.own(cls)` and the components it uses), goals (R, 2) [m], dt the control
     period [s]. `reset(seed)` must be called before the first `step`.
     """
 
     name: ClassVar[str]  # the registry key, e.g. "snod"
     summary: ClassVar[str]  # one line for listings
     rank: ClassVar[int]  # position in listings (snod compare, --help); ties by name
+    Params: ClassVar[type | None]  # its own parameters, a frozen dataclass (None: none)
+    uses: ClassVar[tuple[str, ...]]  # the shared components it reads (`control.params.COMPONENTS`)
 
     def reset(self, seed: int) -> None:
         """Start a new run: neutral state; `seed` seeds the opinion noise."""

@@ -1,5 +1,6 @@
-"""From observations to the inputs of multi-agent S-NOD: attention, human proxy, evidence and
-the robot-robot adjacency (the controllers' shared perception-to-opinion map).
+"""From observations to the inputs of multi-agent S-NOD: attention, human proxy, evidence and the
+speed law's factor (the controllers' shared perception-to-opinion map, `InputParams`; the
+adjacency is the network's, `control.network`).
 
 Per robot i, over its movers j (every human, and every other robot with weight robot_weight),
 with risk_j and side_j from their closest point of approach (`control.risk`):
@@ -9,7 +10,6 @@ with risk_j and side_j from their closest point of approach (`control.risk`):
     b_i     = side_gain * clip(sum_j (w_j risk_j)^2 side_j, +-1)  evidence: go where there is room
     h_i     = human_gain * r* * clip(tan eta_h,j*, +-proxy_max)  proxy of the riskiest human j*
                                                                 (paper sec. IV-B; off by default)
-    A_ii    = a_self,  A_ik = sign * strength * exp(-dist_ik / decay)   (i != k)
     speed_i = speed.speed_factor(movers)                        the shared speed law
 
 w_j = 1 for humans, robot_weight for robots. The square on the evidence keeps far, low-risk
@@ -31,12 +31,76 @@ overhead would cost more than the arithmetic (this runs at the control rate).
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 from typing import NamedTuple
 
-from snod_mujoco.control.params import ControllerParams, NetworkParams
 from snod_mujoco.control.risk import mover_risk
-from snod_mujoco.control.speed import speed_factor
+from snod_mujoco.control.speed import SpeedParams, speed_factor
+from snod_mujoco.control.task_params import TaskParams
+from snod_mujoco.scenario.fields import check_ranges, param
 from snod_mujoco.world.sensing import Observations
+
+
+@dataclass(frozen=True)
+class InputParams:
+    """The perception-to-opinion map: attention from the risk of every mover's closest point of
+    approach (`control.risk`: how soon, and how close, it would pass the robot on its heading),
+    the evidence toward the side with more room, and the paper's human-heading proxy."""
+
+    # Attention u = u0 + att_gain * risk.
+    u0: float = param(
+        0.7, ge=0, doc="basal attention, below u* = d / a_self so that a robot alone never spikes"
+    )
+    att_gain: float = param(
+        0.7, ge=0, doc="attention u = u0 + att_gain * risk of the riskiest mover"
+    )
+    att_time: float = param(
+        4.0,
+        gt=0,
+        unit="s",
+        doc="time to the closest approach at which the risk's time factor is 1/2",
+    )
+    att_power: float = param(4.0, gt=0, le=64, doc="Hill exponent of the risk's time factor")
+    att_gap: float = param(
+        0.5,
+        gt=0,
+        unit="m",
+        doc="gap at the closest approach at which the risk's miss factor is 1/2",
+    )
+    robot_weight: float = param(
+        1.0, ge=0, le=1, doc="weight of other robots as movers (0: ignored)"
+    )
+    # A robot's att_gap: teammates drive in formation and park beside each other, closer than
+    # the room a human is given.
+    robot_gap: float = param(0.3, gt=0, unit="m", doc="att_gap for other robots")
+    human_gain: float = param(
+        0.0,
+        ge=0,
+        doc="weight of the paper's human-opinion proxy h (tan of the riskiest human's heading "
+        "angle); 0: off",
+    )
+    proxy_max: float = param(2.0, gt=0, doc="bound on the proxy's |tan eta_h|")
+    side_gain: float = param(2.0, ge=0, doc="evidence b toward the side with more room")
+    side_shift: float = param(
+        0.8, gt=0, le=10, unit="m", doc="lateral shift of the two lanes the side is judged on"
+    )
+
+    def __post_init__(self) -> None:
+        check_ranges(self)
+
+    def attention(self, risk: float) -> float:
+        """The attention u of a robot whose riskiest mover has this risk (in [0, 1])."""
+        return self.u0 + self.att_gain * risk
+
+    @property
+    def risk_attention(self) -> float | None:
+        """The attention at which a robot counts as at risk in the social metrics (None: no
+        attention gain, no risk to see): its riskiest mover's risk reaches 1/(1 + 2^att_power)
+        (1/17: a collision course 2 att_time away, or a pass with a gap of 2 att_gap, where the
+        robot starts to attend; decisions come well below u*, docs/design.md, metrics)."""
+        if self.att_gain > 0:
+            return self.u0 + self.att_gain / (1.0 + 2.0**self.att_power)
+        return None
 
 
 class OpinionInputs(NamedTuple):
@@ -45,21 +109,22 @@ class OpinionInputs(NamedTuple):
     u: list[float]  # attention (R,)
     h: list[float]  # human opinion proxy inside the coupling sum (R,)
     b: list[float]  # evidence (R,)
-    A: list[list[float]]  # adjacency (R x R), a_ii on the diagonal
     speed: list[float]  # speed factor (R,), x cruise_speed (`speed.speed_factor`)
 
 
 def opinion_inputs(
     obs: Observations,
-    p: ControllerParams,
-    net: NetworkParams,
+    p: InputParams,
+    law: SpeedParams,
+    task: TaskParams,
     parked: list[bool] | None = None,
 ) -> OpinionInputs:
-    """Attention, proxy, evidence, adjacency and speed factor of every robot from its
-    observations. A `parked` robot (at its goal) is judged standing still where it is, its lanes
-    to either side of its heading: what threatens it is a mover that will walk into it."""
+    """Attention, proxy, evidence and speed factor of every robot from its observations, with
+    the speed law `law` and the task's cruise speed and goal tolerance. A `parked` robot (at its
+    goal) is judged standing still where it is, its lanes to either side of its heading: what
+    threatens it is a mover that will walk into it."""
     n = len(obs.heading)
-    u, h, b, speed_f = [p.u0] * n, [0.0] * n, [0.0] * n, [1.0] * n
+    u, h, b, speed_f = [0.0] * n, [0.0] * n, [0.0] * n, [1.0] * n  # u: set for every robot
     pos, heading, speed, radius = obs.position, obs.heading, obs.speed, obs.radius
     goals = obs.goal
     humans, h_vel, eta_h = obs.human_position, obs.human_velocity, obs.eta_h
@@ -72,10 +137,10 @@ def opinion_inputs(
         v = [(sp * math.cos(th), sp * math.sin(th)) for sp, th in zip(speed, heading, strict=True)]
     for i in range(n):
         xi, yi = pos[i]
-        th, cruise = heading[i], p.cruise_speed
+        th, cruise = heading[i], task.cruise_speed
         gx, gy = goals[i][0] - xi, goals[i][1] - yi
         dist = math.hypot(gx, gy)
-        standing = parked is not None and parked[i] and dist < p.goal_tolerance
+        standing = parked is not None and parked[i] and dist < task.goal_tolerance
         if standing:
             tg, t_goal = th, 0.0  # it stands: its "goal line" is its heading
         else:
@@ -112,22 +177,15 @@ def opinion_inputs(
                 movers.append((x - xi, y - yi, vx, vy, r_ik))
                 if w > worst:  # max(worst, w)
                     worst = w
-        if p.speed_horizon > 0.0:
+        if law.speed_horizon > 0.0:
             speed_f[i] = speed_factor(
-                movers, th, cruise, p.top_speed, p.speed_horizon, len(humans),
-                p.reverse_factor, p.reverse_gap,
+                movers, th, cruise, law.top_speed, law.speed_horizon, len(humans),
+                law.reverse_factor, law.reverse_gap,
             )  # fmt: skip
-        u[i] += p.att_gain * worst
+        u[i] = p.attention(worst)
         b[i] = p.side_gain * min(max(evidence, -1.0), 1.0)
         # The heading of a human not yet seen moving is unknown (NaN): no proxy then.
         if worst_j >= 0 and not math.isnan(eta_h[i][worst_j]):
             proxy = min(max(math.tan(eta_h[i][worst_j]), -p.proxy_max), p.proxy_max)
             h[i] = p.human_gain * riskiest_human * proxy
-    if n == 1:
-        return OpinionInputs(u, h, b, [[p.a_self]], speed_f)
-    # a_ik = sign * strength * exp(-dist_ik / decay); robot_dist is NaN on the diagonal.
-    c, k = net.sign_value * net.strength, -1.0 / net.decay
-    A = [[c * math.exp(k * x) for x in row] for row in obs.robot_dist]
-    for i in range(n):
-        A[i][i] = p.a_self
-    return OpinionInputs(u, h, b, A, speed_f)
+    return OpinionInputs(u, h, b, speed_f)

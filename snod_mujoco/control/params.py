@@ -1,98 +1,173 @@
-"""Parameters of the opinion controllers and of the robot-robot network (scenario tables
-`[controller_params]` and `[network]`; a field's name in TOML is its name here)."""
+"""The parameters of a scenario's controllers: one frozen dataclass per component, each declared
+next to its law, and each controller's own.
+
+    component  module                 dataclass       fields
+    opinion    control/opinion_model  OpinionParams   d, a_self, tau_z, tau_us, noise, ode_dt,
+                                                      z_on, z_off
+    inputs     control/inputs         InputParams     u0, att_*, robot_*, human_gain,
+                                                      proxy_max, side_*
+    steering   control/steering       SteeringParams  k_theta, k_z
+    speed      control/speed          SpeedParams     speed_horizon, top_speed, reverse_*
+    task       control/task_params    TaskParams      cruise_speed, goal_tolerance,
+                                                      approach_radius, alert_risk
+    (network   control/network        NetworkParams   its own table, `[network]`)
+
+A controller class declares, as navground's behaviours declare their properties, its own
+parameters (`Params`, a frozen dataclass, or None: S-NOD's Ku and Kus in `controllers/snod.py`,
+NOD's Ku in `controllers/nod.py`) and the shared components it uses (`uses`, names of
+`COMPONENTS`; the task is every run's). Its *fields* (`controller_fields`) are its own and
+those of the components, by name: what a scenario's `[controller_params]` sets for the
+scenario's controller, and a campaign variant's `params` and `sweep` for the variant's. Names
+are unique across the shared components and no controller's own field shadows one (checked
+when a controller registers, `check_declaration`), so one flat table stays unambiguous.
+
+`ControllerParams` holds one of each shared component and every controller's own, so that one
+scenario runs under any controller (`snod compare`): e.g. a scenario for S-NOD can still give
+NOD its Ku (`[controllers.nod]`, `scenario.load`).
+"""
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+import dataclasses
+import functools
+from dataclasses import dataclass, field
+from typing import Any, NamedTuple
 
+from snod_mujoco.control.inputs import InputParams
+from snod_mujoco.control.network import NetworkParams
+from snod_mujoco.control.opinion_model import OpinionParams
+from snod_mujoco.control.speed import SpeedParams
+from snod_mujoco.control.steering import SteeringParams
+from snod_mujoco.control.task_params import TaskParams
 from snod_mujoco.core.errors import FieldError
-from snod_mujoco.model.params import SnodParams
-from snod_mujoco.scenario.fields import check_ranges, param
+
+__all__ = [
+    "COMPONENTS",
+    "ControllerParams",
+    "NetworkParams",
+    "Slot",
+    "check_declaration",
+    "controller_fields",
+]
+
+# The shared components, by the name a controller's `uses` gives (and ControllerParams' field).
+COMPONENTS: dict[str, type] = {
+    "opinion": OpinionParams,
+    "inputs": InputParams,
+    "steering": SteeringParams,
+    "speed": SpeedParams,
+    "task": TaskParams,
+}
+EVERY_RUN = ("task",)  # components every controller has, whatever it declares
+
+
+def _init_fields(cls: type) -> tuple[dataclasses.Field, ...]:
+    return tuple(f for f in dataclasses.fields(cls) if f.init)
+
+
+_SHARED = {f.name: name for name, cls in COMPONENTS.items() for f in _init_fields(cls)}
+if len(_SHARED) != sum(len(_init_fields(c)) for c in COMPONENTS.values()):
+    raise RuntimeError("two shared components declare a field of the same name")
+
+
+class Slot(NamedTuple):
+    """Where a controller's field lives: its component ("" for the controller's own)."""
+
+    owner: str
+    field: dataclasses.Field
+
+
+def check_declaration(cls: type) -> None:
+    """Refuse (ValueError) a controller class whose `Params` is not a dataclass, whose `uses`
+    names an unknown component, or whose own field has a shared field's name."""
+    uses = getattr(cls, "uses", ())
+    unknown = [u for u in uses if u not in COMPONENTS]
+    if isinstance(uses, str) or unknown:
+        raise ValueError(
+            f"{cls.__name__}.uses: {unknown or uses!r} (valid: {', '.join(COMPONENTS)})"
+        )
+    own = getattr(cls, "Params", None)
+    if own is None:
+        return
+    if not dataclasses.is_dataclass(own) or not isinstance(own, type):
+        raise ValueError(f"{cls.__name__}.Params: {own!r} is not a dataclass")
+    clash = [f.name for f in _init_fields(own) if f.name in _SHARED]
+    if clash:
+        where = ", ".join(f"{n} ({_SHARED[n]})" for n in clash)
+        raise ValueError(f"{cls.__name__}.Params: fields named as shared ones: {where}")
+
+
+@functools.cache
+def controller_fields(cls: type) -> dict[str, Slot]:
+    """The fields of controller class `cls`, name -> slot: its own (`Params`), then those of the
+    components it uses, in their declared order."""
+    out: dict[str, Slot] = {}
+    own = getattr(cls, "Params", None)
+    if own is not None:
+        out.update((f.name, Slot("", f)) for f in _init_fields(own))
+    uses = getattr(cls, "uses", ())
+    for name in (*uses, *(c for c in EVERY_RUN if c not in uses)):
+        out.update((f.name, Slot(name, f)) for f in _init_fields(COMPONENTS[name]))
+    return out
 
 
 @dataclass(frozen=True)
 class ControllerParams:
-    """Parameters of the opinion controllers (the README's parameter table says why each)."""
+    """One of each shared component, and the own parameters of the controllers (module
+    docstring). Build it with `scenario.load` from a file, or change it with `with_fields`.
 
-    # Opinion dynamics (paper eq. (5)): Fig. 5's d, a_self, Ku; Fig. 4's Kus and tau_us / tau_z.
-    d: float = param(1.0, gt=0)  # damping
-    a_self: float = param(1.0, gt=0)  # self-reinforcement a_ii; u0* = d / a_self
-    u0: float = param(0.7, ge=0)  # basal attention, below u0* so a lone robot never spikes
-    Ku: float = param(2.3, ge=0)  # S-NOD positive-feedback gain on z^2
-    Kus: float = param(6.0, ge=0)  # slow-regulator gain
-    tau_z: float = param(0.15, ge=1e-3)  # opinion time constant [s], at least 1 ms
-    tau_us: float = param(1.5, ge=1e-3)  # slow regulator time constant [s] (10 tau_z)
-    # The NOD baseline's Ku: the best of the campaign sweep {0.4, 0.6, 1.2, 2.3} (README, results:
-    # 99.9 % mean success over the eight families); the paper's 2.3 locks its decisions.
-    nod_Ku: float = param(0.4, ge=0)
-    # Additive white noise on z [sqrt(s)]: tau_z dz = f dt + noise dW, i.e. each control
-    # period z += (noise / tau_z) sqrt(dt) xi.
-    noise: float = param(0.0, ge=0)
-    # Largest RK4 step of the opinions [s]. One step per 0.1 s control period stays within
-    # 0.01 of z (5 mm of path) from a 0.01 s reference on the shipped scenarios.
-    # At least 0.1 ms; a period takes at most limits.MAX_RK4_STEPS steps (checked per scenario).
-    ode_dt: float = param(0.1, ge=1e-4)
-    # Attention u = u0 + att_gain * risk, risk from every mover's closest point of approach
-    # (control/risk.py): how soon, and how close, it would pass the robot on its heading.
-    att_gain: float = param(0.7, ge=0)
-    att_time: float = param(4.0, gt=0)  # time to the CPA at which the time factor is 1/2 [s]
-    att_power: float = param(4.0, gt=0, le=64)  # Hill exponent of the time factor
-    att_gap: float = param(0.5, gt=0)  # CPA gap at which the miss factor is 1/2 [m]
-    robot_weight: float = param(1.0, ge=0, le=1)  # other robots count as movers (0: ignored)
-    # A robot's att_gap: teammates drive in formation and park beside each other, closer than
-    # the room a human is given.
-    robot_gap: float = param(0.3, gt=0)  # [m]
-    # Inputs from the movers.
-    human_gain: float = param(0.0, ge=0)  # weight of the proxy tan(eta_h) of the riskiest human
-    proxy_max: float = param(2.0, gt=0)  # bound on |tan(eta_h)|
-    side_gain: float = param(2.0, ge=0)  # evidence b toward the side that buys clearance
-    side_shift: float = param(0.8, gt=0, le=10)  # lane shift the side is judged at [m]
-    # Steering.
-    # Physical ranges: a wheeled robot, not a projectile (the wheels' limits cap the rest).
-    cruise_speed: float = param(0.8, ge=0.01, le=10)  # [m/s]
-    k_theta: float = param(1.4, ge=0, le=100)  # heading regulation gain [1/s]
-    k_z: float = param(2.5, ge=0, le=100)  # opinion steering gain [rad/s]
-    goal_tolerance: float = param(0.3, gt=0)  # stop when this close to the goal [m]
-    # Speed law (control/speed.py, control/steering.py), the same for every controller: slow
-    # down with the risk, and near the goal with the heading error, so a robot cannot orbit
-    # its goal.
-    speed_horizon: float = param(5.0, ge=0)  # movers met within this time set the speed [s]
-    top_speed: float = param(1.2, ge=0.01, le=10)  # fastest forward speed the law may pick [m/s]
-    approach_radius: float = param(1.5, ge=0)  # slow down within this distance of the goal [m]
-    # Backing off (control/speed.py): when every forward speed, standing included, would let a
-    # human within reverse_gap (the intimate zone), the robot may reverse at up to
-    # reverse_factor x cruise_speed (0: never).
-    reverse_factor: float = param(1.0, ge=0, le=1)
-    reverse_gap: float = param(0.45, ge=0)  # [m]
-    # Risk above which a robot stops slowing for its goal, and a parked robot leaves its goal to
-    # let a human by (1: never).
-    alert_risk: float = param(0.2, ge=0, le=1)
-    # Decision spikes (docs/design.md).
-    z_on: float = param(0.5, gt=0)
-    z_off: float = param(0.25, gt=0)
+    Attributes:
+        opinion, inputs, steering, speed, task: the shared components.
+        controllers: controller name -> its own parameters (a controller absent here has its
+            `Params` defaults; the loader fills in every registered one).
+    """
 
-    def __post_init__(self) -> None:
-        check_ranges(self)
-        if self.z_off >= self.z_on:
-            raise FieldError("z_off", "must be smaller than z_on")
+    opinion: OpinionParams = field(default_factory=OpinionParams)
+    inputs: InputParams = field(default_factory=InputParams)
+    steering: SteeringParams = field(default_factory=SteeringParams)
+    speed: SpeedParams = field(default_factory=SpeedParams)
+    task: TaskParams = field(default_factory=TaskParams)
+    controllers: dict[str, Any] = field(default_factory=dict, hash=False)
 
-    def opinion_model(self, Ku: float, Kus: float) -> SnodParams:
-        """The S-NOD constants of these parameters with the given Ku and Kus."""
-        return SnodParams(d=self.d, Ku=Ku, Kus=Kus, tau_z=self.tau_z, tau_us=self.tau_us)
+    def own(self, cls: type) -> Any:
+        """The own parameters of controller class `cls` (None when it declares none)."""
+        params = getattr(cls, "Params", None)
+        if params is None:
+            return None
+        got = self.controllers.get(cls.name)  # type: ignore[attr-defined]
+        return got if isinstance(got, params) else params()
 
+    def with_own(self, cls: type, **changes: Any) -> ControllerParams:
+        """A copy with controller `cls`'s own parameters changed (FieldError: out of range)."""
+        own = dataclasses.replace(self.own(cls), **changes)
+        controllers = {**self.controllers, cls.name: own}  # type: ignore[attr-defined]
+        return dataclasses.replace(self, controllers=controllers)
 
-@dataclass(frozen=True)
-class NetworkParams:
-    """Robot-robot coupling a_ik = sign * strength * exp(-dist_ik / decay), i != k."""
+    def with_component(self, name: str, **changes: Any) -> ControllerParams:
+        """A copy with shared component `name` changed (FieldError: out of range)."""
+        return dataclasses.replace(
+            self, **{name: dataclasses.replace(getattr(self, name), **changes)}
+        )
 
-    sign: str = param("agree", choices=("agree", "disagree"))
-    strength: float = param(0.1, ge=0)
-    decay: float = param(3.0, gt=0)  # distance over which |a_ik| falls by e [m]
+    def with_fields(self, cls: type, **values: Any) -> ControllerParams:
+        """A copy with fields of controller class `cls` (`controller_fields`) set, each in its
+        component. FieldError: a name that is not one of them (listing the valid ones), or a
+        value out of range."""
+        slots = controller_fields(cls)
+        groups: dict[str, dict[str, Any]] = {}
+        for name, value in values.items():
+            if name not in slots:
+                raise FieldError(name, f"unknown field (valid: {', '.join(sorted(slots))})")
+            groups.setdefault(slots[name].owner, {})[name] = value
+        out = self
+        for owner, changes in groups.items():
+            out = out.with_component(owner, **changes) if owner else out.with_own(cls, **changes)
+        return out
 
-    def __post_init__(self) -> None:
-        check_ranges(self)
-
-    @property
-    def sign_value(self) -> float:
-        """+1 for "agree", -1 for "disagree"."""
-        return 1.0 if self.sign == "agree" else -1.0
+    def table(self, cls: type) -> dict[str, Any]:
+        """Every field of controller class `cls` and its value, in `controller_fields` order."""
+        own = self.own(cls)
+        return {
+            name: getattr(own if not slot.owner else getattr(self, slot.owner), name)
+            for name, slot in controller_fields(cls).items()
+        }

@@ -1,5 +1,6 @@
 """The speed law every controller shares (snod, nod, goal): the forward speed with the most room
 past the movers, from their closest points of approach (`control.risk.cpa`). It never steers.
+Its parameters are `SpeedParams` (component `speed`, set in a scenario's `[controller_params]`).
 
 Each candidate speed v along the robot's heading is scored by the smallest CPA gap it leaves to
 the movers that count (below), within `horizon` [s], clipped to at most GAP_CAP. A gap may be
@@ -19,13 +20,49 @@ away from each other would do so until the run ends.
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 from snod_mujoco.control.risk import GAP_CAP, cpa
+from snod_mujoco.scenario.fields import check_ranges, param
 
 SPEED_FACTORS = (0.0, 0.25, 0.5, 0.75, 1.0, 1.25, 1.5)  # candidate speeds, x cruise_speed
 REVERSE_STEPS = (-1.0, -0.75, -0.5, -0.25)  # backing-off candidates, x reverse_factor x cruise
 SPEED_TOLERANCE = 0.05  # [m]: gaps this close to the best count as equally good
 STILL = 0.1  # [m/s]: a mover slower than this stands
+
+
+@dataclass(frozen=True)
+class SpeedParams:
+    """The speed law: slow down or speed up with the risk, back off from a human walking into
+    the robot (the goal approach is the steering's, with the task's `approach_radius`)."""
+
+    speed_horizon: float = param(
+        5.0, ge=0, unit="s", doc="movers met within this time set the speed (0: constant speed)"
+    )
+    # Physical range: a wheeled robot, not a projectile (the wheels' limits cap the rest).
+    top_speed: float = param(
+        1.2, ge=0.01, le=10, unit="m/s", doc="fastest forward speed the speed law may pick"
+    )
+    # Backing off: when every forward speed, standing included, would let a human within
+    # reverse_gap (the intimate zone), the robot may reverse at up to
+    # reverse_factor x cruise_speed (0: never).
+    reverse_factor: float = param(
+        1.0,
+        ge=0,
+        le=1,
+        doc="fastest backing-off speed, x cruise_speed, when no forward speed keeps a human "
+        "out of reverse_gap (0: never back off)",
+    )
+    reverse_gap: float = param(
+        0.45,
+        ge=0,
+        unit="m",
+        doc="back off only when every forward speed, standing included, would let a human "
+        "closer than this (the intimate zone)",
+    )
+
+    def __post_init__(self) -> None:
+        check_ranges(self)
 
 
 def speed_factor(

@@ -1,5 +1,6 @@
 """The steering and speed law every controller shares: the opinion steers, the speed law and
-the goal approach set the speed.
+the goal approach set the speed. Its gains are `SteeringParams`; the speeds and radii are the
+task's (`control.task_params.TaskParams`).
 
     omega_i = -k_theta wrap(theta_i - theta_goal,i) + k_z z_i
     v_i     = cruise_speed s_i g_i
@@ -20,11 +21,33 @@ speed law's speed): it leaves its goal to let a human by, then comes back to it.
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
-from snod_mujoco.control.params import ControllerParams
+from snod_mujoco.control.task_params import TaskParams
 from snod_mujoco.core.geometry import wrap_angle
+from snod_mujoco.scenario.fields import check_ranges, param
 
 APPROACH_FLOOR = 0.25  # least speed factor of the goal approach, so a robot still arrives
+
+
+@dataclass(frozen=True)
+class SteeringParams:
+    """The steering gains: the opinion steers, goal regulation brings the robot back."""
+
+    # Physical ranges: a wheeled robot (the wheels' limits cap the rest).
+    k_theta: float = param(
+        1.4, ge=0, le=100, unit="1/s", doc="heading regulation gain toward the goal"
+    )
+    k_z: float = param(
+        2.5,
+        ge=0,
+        le=100,
+        unit="rad/s",
+        doc="steering gain of the opinion: omega = -k_theta * error + k_z * z",
+    )
+
+    def __post_init__(self) -> None:
+        check_ranges(self)
 
 
 def steer(
@@ -34,7 +57,8 @@ def steer(
     heading: list[float],
     goals: list[list[float]],
     reached: list[bool],
-    p: ControllerParams,
+    p: SteeringParams,
+    task: TaskParams,
     alert: list[bool] | None = None,
 ) -> tuple[list[float], list[float]]:
     """Forward speeds v [m/s] and yaw rates omega [rad/s] of R robots; updates `reached`.
@@ -44,24 +68,26 @@ def steer(
         position: (R, 2) [m];
         heading: (R,) [rad]; goals: (R, 2) [m].
         reached: goal-reached flags (R,), set here once a robot is within goal_tolerance.
+        p: the steering gains; task: the cruise speed, goal tolerance and approach radius.
         alert: robots whose risk is above alert_risk (R,); None: none.
     """
     n = len(z)
     v, omega = [0.0] * n, [0.0] * n
+    tolerance, cruise, radius = task.goal_tolerance, task.cruise_speed, task.approach_radius
     for i in range(n):
         dx, dy = goals[i][0] - position[i][0], goals[i][1] - position[i][1]
         dist = math.hypot(dx, dy)
-        reached[i] = reached[i] or dist < p.goal_tolerance
+        reached[i] = reached[i] or dist < tolerance
         threat = alert is not None and alert[i]
-        if reached[i] and dist < p.goal_tolerance:
+        if reached[i] and dist < tolerance:
             if threat:  # threatened where it stands: the opinion steers it aside
                 omega[i] = p.k_z * z[i]
-                v[i] = p.cruise_speed * speed_factor[i]
+                v[i] = cruise * speed_factor[i]
             continue  # else parked
         error = wrap_angle(heading[i] - math.atan2(dy, dx))
         omega[i] = p.k_z * z[i] - p.k_theta * error
-        speed = p.cruise_speed * speed_factor[i]
-        if dist < p.approach_radius and not threat:
-            speed *= max(dist / p.approach_radius, APPROACH_FLOOR) * max(math.cos(error), 0.0)
+        speed = cruise * speed_factor[i]
+        if dist < radius and not threat:
+            speed *= max(dist / radius, APPROACH_FLOOR) * max(math.cos(error), 0.0)
         v[i] = speed
     return v, omega

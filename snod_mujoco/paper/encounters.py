@@ -99,7 +99,7 @@ def encounter_run(scenario: str, controller: str, *, seed: int | None = None) ->
         z=res.z,
         goals=np.asarray(episode.scene.goals, dtype=float),
         radius_sums=episode.contacts.radius_sums,
-        z_on=sc.controller_params.z_on,
+        z_on=sc.controller_params.opinion.z_on,
         events=tuple(res.events),
         metrics=res.metrics,
     )

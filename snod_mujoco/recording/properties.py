@@ -6,7 +6,9 @@ Shown in the viewer's recording panel (and by `rerun rrd stats`); read back with
     run                 scenario, description, source, controller, seed, duration [s], noise,
                         whether the seed matters (noise > 0), versions (snod-mujoco, MuJoCo,
                         rerun-sdk, Python)
-    controller_params   every field of `control.ControllerParams`
+    controller_params   every parameter of the controller that ran: its own and those of the
+                        shared components it uses (`control.controller_fields`), by the names
+                        of `[controller_params]`
     network             every field of `control.NetworkParams`
     physics             timestep [s], control_period [s]
     scenario            the resolved scenario as TOML (`snod scenario check`'s output): robots,
@@ -26,6 +28,7 @@ import mujoco
 import rerun as rr
 
 import snod_mujoco
+from snod_mujoco.control import controller_class
 from snod_mujoco.core.provenance import provenance
 from snod_mujoco.scenario.write import scenario_toml
 
@@ -40,7 +43,7 @@ def _fields(obj: Any) -> dict[str, Any]:
 def run_properties(episode: Episode) -> dict[str, dict[str, Any]]:
     """The properties of a run of `episode` (after its reset: seed and duration are set)."""
     s = episode.scenario
-    noise = s.controller_params.noise
+    noise = s.controller_params.opinion.noise
     run = {
         "scenario": s.name,
         "description": s.description,
@@ -58,7 +61,7 @@ def run_properties(episode: Episode) -> dict[str, dict[str, Any]]:
     made = {k: str(v) for k, v in provenance().items()}  # properties hold no None
     return {
         "run": run,
-        "controller_params": _fields(s.controller_params),
+        "controller_params": s.controller_params.table(controller_class(episode.controller_name)),
         "network": _fields(s.network),
         "physics": _fields(s.physics),
         "scenario": {"toml": scenario_toml(s)},

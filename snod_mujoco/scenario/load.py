@@ -1,14 +1,16 @@
 """Scenarios: TOML files validated into frozen dataclasses, without MuJoCo.
 
 A scenario file (see `scenarios/*.toml`) has top-level keys `description`, `world`, `duration`,
-`seed`, `controller`, and tables `[physics]`, `[controller_params]`, `[network]`, `[[robots]]`,
-`[[humans]]`. Each table maps keyword for keyword onto a dataclass (`Physics` and
-`RobotPlacement` here, `control.ControllerParams`, `control.NetworkParams`, the scripts of
-`movers`), so a field's name in TOML is its name in code. Any problem (malformed TOML, an unknown
-field, a wrong type, a value out of range, a missing required field) raises `InputError` naming the
-file and the field, e.g. `scenarios/x.toml: robots[1].goal: missing required field`. World and
-robot-model names are checked against the files that ship (`world.worlds`, `world.robots`),
-which lists folders and reads no MJCF.
+`seed`, `controller`, and tables `[physics]`, `[controller_params]`, `[controllers.<name>]`,
+`[network]`, `[[robots]]`, `[[humans]]`. Each table maps keyword for keyword onto a dataclass
+(`Physics` and `RobotPlacement` here, `control.NetworkParams`, the scripts of `humans.scripts`),
+so a field's name in TOML is its name in code; the controller tables go to the components that
+own their fields (`scenario.controller_tables`, where the legacy names are resolved). Any
+problem (malformed TOML, an unknown field, a wrong type, a value out of range, a missing required
+field) raises `InputError` naming the file and the field, e.g. `scenarios/x.toml: robots[1].goal:
+missing required field`. World and robot-model names are checked against the files that ship
+(`world.worlds`, `world.robots`), which lists folders and reads no MJCF. (`scenario.tables` turns
+a TOML table into a dataclass.)
 """
 
 from __future__ import annotations
@@ -16,8 +18,6 @@ from __future__ import annotations
 import dataclasses
 import math
 import tomllib
-import types
-import typing
 from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
@@ -27,8 +27,9 @@ from snod_mujoco.control import ControllerParams, NetworkParams, controller_name
 from snod_mujoco.core.errors import FieldError, InputError
 from snod_mujoco.humans.scripts import MOVER_TYPES, HumanScript
 from snod_mujoco.io.resources import scenarios_dir
+from snod_mujoco.scenario.controller_tables import read_tables
 from snod_mujoco.scenario.expect import Expectation
-from snod_mujoco.scenario.fields import check_ranges, param, range_problem
+from snod_mujoco.scenario.fields import check_ranges, param
 from snod_mujoco.scenario.limits import (
     MAX_COORDINATE,
     MAX_FILE_BYTES,
@@ -38,10 +39,12 @@ from snod_mujoco.scenario.limits import (
     check_seed,
     run_periods,
 )
+from snod_mujoco.scenario.tables import build, coerce
 from snod_mujoco.world.robots import DEFAULT_ROBOT, robot_folder
 from snod_mujoco.world.worlds import world_names
 
 DEFAULT_SCENARIO = "sharp_turn"
+DEFAULT_CONTROLLER = "snod"  # a scenario's `controller` when it names none
 MAX_HEADING = 1000.0  # [rad]: any larger angle is a mistake (write it in [-pi, pi])
 
 
@@ -114,6 +117,7 @@ class Scenario:
     seed: int
     controller: str
     physics: Physics
+    # Every component's parameters, and every controller's own (`control.params`).
     controller_params: ControllerParams
     network: NetworkParams
     robots: tuple[RobotPlacement, ...]
@@ -126,85 +130,8 @@ class Scenario:
 # Top-level keys of a scenario file (their types are checked where parse_scenario reads them).
 _TOP_LEVEL = (
     "description", "world", "duration", "seed", "controller",
-    "physics", "controller_params", "network", "robots", "humans", "expect",
+    "physics", "controller_params", "controllers", "network", "robots", "humans", "expect",
 )  # fmt: skip
-
-
-def _type_name(tp: Any) -> str:
-    return getattr(tp, "__name__", str(tp))
-
-
-def _coerce(value: Any, tp: Any, file: str, where: str) -> Any:
-    """Check `value` (parsed TOML) against the annotation `tp` and convert lists to tuples."""
-    origin = typing.get_origin(tp)
-    if origin in (typing.Union, types.UnionType):
-        # Only `X | None` fields exist (TOML has no null: an absent key means None).
-        options = [a for a in typing.get_args(tp) if a is not type(None)]
-        if len(options) != 1:
-            raise TypeError(f"{where}: unsupported field type {tp}")
-        return _coerce(value, options[0], file, where)
-    if dataclasses.is_dataclass(tp):
-        if not isinstance(value, Mapping):
-            raise InputError(file, where, f"expected a table, got {type(value).__name__}")
-        return _build(tp, value, file, where)
-    if origin is tuple:
-        args = typing.get_args(tp)
-        if not isinstance(value, list | tuple):
-            raise InputError(file, where, f"expected an array, got {type(value).__name__}")
-        if len(args) == 2 and args[1] is Ellipsis:
-            return tuple(_coerce(v, args[0], file, f"{where}[{i}]") for i, v in enumerate(value))
-        if len(value) != len(args):
-            raise InputError(file, where, f"expected {len(args)} numbers, got {len(value)}")
-        return tuple(
-            _coerce(v, a, file, f"{where}[{i}]")
-            for i, (v, a) in enumerate(zip(value, args, strict=True))
-        )
-    if tp is float:
-        if isinstance(value, bool) or not isinstance(value, int | float):
-            raise InputError(file, where, f"expected a number, got {type(value).__name__}")
-        try:
-            value = float(value)
-        except OverflowError:  # an integer of hundreds of digits
-            raise InputError(file, where, "is too large a number") from None
-        if not math.isfinite(value):
-            raise InputError(file, where, f"{value!r} is not a finite number")
-        return value
-    if tp is int:
-        if isinstance(value, bool) or not isinstance(value, int):
-            raise InputError(file, where, f"expected an integer, got {type(value).__name__}")
-        return value
-    if tp in (str, bool):
-        if not isinstance(value, tp):
-            raise InputError(file, where, f"expected {_type_name(tp)}, got {type(value).__name__}")
-        return value
-    return value
-
-
-def _build(cls: type, table: Mapping[str, Any], file: str, where: str) -> Any:
-    """Build dataclass `cls` from a TOML table, naming the field of any problem."""
-    hints = typing.get_type_hints(cls)
-    fields = {f.name: f for f in dataclasses.fields(cls) if f.init}
-    prefix = f"{where}." if where else ""
-    for key in table:
-        if key not in fields:
-            valid = ", ".join(sorted(fields))
-            raise InputError(file, f"{prefix}{key}", f"unknown field (valid: {valid})")
-    kwargs = {}
-    for name, f in fields.items():
-        if name in table:
-            value = _coerce(table[name], hints[name], file, prefix + name)
-            problem = range_problem(value, f.metadata)
-            if problem is not None:
-                raise InputError(file, prefix + name, problem)
-            kwargs[name] = value
-        elif f.default is dataclasses.MISSING and f.default_factory is dataclasses.MISSING:
-            raise InputError(file, prefix + name, "missing required field")
-    try:
-        return cls(**kwargs)
-    except FieldError as err:  # a __post_init__ check: it names its own field
-        raise err.located(file, prefix) from None
-    except (ValueError, TypeError, ArithmeticError) as err:  # any other rejection: the table
-        raise InputError(file, where or "scenario", str(err)) from None
 
 
 def _human(entry: Any, file: str, where: str) -> Any:
@@ -217,7 +144,7 @@ def _human(entry: Any, file: str, where: str) -> Any:
         valid = ", ".join(repr(k) for k in MOVER_TYPES)
         raise InputError(file, f"{where}.type", f"{kind!r} is not one of {valid}")
     rest = {k: v for k, v in entry.items() if k != "type"}
-    return _build(MOVER_TYPES[kind], rest, file, where)
+    return build(MOVER_TYPES[kind], rest, file, where)
 
 
 def parse_scenario(data: Mapping[str, Any], file: str, name: str) -> Scenario:
@@ -229,22 +156,22 @@ def parse_scenario(data: Mapping[str, Any], file: str, name: str) -> Scenario:
     for key in ("world", "duration", "robots"):
         if key not in data:
             raise InputError(file, key, "missing required field")
-    world = _coerce(data["world"], str, file, "world")
+    world = coerce(data["world"], str, file, "world")
     if world not in world_names():
         valid = ", ".join(world_names())
         raise InputError(file, "world", f"unknown world {world!r} (valid: {valid})")
-    duration = _coerce(data["duration"], float, file, "duration")
+    duration = coerce(data["duration"], float, file, "duration")
     if duration <= 0:
         raise InputError(file, "duration", f"{duration!r} is out of range: must be > 0")
-    seed = check_seed(_coerce(data.get("seed", 0), int, file, "seed"), file, "seed")
-    controller = _coerce(data.get("controller", "snod"), str, file, "controller")
+    seed = check_seed(coerce(data.get("seed", 0), int, file, "seed"), file, "seed")
+    controller = coerce(data.get("controller", DEFAULT_CONTROLLER), str, file, "controller")
     if controller not in controller_names():
         valid = ", ".join(controller_names())
         raise InputError(file, "controller", f"{controller!r} is not one of {valid}")
     for key, most in (("robots", MAX_ROBOTS), ("humans", MAX_HUMANS)):
         if isinstance(data.get(key), list) and len(data[key]) > most:
             raise InputError(file, key, f"{len(data[key])} entries (at most {most})")
-    robots = _coerce(data["robots"], tuple[RobotPlacement, ...], file, "robots")
+    robots = coerce(data["robots"], tuple[RobotPlacement, ...], file, "robots")
     if not robots:
         raise InputError(file, "robots", "a scenario needs at least one robot")
     humans_raw = data.get("humans", [])
@@ -252,16 +179,14 @@ def parse_scenario(data: Mapping[str, Any], file: str, name: str) -> Scenario:
         raise InputError(file, "humans", "expected an array of tables [[humans]]")
     scenario = Scenario(
         name=name,
-        description=_coerce(data.get("description", ""), str, file, "description"),
+        description=coerce(data.get("description", ""), str, file, "description"),
         world=world,
         duration=duration,
         seed=seed,
         controller=controller,
-        physics=_coerce(data.get("physics", {}), Physics, file, "physics"),
-        controller_params=_coerce(
-            data.get("controller_params", {}), ControllerParams, file, "controller_params"
-        ),
-        network=_coerce(data.get("network", {}), NetworkParams, file, "network"),
+        physics=coerce(data.get("physics", {}), Physics, file, "physics"),
+        controller_params=read_tables(data, controller, file),
+        network=coerce(data.get("network", {}), NetworkParams, file, "network"),
         robots=robots,
         humans=tuple(_human(h, file, f"humans[{i}]") for i, h in enumerate(humans_raw)),
         source=file,
@@ -278,7 +203,7 @@ def check_scenario(s: Scenario) -> None:
     checked when the scene is built: `world.placement`.) InputError naming the field."""
     ph = s.physics
     run_periods(s.duration, ph.control_period, ph.substeps, s.source, "duration")
-    check_rk4_steps(ph.control_period, s.controller_params.ode_dt, s.source,
+    check_rk4_steps(ph.control_period, s.controller_params.opinion.ode_dt, s.source,
                     "controller_params.ode_dt")  # fmt: skip
 
 
@@ -286,7 +211,7 @@ def scenario_notes(s: Scenario) -> list[str]:
     """Things a valid scenario does that may surprise, one sentence each (the command line
     prints them as `note:` lines): a robot that starts within `goal_tolerance` of its goal
     reaches it at once and stays parked for the whole run."""
-    tol = s.controller_params.goal_tolerance
+    tol = s.controller_params.task.goal_tolerance
     notes = []
     for i, r in enumerate(s.robots):
         if math.dist(r.start, r.goal) <= tol:
@@ -305,7 +230,7 @@ def _expectations(raw: Any, n_robots: int, file: str) -> dict[str, Expectation]:
         if name not in controller_names():
             valid = ", ".join(controller_names())
             raise InputError(file, where, f"{name!r} is not a controller (valid: {valid})")
-        e = _coerce(table, Expectation, file, where)
+        e = coerce(table, Expectation, file, where)
         for field, length in e.robot_fields().items():
             if length != n_robots:
                 raise InputError(file, f"{where}.{field}", f"expected {n_robots} entries "

@@ -1,10 +1,13 @@
 """The scenario file reference (docs/scenarios.md), generated from the dataclasses.
 
 Types, defaults and ranges are read from the dataclasses the loader builds (`scenario.Physics`,
-`RobotPlacement`, `control.ControllerParams`, `NetworkParams`, the scripts of `movers`,
-`expect.Expectation`) and from the loader itself (top-level defaults), so they cannot drift;
-units and meanings are in `DOC`, which must name every field and no other
-(tests/test_reference.py checks both, and that docs/scenarios.md is this module's output).
+`RobotPlacement`, the controllers' components and each registered controller's own parameters
+(`control.params`), `NetworkParams`, the scripts of `humans.scripts`, `expect.Expectation`) and
+from the loader itself (top-level defaults), so they cannot drift. Units and meanings: a
+component's fields declare theirs (`fields.param(doc=..., unit=...)`), and a registered
+controller's table appears here with no edit; the other tables' are in `DOC`. Every field has
+exactly one of the two (tests/test_reference.py checks it, and that docs/scenarios.md is this
+module's output).
 
     python -m snod_mujoco.scenario.reference docs/scenarios.md     # regenerate
 """
@@ -18,37 +21,79 @@ import typing
 from pathlib import Path
 from typing import Any
 
-from snod_mujoco.control import ControllerParams, NetworkParams, controller_class, controller_names
+from snod_mujoco.control import COMPONENTS, NetworkParams, controller_class, controller_names
+from snod_mujoco.control.params import EVERY_RUN
 from snod_mujoco.humans.scripts import MOVER_TYPES
+from snod_mujoco.scenario.controller_tables import LEGACY_FIELDS, owners
 from snod_mujoco.scenario.expect import Expectation
+from snod_mujoco.scenario.fields import field_doc
 from snod_mujoco.scenario.load import Physics, RobotPlacement, parse_scenario
-from snod_mujoco.scenario.reference_text import DOC, EXAMPLE, INTRO, TOP_LEVEL
+from snod_mujoco.scenario.reference_text import COMPONENT_TITLES, DOC, EXAMPLE, INTRO, TOP_LEVEL
 from snod_mujoco.world.robots import robot_models
 from snod_mujoco.world.worlds import world_names
 
-# (heading, TOML form, dataclass, note) of every table, in the order of the reference.
-TABLES: list[tuple[str, str, type, str]] = [
-    ("Physics", "[physics]", Physics,
-     "`control_period` must be a whole multiple of `timestep`."),
-    ("Controller parameters", "[controller_params]", ControllerParams,
-     "Every controller reads the same table; the README's parameter table says why each value. "
-     "`z_off` must be smaller than `z_on`. Dimensionless where no unit is given."),
-    ("Robot-robot network", "[network]", NetworkParams,
-     "The coupling a_ik = sign * strength * exp(-dist_ik / decay) between robots i != k "
-     "(a_ii = `controller_params.a_self`). Only teams (two robots or more) use it."),
-    ("Robots", "[[robots]]", RobotPlacement,
-     "One table per robot, at least one. Robots are named `robot0`, `robot1`, ... in file order."),
-    *(
-        (f"Humans, `type = \"{name}\"`", "[[humans]]", cls,
-         f"One table per human (none is fine), with `type = \"{name}\"`. Humans are scripted: "
-         "they never react to the robots and are never pushed.")
-        for name, cls in MOVER_TYPES.items()
-    ),
-    ("What a run must show", "[expect.<controller>]", Expectation,
-     "Optional, one table per controller (`[expect.snod]`, ...). `snod run` checks a run of "
-     "the scenario as written (its own seed and duration) against it and prints `expect: ok` or "
-     "what is not met; every field is optional."),
-]  # fmt: skip
+
+def _doc_note(cls: type) -> str:
+    """A dataclass's docstring as one paragraph (what its table is for)."""
+    return " ".join((cls.__doc__ or "").split())
+
+
+def _users(component: str) -> str:
+    names = [
+        n
+        for n in controller_names()
+        if component in (*getattr(controller_class(n), "uses", ()), *EVERY_RUN)
+    ]
+    return ", ".join(f"`{n}`" for n in names) or "no controller"
+
+
+def _component_tables() -> list[tuple[str, str, type, str]]:
+    """The shared components' sections, then each registered controller's own."""
+    out = []
+    for name, cls in COMPONENTS.items():
+        heading = f"Controller parameters: {COMPONENT_TITLES[name]}"
+        note = f"{_doc_note(cls)} Component `{name}`; used by {_users(name)}."
+        out.append((heading, "[controller_params]", cls, note))
+    for name in owners():
+        own = controller_class(name).Params
+        note = (
+            f"{_doc_note(own)} In `[controller_params]` when the scenario's `controller` is "
+            f"`{name}`, else in `[controllers.{name}]` (so that `snod compare` and "
+            f"`--controller {name}` run it as meant)."
+        )
+        for old, (owner, field) in LEGACY_FIELDS.items():
+            if owner == name:
+                note += f" `{old}` in `[controller_params]` (any controller) is a legacy name of "
+                note += f"`{field}`."
+        form = f"[controller_params] or [controllers.{name}]"
+        out.append((f"Controller `{name}`: its own parameters", form, own, note))
+    return out
+
+
+def tables() -> list[tuple[str, str, type, str]]:
+    """(heading, TOML form, dataclass, note) of every table, in the order of the reference; the
+    controllers' from the registry, so that a registered controller's own table is listed."""
+    return [
+        ("Physics", "[physics]", Physics,
+         "`control_period` must be a whole multiple of `timestep`."),
+        *_component_tables(),
+        ("Robot-robot network", "[network]", NetworkParams,
+         "The coupling a_ik = sign * strength * exp(-dist_ik / decay) between robots i != k "
+         "(a_ii = `controller_params.a_self`). Only teams (two robots or more) use it."),
+        ("Robots", "[[robots]]", RobotPlacement,
+         "One table per robot, at least one. Robots are named `robot0`, `robot1`, ... in file "
+         "order."),
+        *(
+            (f"Humans, `type = \"{name}\"`", "[[humans]]", cls,
+             f"One table per human (none is fine), with `type = \"{name}\"`. Humans are "
+             "scripted: they never react to the robots and are never pushed.")
+            for name, cls in MOVER_TYPES.items()
+        ),
+        ("What a run must show", "[expect.<controller>]", Expectation,
+         "Optional, one table per controller (`[expect.snod]`, ...). `snod run` checks a run of "
+         "the scenario as written (its own seed and duration) against it and prints `expect: "
+         "ok` or what is not met; every field is optional."),
+    ]  # fmt: skip
 
 
 def type_name(tp: Any) -> str:
@@ -104,13 +149,17 @@ def _cell(text: str) -> str:
     return text.replace("|", "\\|")
 
 
+def describe(cls: type, f: dataclasses.Field) -> tuple[str, str]:
+    """(unit, meaning) of a field: what it declares (`fields.param(doc=...)`), else `DOC`'s."""
+    return field_doc(f) or DOC[cls.__name__][f.name]
+
+
 def field_rows(cls: type) -> list[str]:
     """The Markdown table of a dataclass's fields."""
     hints = typing.get_type_hints(cls)
-    doc = DOC[cls.__name__]
     rows = ["| field | type | unit | default | range | meaning |", "|---|---|---|---|---|---|"]
     for f in init_fields(cls):
-        unit, meaning = doc[f.name]
+        unit, meaning = describe(cls, f)
         cells = (f"`{f.name}`", type_name(hints[f.name]), unit or "-", default_text(f),
                  range_text(f.metadata) or "-", meaning)  # fmt: skip
         rows.append("| " + " | ".join(_cell(c) for c in cells) + " |")
@@ -147,7 +196,7 @@ def reference() -> str:
             + ", ".join(f"`{m}`" for m in robot_models()) + "."]  # fmt: skip
     out += ["Controllers: " + "; ".join(f"`{n}` ({controller_class(n).summary})"
                                         for n in controller_names()) + ".", ""]  # fmt: skip
-    for heading, form, cls, note in TABLES:
+    for heading, form, cls, note in tables():
         out += [f"## {heading} (`{form}`)", "", note, "", *field_rows(cls), ""]
     return "\n".join(out)
 

@@ -1,8 +1,10 @@
 """The words of the scenario reference (`reference.py` adds types, defaults and ranges).
 
-`DOC[class name][field] = (unit, meaning)` for every field a scenario file may set; the tests
-fail on a field without an entry and on an entry without a field. Units: [m], [s], [rad],
-[m/s], [rad/s]; "" is dimensionless (or not a number).
+`DOC[class name][field] = (unit, meaning)` for every field a scenario file may set that does not
+declare its own (the controllers' components and parameters declare theirs beside their law,
+`fields.param(doc=..., unit=...)`); the tests fail on a field with neither or both, and on an
+entry without a field. Units: [m], [s], [rad], [m/s], [rad/s]; "" is dimensionless (or not a
+number).
 """
 
 from __future__ import annotations
@@ -14,17 +16,27 @@ INTRO = """
 the loader builds; tests/test_reference.py fails when this file is out of date. Do not edit. -->
 
 A scenario is a TOML file: top-level keys, then the tables below. A key's name in TOML is the
-field's name in code (`scenario/load.py`, `control/params.py`, `humans/scripts.py`,
+field's name in code (`scenario/load.py`, the components under `control/`, `humans/scripts.py`,
 `expect.py`). Every key is checked: an unknown key, a wrong type, a value out of range or a
 missing required key is rejected with one line, `error: <file>: <field>: <what is wrong>`.
 
 - **Units.** Lengths in metres, times in seconds (simulated time since the start of the run),
   speeds in m/s, **angles in radians**, counter-clockwise from +x (`heading = 1.5708` faces
-  +y; `heading = 90` is 90 radians, which `snod scenario check` warns about).
+  +y; `heading = 90` is 90 radians, which `snod scenario check` warns about). A field the
+  tables below give no unit is dimensionless.
 - **Coordinates.** The floor is the x-y plane, z up; `(0, 0)` is the world's centre.
 - **Paths** (a robot model folder) are relative to the working directory.
 - **The seed** seeds the opinion noise only: with `controller_params.noise = 0` (the default)
   every seed gives the same run.
+- **Controller parameters.** Each part of a controller owns its parameters: the opinion model,
+  the perception-to-opinion inputs, the steering, the speed law, the task, and each controller
+  its own (S-NOD's `Ku` and `Kus`, NOD's `Ku`). `[controller_params]` takes the fields of the
+  scenario's `controller`: its own and those of the parts it uses (an unknown one is refused
+  with the valid names). Another controller's own parameters go in `[controllers.<name>]`, e.g.
+  `[controllers.nod]` `Ku = 2.3`, so that `snod compare` and `snod run --controller nod` run it
+  as meant. Files written before the parts owned their parameters may still say `nod_Ku` in
+  `[controller_params]`: it is NOD's `Ku`. Campaign variants' `params` and `sweep` take the same
+  names as `[controller_params]` for the variant's controller.
 
 Check a file without running it, and see every field it resolves to (defaults included):
 
@@ -45,9 +57,12 @@ controller = "snod"       # the default of `snod run my.toml`
 timestep = 0.002          # [s]
 control_period = 0.1      # [s], a whole number of timesteps
 
-[controller_params]       # any field of the table below; the rest keep their defaults
+[controller_params]       # fields of the controller's tables below; the rest keep their defaults
 noise = 0.05              # [sqrt(s)]: with noise > 0 the seed matters
 k_z = 2.5                 # [rad/s]
+
+[controllers.nod]         # NOD's own parameters, for `snod compare` and `--controller nod`
+Ku = 0.6
 
 [[robots]]
 start = [0.0, 0.0]        # [m]
@@ -87,70 +102,23 @@ TOP_LEVEL = {
 
 SCENARIO_DERIVED = ("name", "source")  # Scenario fields that are not keys of the file
 SCENARIO_TABLES = ("physics", "controller_params", "network", "robots", "humans", "expect")
+# Tables of the file that go into a Scenario field of another name: [controllers.<name>] into
+# controller_params.
+FOLDED_TABLES = {"controllers": "controller_params"}
+
+# The shared components' headings in the reference (`control.params.COMPONENTS`).
+COMPONENT_TITLES = {
+    "opinion": "the opinion model",
+    "inputs": "perception-to-opinion inputs",
+    "steering": "steering",
+    "speed": "the speed law",
+    "task": "the task",
+}
 
 DOC: dict[str, dict[str, tuple[str, str]]] = {
     "Physics": {
         "timestep": ("s", "MuJoCo physics step"),
         "control_period": ("s", "how often the controller senses and decides (10 Hz by default)"),
-    },
-    "ControllerParams": {
-        "d": ("", "opinion damping (paper eq. (5))"),
-        "a_self": ("", "self-reinforcement a_ii; critical attention u* = d / a_self"),
-        "u0": ("", "basal attention, below u* so that a robot alone never spikes"),
-        "Ku": ("", "S-NOD's positive feedback gain on z^2"),
-        "Kus": ("", "gain of the slow regulator u_s on z^4"),
-        "tau_z": ("s", "opinion time constant"),
-        "tau_us": ("s", "slow regulator time constant"),
-        "nod_Ku": ("", "Ku of the `nod` controller (which has no u_s)"),
-        "noise": (
-            "sqrt(s)",
-            "white noise on z: each period z += (noise / tau_z) sqrt(dt) xi; "
-            "the only use of the seed",
-        ),
-        "ode_dt": ("s", "largest RK4 step of the opinions within a control period"),
-        "att_gain": ("", "attention u = u0 + att_gain * risk of the riskiest mover"),
-        "att_time": ("s", "time to the closest approach at which the risk's time factor is 1/2"),
-        "att_power": ("", "Hill exponent of the risk's time factor"),
-        "att_gap": ("m", "gap at the closest approach at which the risk's miss factor is 1/2"),
-        "robot_weight": ("", "weight of other robots as movers (0: ignored)"),
-        "robot_gap": ("m", "att_gap for other robots"),
-        "human_gain": (
-            "",
-            "weight of the paper's human-opinion proxy h (tan of the riskiest "
-            "human's heading angle); 0: off",
-        ),
-        "proxy_max": ("", "bound on the proxy's |tan eta_h|"),
-        "side_gain": ("", "evidence b toward the side with more room"),
-        "side_shift": ("m", "lateral shift of the two lanes the side is judged on"),
-        "cruise_speed": ("m/s", "nominal forward speed"),
-        "k_theta": ("1/s", "heading regulation gain toward the goal"),
-        "k_z": ("rad/s", "steering gain of the opinion: omega = -k_theta * error + k_z * z"),
-        "goal_tolerance": ("m", "a robot this close to its goal has reached it and stops"),
-        "speed_horizon": ("s", "movers met within this time set the speed (0: constant speed)"),
-        "top_speed": ("m/s", "fastest forward speed the speed law may pick"),
-        "approach_radius": ("m", "slow down within this distance of the goal (0: off)"),
-        "reverse_factor": (
-            "",
-            "fastest backing-off speed, x cruise_speed, when no forward speed keeps a human "
-            "out of reverse_gap (0: never back off)",
-        ),
-        "reverse_gap": (
-            "m",
-            "back off only when every forward speed, standing included, would let a human "
-            "closer than this (the intimate zone)",
-        ),
-        "alert_risk": (
-            "",
-            "risk above which a robot stops slowing for its goal, and a parked robot leaves "
-            "its goal to let a human by (1: never)",
-        ),
-        "z_on": ("", "|z| above which a decision spike begins (counted once, at its onset)"),
-        "z_off": ("", "|z| below which the spike detector re-arms"),
-    },
-    "NetworkParams": {
-        "sign": ("", "`agree` (a_ik > 0: robots lean the same way) or `disagree` (< 0)"),
-        "strength": ("", "|a_ik| between two robots at distance 0"),
-        "decay": ("m", "distance over which |a_ik| falls by a factor e"),
     },
     "RobotPlacement": {
         "start": ("m", "(x, y) of the wheel-axle midpoint at t = 0"),

@@ -14,7 +14,9 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from snod_mujoco.control import controller_class
 from snod_mujoco.humans.scripts import MOVER_TYPES
+from snod_mujoco.scenario.controller_tables import owners
 
 if TYPE_CHECKING:
     from snod_mujoco.scenario.load import Scenario
@@ -82,8 +84,13 @@ def table(obj: Any) -> dict[str, Any]:
 
 
 def scenario_document(s: Scenario) -> dict[str, Any]:
-    """The scenario as a TOML document with every field, defaults included."""
+    """The scenario as a TOML document with every field, defaults included: its controller's
+    fields in `[controller_params]`, every other controller's own in `[controllers.<name>]`."""
     kinds = {cls: name for name, cls in MOVER_TYPES.items()}
+    params = s.controller_params
+    others = {
+        name: table(params.own(controller_class(name))) for name in owners() if name != s.controller
+    }
     doc: dict[str, Any] = {
         "description": s.description,
         "world": s.world,
@@ -91,7 +98,8 @@ def scenario_document(s: Scenario) -> dict[str, Any]:
         "seed": s.seed,
         "controller": s.controller,
         "physics": table(s.physics),
-        "controller_params": table(s.controller_params),
+        "controller_params": params.table(controller_class(s.controller)),
+        **({"controllers": others} if others else {}),
         "network": table(s.network),
         "robots": [table(r) for r in s.robots],
         "humans": [{"type": kinds[type(h)], **table(h)} for h in s.humans],

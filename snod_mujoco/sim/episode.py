@@ -192,7 +192,7 @@ class Episode:
     def _use(self, scenario: Scenario, controller: str | None) -> None:
         """Take the scenario's controller, parameters and network (the world is built)."""
         check_placements(self.scene, scenario)  # InputError: a robot in a wall, on another...
-        check_rk4_steps(self.dt, scenario.controller_params.ode_dt, scenario.source,
+        check_rk4_steps(self.dt, scenario.controller_params.opinion.ode_dt, scenario.source,
                         "controller_params.ode_dt")  # fmt: skip
         self.scenario = scenario
         self.duration = scenario.duration  # [s]; Episode.run sets the duration of its run

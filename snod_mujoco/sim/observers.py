@@ -80,7 +80,7 @@ class MetricsObserver:
         outs = self._outputs
         social = SocialInputs(
             goals=np.asarray(scene.goals, dtype=float),
-            goal_tolerance=params.goal_tolerance,
+            goal_tolerance=params.task.goal_tolerance,
             control_period=episode.dt,
             timestep=scene.timestep,
             humans=np.frombuffer(b"".join(self._humans)).reshape(
@@ -88,14 +88,7 @@ class MetricsObserver:
             )[:, scene.human_geom_ids, :2],
             radius_sums=episode.contacts.radius_sums,
             u=np.fromiter(itertools.chain.from_iterable(o.u for o in outs), float).reshape(-1, n),
-            # At risk once the riskiest mover's risk reaches 1/17 (control.risk: a collision
-            # course 2 att_time away, or a pass with a gap of 2 att_gap), where the robot starts
-            # to attend; decisions come well below u* (docs/design.md, metrics).
-            risk_attention=(
-                params.u0 + params.att_gain / (1.0 + 2.0**params.att_power)
-                if params.att_gain > 0
-                else None
-            ),
+            risk_attention=params.inputs.risk_attention,  # at risk from 1/17 of the risk
             min_gap=prox.min_gap,
             min_contact=prox.min_contact,
             intimate_steps=prox.intimate_steps,

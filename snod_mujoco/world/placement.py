@@ -115,7 +115,7 @@ def check_placements(scene: Scene, scenario: Scenario) -> None:
             raise InputError(file, f"robots[{k}].start", f"overlaps robots[{i}] (centres "
                              f"{gap:.3f} m apart, the chassis need {need:.3f} m)")  # fmt: skip
     walls = scene.wall_geom_ids
-    tol = scenario.controller_params.goal_tolerance
+    tol = scenario.controller_params.task.goal_tolerance
     if len(walls):
         d = mujoco.MjData(m)  # its own data at t = 0 (qpos0: the start poses), moved below
         mujoco.mj_kinematics(m, d)
