@@ -5,8 +5,10 @@ labels and reference lines stay readable (checked on the laid-out Matplotlib fig
 
 from __future__ import annotations
 
+import dataclasses
 import io
 import itertools
+import json
 import math
 import warnings
 
@@ -17,6 +19,7 @@ from hypothesis import strategies as st
 
 from snod_mujoco.campaign import plots
 from snod_mujoco.campaign.stats import bootstrap_median_ci, median, rate, wilson_interval
+from snod_mujoco.control import ControllerParams, controller_class
 
 # --- rates --------------------------------------------------------------------------------
 
@@ -207,6 +210,22 @@ def test_ku_sweep_has_one_snod_reference_per_metric_and_readable_labels() -> Non
     assert [t.get_text() for t in ticks] == ["0.4\nn=10", "0.6\nn=9", "1.2\nn=0", "2.3\nn=0"]
     extents = [t.get_window_extent(renderer) for t in ticks]
     assert not any(a.overlaps(b) for a, b in itertools.combinations(extents, 2))
+
+
+def test_ku_sweep_reads_nod_s_ku_from_rows_of_either_layout() -> None:
+    """Rows made since the components own their parameters hold every component's table and
+    NOD's own Ku under `controllers.nod`; rows made before, the flat bag with `nod_Ku`."""
+    before = [group(f"nod_Ku{k:g}", "nod", 5, 1, ku=k) for k in (1.2, 0.4)]
+    since = [group(f"nod_Ku{k:g}", "nod", 5, 1) for k in (1.2, 0.4)]
+    for g, k in zip(since, (1.2, 0.4), strict=True):
+        params = ControllerParams().with_own(controller_class("nod"), Ku=k)
+        g["controller_params"] = json.loads(json.dumps(dataclasses.asdict(params)))  # a row's
+    ticks = []
+    for groups in (before, since):
+        fig = plots.ku_sweep(groups, "t")
+        _laid_out(fig)
+        ticks.append([t.get_text() for t in fig.axes[1].get_xticklabels() if t.get_text()])
+    assert ticks[0] == ticks[1] == ["0.4\nn=5", "1.2\nn=5"]
 
 
 def test_no_ku_sweep_without_nod_variants() -> None:

@@ -5,7 +5,7 @@
   horizontally; a name longer than `LABEL_CHARS` is shortened in the middle (the summary has it
   whole), so no name can squeeze the axes away; so is a campaign name in the titles, which
   would be cut off at both edges.
-- `ku_sweep.png`: the NOD variants against their `nod_Ku` (x, logarithmic: the sweeps roughly
+- `ku_sweep.png`: the NOD variants against their `Ku` (x, logarithmic: the sweeps roughly
   double Ku), two panels sharing x: the rate of human-collision and of unsuccessful episodes
   (top), the median time to goal of the successful episodes (bottom; how many there were under
   each Ku), and one S-NOD reference (the campaign's first S-NOD variant: in the shipped
@@ -28,6 +28,7 @@ from typing import Any
 
 from snod_mujoco.core.errors import InputError
 from snod_mujoco.paper.plotting import figure
+from snod_mujoco.scenario.controller_tables import LEGACY_FIELDS
 
 SUCCESS, COLLISION, FAILURE, TIME = "#2a9d8f", "#d1495b", "#8d6a9f", "#3d5a80"
 SUCCESS_COLLISIONS, KU_SWEEP = "success_collisions.png", "ku_sweep.png"
@@ -129,21 +130,30 @@ def _reference(ax: Any, stats: dict[str, float], key: str, colour: str, scale: f
         ax.axhspan(lo, hi, color=colour, alpha=0.13, lw=0, zorder=0)
 
 
+def nod_ku(params: dict[str, Any]) -> float | None:
+    """NOD's Ku in a row's `controller_params` (every component's parameters, NOD's own under
+    `controllers.nod`); rows made before the components owned their parameters hold the old
+    flat bag, with Ku under its legacy name (`scenario.controller_tables.LEGACY_FIELDS`)."""
+    own = params.get("controllers", {}).get("nod")
+    if own is not None:
+        return own.get("Ku")
+    old = next((k for k, target in LEGACY_FIELDS.items() if target == ("nod", "Ku")), None)
+    return params.get(old) if old else None
+
+
 def ku_sweep(groups: Sequence[dict[str, Any]], title: str) -> Any | None:
     """NOD's Ku sweep against S-NOD (see the module docstring); None without NOD variants."""
     from matplotlib.lines import Line2D
     from matplotlib.patches import Patch
 
-    nod = sorted(
-        (g for g in groups if g["controller"] == "nod" and "nod_Ku" in g["controller_params"]),
-        key=lambda g: g["controller_params"]["nod_Ku"],
-    )
+    swept = [(nod_ku(g["controller_params"]), g) for g in groups if g["controller"] == "nod"]
+    nod = [g for ku, g in sorted(swept, key=lambda p: p[0] or 0.0) if ku is not None]
     if not nod:
         return None
     snod = next((g for g in groups if g["controller"] == "snod"), None)
     fig = figure(figsize=(6.4, 6.0))
     top, bottom = fig.subplots(2, 1, sharex=True, height_ratios=[1.25, 1])
-    ku = [g["controller_params"]["nod_Ku"] for g in nod]
+    ku = [nod_ku(g["controller_params"]) for g in nod]
     handles = []
     for stats, colour, marker, name in (
         ([g["collision_human"] for g in nod], COLLISION, "o", "human collision (>= 1)"),
