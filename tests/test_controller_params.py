@@ -104,7 +104,7 @@ def test_another_controller_s_parameters_in_controllers_or_by_the_legacy_name() 
     z_new = Episode(new, "nod").run(duration=10.0).z
     assert np.array_equal(z_new, Episode(old, "nod").run(duration=10.0).z)
     assert not np.array_equal(z_new, Episode(default, "nod").run(duration=10.0).z)
-    # The shipped sharp_turn still says nod_Ku = 2.3 (and `snod compare` runs NOD at 2.3).
+    # The shipped sharp_turn gives NOD the paper's Ku (`snod compare` runs NOD at 2.3).
     assert load_scenario("sharp_turn").controller_params.own(NOD).Ku == 2.3
 
 
