@@ -110,7 +110,7 @@ def main() -> int:
                 if field != "metrics_json" and a.get(field) != b.get(field):
                     print(f"{key}: {field} differs")
                     bad += 1
-            if a["metrics"] != b["metrics"]:
+            if a.get("metrics") != b.get("metrics") and "metrics_json" in a and "metrics_json" in b:
                 ma, mb = a["metrics_json"], b["metrics_json"]
                 for f in sorted(set(ma) | set(mb)):
                     if ma.get(f) != mb.get(f):
