@@ -11,9 +11,15 @@ from pathlib import Path
 import pytest
 
 from snod_mujoco import cli
-from snod_mujoco.humans.scripts import MOVER_TYPES
+from snod_mujoco.humans import mover_class, mover_names
 from snod_mujoco.scenario.load import Scenario, load_scenario, parse_scenario, scenario_names
-from snod_mujoco.scenario.reference import TABLES, init_fields, reference, top_level_defaults
+from snod_mujoco.scenario.reference import (
+    field_doc,
+    init_fields,
+    reference,
+    tables,
+    top_level_defaults,
+)
 from snod_mujoco.scenario.reference_text import (
     DOC,
     EXAMPLE,
@@ -31,14 +37,14 @@ def test_the_committed_reference_is_the_generated_one() -> None:
     assert DOC_FILE.read_text(encoding="utf-8") == reference(), f"stale: run `{REGENERATE}`"
 
 
-@pytest.mark.parametrize("cls", sorted({t[2] for t in TABLES}, key=lambda c: c.__name__))
+@pytest.mark.parametrize("cls", sorted({t[2] for t in tables()}, key=lambda c: c.__name__))
 def test_every_field_of_every_table_is_described_and_listed(cls: type) -> None:
     names = [f.name for f in init_fields(cls)]
-    assert sorted(DOC[cls.__name__]) == sorted(names), "DOC must name every field, no other"
-    assert all(meaning for _, meaning in DOC[cls.__name__].values())
+    assert sorted(field_doc(cls)) == sorted(names), "the doc must name every field, no other"
+    assert all(meaning for _, meaning in field_doc(cls).values())
     # Each field is a row of its table's section in the document.
     text = reference()
-    for heading, _, table_cls, _ in TABLES:
+    for heading, _, table_cls, _ in tables():
         if table_cls is not cls:
             continue
         section = text.split(f"## {heading} ")[1].split("\n## ")[0]
@@ -53,8 +59,10 @@ def test_the_top_level_keys_and_tables_are_every_scenario_field() -> None:
     defaults = top_level_defaults()
     assert defaults == {"description": "", "seed": 0, "controller": "snod"}
     assert "| `seed` | integer | - | `0` |" in reference()
-    every_table = {t[2] for t in TABLES}
-    assert set(MOVER_TYPES.values()) <= every_table and len(every_table) == len(TABLES)
+    every_table = {t[2] for t in tables()}
+    movers = {mover_class(n) for n in mover_names()}
+    assert movers <= every_table and len(every_table) == len(tables())
+    assert not {c.__name__ for c in movers} & set(DOC)  # a mover type documents its own fields
 
 
 def test_units_and_the_fields_a_newcomer_had_to_guess() -> None:
@@ -71,7 +79,7 @@ def test_units_and_the_fields_a_newcomer_had_to_guess() -> None:
 def test_the_example_is_a_valid_scenario_using_every_table(tmp_path: Path) -> None:
     doc = tomllib.loads(EXAMPLE)
     s = parse_scenario(doc, "example.toml", "example")
-    assert {type(h).__name__ for h in s.humans} == {c.__name__ for c in MOVER_TYPES.values()}
+    assert {type(h).name for h in s.humans} == set(mover_names())
     assert s.description and s.controller_params.noise > 0 and s.humans[1].turns
     assert set(doc) == set(TOP_LEVEL) | set(SCENARIO_TABLES) - {"network"}
     assert EXAMPLE.strip() in reference()

@@ -1,7 +1,7 @@
 """Scripted human movers: waypoint walkers and constant-velocity walkers, as functions of time.
 
 Two scripts, both frozen dataclasses whose fields map keyword for keyword onto scenario TOML
-(`type = "waypoints"` / `type = "walker"`, see `MOVER_TYPES`):
+(`type = "waypoints"` / `type = "walker"`, registered mover types, `humans.register`):
 
 - `WaypointWalker`: stands at `start` until `delay`, then walks the polyline `start ->
   waypoints[0] -> waypoints[1] ...`, segment k at `speeds[k]`, and stands at the last waypoint.
@@ -14,10 +14,12 @@ Two scripts, both frozen dataclasses whose fields map keyword for keyword onto s
   arc of radius `speed / turn_rate` (0.4 m at 1.2 m/s and 3 rad/s): sharp but not a kink.
 
 Both are pure closed-form functions of time (`pose_at(t)`, vectorised `poses(t)`), evaluated from
-piecewise tables built once, and declare it with `scripted = True`: physics stepping may then
-precompute their poses and skip the ones nothing observes (`world.stepping`). A mover that reacts
-to the robots would set `scripted = False`. Pure numpy: no MuJoCo here (`world.mocap` writes the
-poses into MuJoCo). Times are simulated time since the start of the run [s].
+piecewise tables built once, and declare it with `scripted = True` (`humans.base.ScriptedMover`):
+physics stepping may then precompute their poses and skip the ones nothing observes
+(`world.stepping`). A script is its own run-time mover (`mover()` is the script itself: it has no
+state, so `reset` does nothing, and `step(t, view)` ignores the view). Pure numpy: no MuJoCo here
+(`world.mocap` writes the poses into MuJoCo). Times are simulated time since the start of the run
+[s].
 """
 
 from __future__ import annotations
@@ -31,6 +33,8 @@ import numpy as np
 
 from snod_mujoco.core.errors import FieldError
 from snod_mujoco.core.geometry import wrap_angle
+from snod_mujoco.humans import register
+from snod_mujoco.humans.base import Pose, WorldView
 from snod_mujoco.scenario.fields import check_ranges, param
 from snod_mujoco.scenario.limits import MAX_COORDINATE, MAX_POINTS, MAX_TIME
 
@@ -115,10 +119,29 @@ def _eval_heading(table: tuple[np.ndarray, np.ndarray, np.ndarray], t: np.ndarra
 
 
 class _Script:
-    """Shared evaluation: subclasses implement `_poses(t)` and `max_speed`."""
+    """Shared evaluation and the mover protocol: subclasses implement `_poses(t)` and
+    `max_speed`."""
 
     # The pose is a known function of time (see the module docstring).
     scripted: ClassVar[bool] = True
+    summary: ClassVar[str] = (
+        "Humans are scripted: they never react to the robots and are never pushed."
+    )
+
+    def start_pose(self) -> Pose:
+        """Pose at t = 0: (x [m], y [m], heading [rad])."""
+        return self.pose_at(0.0)
+
+    def mover(self) -> _Script:
+        """The run-time mover: the script itself (it has no state)."""
+        return self
+
+    def reset(self, seed: int) -> None:
+        """Nothing to reset: a script is a function of time."""
+
+    def step(self, t: float, view: WorldView) -> Pose:
+        """The scripted pose at t [s]; the view changes nothing."""
+        return self.pose_at(t)
 
     def poses(self, t: np.ndarray | float) -> np.ndarray:
         """Poses at times t [s]: array (..., 3) of (x [m], y [m], heading [rad] in [-pi, pi))."""
@@ -133,6 +156,7 @@ class _Script:
         return float(x), float(y), float(h)
 
 
+@register
 @dataclass(frozen=True)
 class WaypointWalker(_Script):
     """Walk a polyline: start -> waypoints[0] -> ... at one speed per segment.
@@ -146,6 +170,20 @@ class WaypointWalker(_Script):
             first segment (or +x when there is none).
         turn_rate: maximum rate of change of the body's orientation [rad/s], > 0.
     """
+
+    name: ClassVar[str] = "waypoints"
+    rank: ClassVar[int] = 0
+    field_doc: ClassVar[dict[str, tuple[str, str]]] = {
+        "start": ("m", "(x, y) at t = 0"),
+        "waypoints": ("m", "the polyline walked after `start`, (x, y) each; empty: stand still"),
+        "speeds": ("m/s", "one speed per segment: as many as `waypoints`, each > 0"),
+        "delay": ("s", "time standing at `start` before walking"),
+        "heading": ("rad", "orientation while standing; left out: facing the first segment"),
+        "turn_rate": (
+            "rad/s",
+            "how fast the body turns to a new segment (the path itself has sharp corners)",
+        ),
+    }
 
     start: tuple[float, float]
     waypoints: tuple[tuple[float, float], ...] = ()
@@ -211,6 +249,7 @@ class WaypointWalker(_Script):
         return out
 
 
+@register
 @dataclass(frozen=True)
 class ConstantVelocityWalker(_Script):
     """Walk at constant speed along a heading that changes at timed sharp turns.
@@ -224,6 +263,21 @@ class ConstantVelocityWalker(_Script):
             increasing; at each the walker turns toward new_heading at `turn_rate`.
         turn_rate: maximum turn rate [rad/s], > 0 (turn radius speed / turn_rate).
     """
+
+    name: ClassVar[str] = "walker"
+    rank: ClassVar[int] = 1
+    field_doc: ClassVar[dict[str, tuple[str, str]]] = {
+        "start": ("m", "(x, y) at t = 0"),
+        "heading": ("rad", "walking direction, counter-clockwise from +x"),
+        "speed": ("m/s", "walking speed"),
+        "delay": ("s", "time standing at `start` before walking"),
+        "turns": (
+            "s, rad",
+            "pairs (time, new heading), times increasing: at each time the "
+            "walker turns toward the new heading, the shorter way, at `turn_rate`",
+        ),
+        "turn_rate": ("rad/s", "turn rate; a turn is an arc of radius speed / turn_rate"),
+    }
 
     start: tuple[float, float]
     heading: float = 0.0
@@ -292,10 +346,5 @@ class ConstantVelocityWalker(_Script):
         return out
 
 
+# The shipped scripts (campaigns randomise their fields: `campaign.distributions`).
 HumanScript = WaypointWalker | ConstantVelocityWalker
-
-# `type = "..."` of a [[humans]] entry in a scenario file -> its script class.
-MOVER_TYPES: dict[str, type[HumanScript]] = {
-    "waypoints": WaypointWalker,
-    "walker": ConstantVelocityWalker,
-}

@@ -3,8 +3,8 @@
 A scenario file (see `scenarios/*.toml`) has top-level keys `description`, `world`, `duration`,
 `seed`, `controller`, and tables `[physics]`, `[controller_params]`, `[network]`, `[[robots]]`,
 `[[humans]]`. Each table maps keyword for keyword onto a dataclass (`Physics` and
-`RobotPlacement` here, `control.ControllerParams`, `control.NetworkParams`, the scripts of
-`movers`), so a field's name in TOML is its name in code. Any problem (malformed TOML, an unknown
+`RobotPlacement` here, `control.ControllerParams`, `control.NetworkParams`, the mover types of
+`humans`), so a field's name in TOML is its name in code. Any problem (malformed TOML, an unknown
 field, a wrong type, a value out of range, a missing required field) raises `InputError` naming the
 file and the field, e.g. `scenarios/x.toml: robots[1].goal: missing required field`. World and
 robot-model names are checked against the files that ship (`world.worlds`, `world.robots`),
@@ -25,7 +25,8 @@ from typing import Any
 
 from snod_mujoco.control import ControllerParams, NetworkParams, controller_names
 from snod_mujoco.core.errors import FieldError, InputError
-from snod_mujoco.humans.scripts import MOVER_TYPES, HumanScript
+from snod_mujoco.humans import mover_class, mover_names
+from snod_mujoco.humans.base import MoverType
 from snod_mujoco.io.resources import scenarios_dir
 from snod_mujoco.scenario.expect import Expectation
 from snod_mujoco.scenario.fields import check_ranges, param, range_problem
@@ -117,7 +118,7 @@ class Scenario:
     controller_params: ControllerParams
     network: NetworkParams
     robots: tuple[RobotPlacement, ...]
-    humans: tuple[HumanScript, ...]
+    humans: tuple[MoverType, ...]
     source: str = ""
     # What each controller's run must show ([expect.<controller>] tables, scenario.expect).
     expect: Mapping[str, Expectation] = dataclasses.field(default_factory=dict, compare=False)
@@ -210,14 +211,14 @@ def _build(cls: type, table: Mapping[str, Any], file: str, where: str) -> Any:
 def _human(entry: Any, file: str, where: str) -> Any:
     if not isinstance(entry, Mapping):
         raise InputError(file, where, "expected a table")
-    kind = entry.get("type")
-    if not isinstance(kind, str) or kind not in MOVER_TYPES:
+    kind, names = entry.get("type"), mover_names()
+    if not isinstance(kind, str) or kind not in names:
         if "type" not in entry:
             raise InputError(file, f"{where}.type", "missing required field")
-        valid = ", ".join(repr(k) for k in MOVER_TYPES)
+        valid = ", ".join(repr(k) for k in names)
         raise InputError(file, f"{where}.type", f"{kind!r} is not one of {valid}")
     rest = {k: v for k, v in entry.items() if k != "type"}
-    return _build(MOVER_TYPES[kind], rest, file, where)
+    return _build(mover_class(kind), rest, file, where)
 
 
 def parse_scenario(data: Mapping[str, Any], file: str, name: str) -> Scenario:

@@ -1,10 +1,11 @@
 """The scenario file reference (docs/scenarios.md), generated from the dataclasses.
 
 Types, defaults and ranges are read from the dataclasses the loader builds (`scenario.Physics`,
-`RobotPlacement`, `control.ControllerParams`, `NetworkParams`, the scripts of `movers`,
-`expect.Expectation`) and from the loader itself (top-level defaults), so they cannot drift;
-units and meanings are in `DOC`, which must name every field and no other
-(tests/test_reference.py checks both, and that docs/scenarios.md is this module's output).
+`RobotPlacement`, `control.ControllerParams`, `NetworkParams`, every registered mover type of
+`humans`, `expect.Expectation`) and from the loader itself (top-level defaults), so they cannot
+drift; units and meanings are in `DOC`, or for a mover type in its own `field_doc`, which must
+name every field and no other (tests/test_reference.py checks both, and that docs/scenarios.md
+is this module's output).
 
     python -m snod_mujoco.scenario.reference docs/scenarios.md     # regenerate
 """
@@ -19,14 +20,39 @@ from pathlib import Path
 from typing import Any
 
 from snod_mujoco.control import ControllerParams, NetworkParams, controller_class, controller_names
-from snod_mujoco.humans.scripts import MOVER_TYPES
+from snod_mujoco.humans import mover_class, mover_names
 from snod_mujoco.scenario.expect import Expectation
 from snod_mujoco.scenario.load import Physics, RobotPlacement, parse_scenario
 from snod_mujoco.scenario.reference_text import DOC, EXAMPLE, INTRO, TOP_LEVEL
 from snod_mujoco.world.robots import robot_models
 from snod_mujoco.world.worlds import world_names
 
-# (heading, TOML form, dataclass, note) of every table, in the order of the reference.
+
+def mover_tables() -> list[tuple[str, str, type, str]]:
+    """(heading, TOML form, dataclass, note) of every registered mover type, in listing order."""
+    out = []
+    for name in mover_names():
+        cls = mover_class(name)
+        note = f'One table per human (none is fine), with `type = "{name}"`. {cls.summary}'
+        out.append((f'Humans, `type = "{name}"`', "[[humans]]", cls, note))
+    return out
+
+
+def tables() -> list[tuple[str, str, type, str]]:
+    """(heading, TOML form, dataclass, note) of every table, in the order of the reference
+    (the mover types, those registered now, after the robots')."""
+    at = 1 + next(k for k, t in enumerate(TABLES) if t[1] == "[[robots]]")
+    return [*TABLES[:at], *mover_tables(), *TABLES[at:]]
+
+
+def field_doc(cls: type) -> dict[str, tuple[str, str]]:
+    """(unit, meaning) of each field of a table's dataclass: a mover type's own `field_doc`,
+    else `DOC`'s entry."""
+    own = getattr(cls, "field_doc", None)
+    return own if own is not None else DOC[cls.__name__]
+
+
+# (heading, TOML form, dataclass, note) of the tables other than the movers' (`tables()`).
 TABLES: list[tuple[str, str, type, str]] = [
     ("Physics", "[physics]", Physics,
      "`control_period` must be a whole multiple of `timestep`."),
@@ -38,12 +64,6 @@ TABLES: list[tuple[str, str, type, str]] = [
      "(a_ii = `controller_params.a_self`). Only teams (two robots or more) use it."),
     ("Robots", "[[robots]]", RobotPlacement,
      "One table per robot, at least one. Robots are named `robot0`, `robot1`, ... in file order."),
-    *(
-        (f"Humans, `type = \"{name}\"`", "[[humans]]", cls,
-         f"One table per human (none is fine), with `type = \"{name}\"`. Humans are scripted: "
-         "they never react to the robots and are never pushed.")
-        for name, cls in MOVER_TYPES.items()
-    ),
     ("What a run must show", "[expect.<controller>]", Expectation,
      "Optional, one table per controller (`[expect.snod]`, ...). `snod run` checks a run of "
      "the scenario as written (its own seed and duration) against it and prints `expect: ok` or "
@@ -107,7 +127,7 @@ def _cell(text: str) -> str:
 def field_rows(cls: type) -> list[str]:
     """The Markdown table of a dataclass's fields."""
     hints = typing.get_type_hints(cls)
-    doc = DOC[cls.__name__]
+    doc = field_doc(cls)
     rows = ["| field | type | unit | default | range | meaning |", "|---|---|---|---|---|---|"]
     for f in init_fields(cls):
         unit, meaning = doc[f.name]
@@ -147,7 +167,7 @@ def reference() -> str:
             + ", ".join(f"`{m}`" for m in robot_models()) + "."]  # fmt: skip
     out += ["Controllers: " + "; ".join(f"`{n}` ({controller_class(n).summary})"
                                         for n in controller_names()) + ".", ""]  # fmt: skip
-    for heading, form, cls, note in TABLES:
+    for heading, form, cls, note in tables():
         out += [f"## {heading} (`{form}`)", "", note, "", *field_rows(cls), ""]
     return "\n".join(out)
 

@@ -162,29 +162,6 @@ DOC: dict[str, dict[str, tuple[str, str]]] = {
             "MJCF and `robot.toml`",
         ),
     },
-    "WaypointWalker": {
-        "start": ("m", "(x, y) at t = 0"),
-        "waypoints": ("m", "the polyline walked after `start`, (x, y) each; empty: stand still"),
-        "speeds": ("m/s", "one speed per segment: as many as `waypoints`, each > 0"),
-        "delay": ("s", "time standing at `start` before walking"),
-        "heading": ("rad", "orientation while standing; left out: facing the first segment"),
-        "turn_rate": (
-            "rad/s",
-            "how fast the body turns to a new segment (the path itself has sharp corners)",
-        ),
-    },
-    "ConstantVelocityWalker": {
-        "start": ("m", "(x, y) at t = 0"),
-        "heading": ("rad", "walking direction, counter-clockwise from +x"),
-        "speed": ("m/s", "walking speed"),
-        "delay": ("s", "time standing at `start` before walking"),
-        "turns": (
-            "s, rad",
-            "pairs (time, new heading), times increasing: at each time the "
-            "walker turns toward the new heading, the shorter way, at `turn_rate`",
-        ),
-        "turn_rate": ("rad/s", "turn rate; a turn is an arc of radius speed / turn_rate"),
-    },
     "Expectation": {
         "success": ("", "the run's success (every robot at its goal, no collision) equals this"),
         "reached": ("", "per robot, whether it reaches its goal"),

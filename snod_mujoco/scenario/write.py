@@ -14,8 +14,6 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from snod_mujoco.humans.scripts import MOVER_TYPES
-
 if TYPE_CHECKING:
     from snod_mujoco.scenario.load import Scenario
 
@@ -83,7 +81,6 @@ def table(obj: Any) -> dict[str, Any]:
 
 def scenario_document(s: Scenario) -> dict[str, Any]:
     """The scenario as a TOML document with every field, defaults included."""
-    kinds = {cls: name for name, cls in MOVER_TYPES.items()}
     doc: dict[str, Any] = {
         "description": s.description,
         "world": s.world,
@@ -94,7 +91,7 @@ def scenario_document(s: Scenario) -> dict[str, Any]:
         "controller_params": table(s.controller_params),
         "network": table(s.network),
         "robots": [table(r) for r in s.robots],
-        "humans": [{"type": kinds[type(h)], **table(h)} for h in s.humans],
+        "humans": [{"type": type(h).name, **table(h)} for h in s.humans],
     }
     if s.expect:
         doc["expect"] = {name: table(e) for name, e in s.expect.items()}
