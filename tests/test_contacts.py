@@ -1,4 +1,4 @@
-"""Collisions from MuJoCo contacts: onset events, timing, stability, clearance."""
+"""Collisions from MuJoCo contacts: onset events, timing, stability; and the clearance gaps."""
 
 from __future__ import annotations
 
@@ -13,7 +13,8 @@ from snod_mujoco.humans.scripts import ConstantVelocityWalker, WaypointWalker
 from snod_mujoco.scenario.load import RobotPlacement
 from snod_mujoco.world.actuation import Actuation
 from snod_mujoco.world.contacts import ContactMonitor
-from snod_mujoco.world.mocap import HumanDriver
+from snod_mujoco.world.gaps import Gaps
+from snod_mujoco.world.mocap import MoverDriver
 from snod_mujoco.world.scene import build_scene
 from snod_mujoco.world.stepping import Stepper
 
@@ -22,16 +23,16 @@ TOUCH = 0.2 + 0.25  # centre distance at which chassis and human touch [m]
 A_MAX = 2 * 0.6 / 0.05 / 6.6  # torque-limited acceleration: 2 wheels x 0.6 N m / r / m [m/s^2]
 
 
-def run(scene, seconds, v=None, omega=None):
+def run(scene, seconds, v=None, omega=None, humans=()):
     contacts = ContactMonitor(scene)
-    stepper = Stepper(scene, HumanDriver(scene), contacts)
+    stepper = Stepper(scene, MoverDriver(scene, humans), contacts)
     if v is not None:
-        Actuation(scene).apply(np.asarray(v), np.asarray(omega))
+        Actuation(scene).write(v, omega)
     clearance = []
     for _ in range(round(seconds / scene.timestep / 10)):
         stepper.step(10)
         stepper.check_finite()
-        clearance.append(contacts.human_clearance())
+        clearance.append(stepper.gaps.human_clearance())
     return contacts, np.array(clearance)
 
 
@@ -40,7 +41,7 @@ def test_human_walking_into_a_standing_robot_is_one_event_at_touching():
     walker = ConstantVelocityWalker(start=(3.0, 0.0), heading=math.pi, speed=1.0, delay=0.1)
     scene = build_scene("open", [STANDING_ROBOT], [walker])
     qpos0 = scene.data.qpos.copy()
-    contacts, _ = run(scene, 4.0)
+    contacts, _ = run(scene, 4.0, humans=[walker])
     assert len(contacts.events) == 1
     ev = contacts.events[0]
     assert (ev.robot, ev.kind, ev.other) == ("robot0", "human", "human0")
@@ -59,8 +60,9 @@ def test_human_walking_into_a_standing_robot_is_one_event_at_touching():
 
 def test_robot_driving_through_a_standing_human_is_one_event_and_unimpeded():
     robot = RobotPlacement(start=(-2.0, 0.0), heading=0.0, goal=(5.0, 0.0))
-    scene = build_scene("open", [robot], [ConstantVelocityWalker(start=(0.0, 0.0), speed=0.0)])
-    contacts, _ = run(scene, 5.0, v=[0.6], omega=[0.0])
+    standing = ConstantVelocityWalker(start=(0.0, 0.0), speed=0.0)
+    scene = build_scene("open", [robot], [standing])
+    contacts, _ = run(scene, 5.0, v=[0.6], omega=[0.0], humans=[standing])
     assert [(e.kind, e.other) for e in contacts.events] == [("human", "human0")]
     d = scene.data
     # Contact without force: the robot keeps its commanded speed and course through the human.
@@ -72,7 +74,7 @@ def test_human_passing_at_0_3_m_is_no_event_and_its_clearance_is_measured():
     y = TOUCH + 0.3  # lateral offset for 0.3 m surface clearance
     walker = ConstantVelocityWalker(start=(3.0, y), heading=math.pi, speed=1.0)
     scene = build_scene("open", [STANDING_ROBOT], [walker])
-    contacts, clearance = run(scene, 6.0)
+    contacts, clearance = run(scene, 6.0, humans=[walker])
     assert contacts.events == []
     # Sampled every 2 cm of walking: the sampled minimum is within 0.1 mm of the true one.
     assert clearance.min() == pytest.approx(0.3, abs=0.01)
@@ -82,18 +84,17 @@ def test_human_passing_at_0_3_m_is_no_event_and_its_clearance_is_measured():
 def test_clearance_far_and_near_agree_with_mujoco_and_without_humans():
     walker = ConstantVelocityWalker(start=(6.0, 0.3), heading=math.pi, speed=1.0)
     scene = build_scene("open", [STANDING_ROBOT], [walker])
-    contacts = ContactMonitor(scene)
-    stepper = Stepper(scene, HumanDriver(scene), contacts)
+    stepper = Stepper(scene, MoverDriver(scene, [walker]), ContactMonitor(scene))
     m, d = scene.model, scene.data
     g1, g2 = int(scene.chassis_geom_ids[0]), int(scene.human_geom_ids[0])
     for _ in range(250):  # 5 s: from 5.5 m to 0.5 m of clearance, across exact_within
         stepper.step(10)
-        reported = contacts.human_clearance(exact_within=1.0)[0]
+        reported = stepper.gaps.human_clearance(exact_within=1.0)[0]
         exact = mujoco.mj_geomDistance(m, d, g1, g2, 10.0, None)
         # Far pairs use the upright-cylinder closed form: equal to MuJoCo's to 1 mm.
         assert reported == pytest.approx(exact, abs=1e-3)
     none = build_scene("open", [STANDING_ROBOT], [])
-    assert ContactMonitor(none).human_clearance().tolist() == [math.inf]
+    assert Gaps(none).human_clearance().tolist() == [math.inf]
 
 
 def test_leaving_and_touching_again_is_a_second_event():
@@ -101,7 +102,7 @@ def test_leaving_and_touching_again_is_a_second_event():
     walker = WaypointWalker(start=(2.0, 0.0), waypoints=((-2.0, 0.0), (2.0, 0.0)),
                             speeds=(1.0, 1.0))  # fmt: skip
     scene = build_scene("open", [STANDING_ROBOT], [walker])
-    contacts, _ = run(scene, 8.0)
+    contacts, _ = run(scene, 8.0, humans=[walker])
     assert [e.kind for e in contacts.events] == ["human", "human"]
     t1, t2 = (e.time for e in contacts.events)
     assert t1 == pytest.approx(2.0 - TOUCH, abs=0.003)
@@ -140,7 +141,7 @@ def test_robot_driving_into_a_corridor_wall_is_one_wall_event():
 def test_no_contact_means_no_scan_and_reset_clears_state():
     walker = ConstantVelocityWalker(start=(3.0, 0.0), heading=math.pi, speed=1.0)
     scene = build_scene("open", [STANDING_ROBOT], [walker])
-    contacts, _ = run(scene, 3.0)
+    contacts, _ = run(scene, 3.0, humans=[walker])
     assert len(contacts.events) == 1
     contacts.reset()
     assert contacts.events == [] and contacts.counts.sum() == 0

@@ -21,13 +21,13 @@ from snod_mujoco.sim.framing import (
 def _walks(episode: Episode) -> np.ndarray:
     """Every human's scripted positions over the run (N, 2) [m], 0.1 s apart."""
     t = np.arange(0.0, episode.duration + 1e-9, 0.1)
-    return np.concatenate([h.poses(t)[:, :2] for h in episode.scene.human_scripts])
+    return np.concatenate([h.poses(t)[:, :2] for h in episode.humans.movers])
 
 
 @pytest.mark.parametrize("name", scenario_names())
 def test_the_planned_frame_holds_every_s_nod_robot_at_every_period(name: str) -> None:
     episode = Episode(load_scenario(name), "snod")
-    region = planned_region(episode.scene, episode.duration)
+    region = planned_region(episode.scene, episode.duration, episode.humans.movers)
     result = episode.run()
     assert region.contains(result.positions).all()  # the video's camera never moves
 
@@ -35,7 +35,7 @@ def test_the_planned_frame_holds_every_s_nod_robot_at_every_period(name: str) ->
 @pytest.mark.parametrize("name", ["team_agree", "team_disagree"])
 def test_the_planned_frame_leaves_out_the_humans_far_walks(name: str) -> None:
     episode = Episode(load_scenario(name))
-    region = planned_region(episode.scene, episode.duration)
+    region = planned_region(episode.scene, episode.duration, episode.humans.movers)
     scene = episode.scene
     ends = np.concatenate([scene.data.xpos[scene.robot_body_ids, :2], scene.goals])
     half_extent = 0.5 * np.ptp(ends, axis=0)
@@ -49,7 +49,7 @@ def test_the_planned_frame_leaves_out_the_humans_far_walks(name: str) -> None:
 def test_a_robot_that_leaves_the_planned_frame_widens_it_and_stays_in_view() -> None:
     # Goal-only robots in team_agree back away from the humans for metres past their starts.
     episode = Episode(load_scenario("team_agree"), "goal")
-    region = planned_region(episode.scene, episode.duration)
+    region = planned_region(episode.scene, episode.duration, episode.humans.movers)
     result = episode.run()
     assert not region.contains(result.positions).all()
     for xy in result.positions:  # as the video does, frame by frame
@@ -65,7 +65,7 @@ def test_the_run_frame_takes_humans_only_while_near_a_robot() -> None:
     result = episode.run()
     robots = result.positions
     scene = episode.scene
-    humans = np.stack([h.poses(result.t)[:, :2] for h in scene.human_scripts], axis=1)
+    humans = np.stack([h.poses(result.t)[:, :2] for h in episode.humans.movers], axis=1)
     region = run_region(robots, scene.goals, humans)
     assert region.contains(robots).all() and region.contains(scene.goals).all()
     near = np.linalg.norm(humans[:, :, None] - robots[:, None], axis=-1).min(axis=2) <= NEAR

@@ -10,9 +10,12 @@ from conftest import yaw_of
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from snod_mujoco.humans import mover_class, mover_names
+from snod_mujoco.humans.base import is_scripted
 from snod_mujoco.humans.scripts import ConstantVelocityWalker, WaypointWalker
-from snod_mujoco.world.mocap import HumanDriver
+from snod_mujoco.world.mocap import MoverDriver
 from snod_mujoco.world.scene import build_scene
+from snod_mujoco.world.stepping import Stepper
 
 L_WALK = WaypointWalker(start=(0.0, 0.0), waypoints=((2.0, 0.0), (2.0, 2.0)), speeds=(1.0, 0.5),
                         delay=1.0)  # fmt: skip
@@ -147,19 +150,29 @@ def test_waypoint_walker_visits_every_waypoint_in_order(pts, speed):
 def test_driver_writes_the_scripted_pose_every_step_across_chunks():
     scripts = [L_WALK, ConstantVelocityWalker(start=(3, 3), heading=1.0, turns=((0.3, -1.0),))]
     scene = build_scene("open", [], scripts, timestep=0.002)
-    driver = HumanDriver(scene, chunk_steps=64)  # small chunks: refills on the way
-    d = scene.data
+    driver = MoverDriver(scene, scripts, chunk_steps=64)  # small chunks: refills on the way
+    stepper, d = Stepper(scene, driver), scene.data
+    assert driver.scripted and driver.max_speed == pytest.approx(1.0)
     for _ in range(1000):
-        driver.apply(d.time)
+        stepper.step(1)
+        t = d.time - scene.timestep  # the step's start time, for which the pose was written
         for j, s in enumerate(scripts):
-            x, y, h = s.pose_at(d.time)
+            x, y, h = s.pose_at(t)
             mid = scene.human_mocap_ids[j]
             np.testing.assert_allclose(d.mocap_pos[mid], [x, y, 0.0], atol=1e-12)
             assert yaw_of(d.mocap_quat[mid]) == pytest.approx(h, abs=1e-9)
-        d.time += scene.timestep  # the driver depends on time only, not on the physics
 
 
-def test_driver_rejects_a_wrong_number_of_scripts():
+def test_driver_rejects_a_wrong_number_of_movers():
     scene = build_scene("open", [], [L_WALK])
-    with pytest.raises(ValueError, match="scripts"):
-        HumanDriver(scene, scripts=[])
+    with pytest.raises(ValueError, match="movers"):
+        MoverDriver(scene, [])
+
+
+def test_the_shipped_scripts_are_registered_mover_types_and_their_own_movers():
+    assert mover_names()[:2] == ("waypoints", "walker")
+    assert mover_class("waypoints") is WaypointWalker
+    assert mover_class("walker") is ConstantVelocityWalker
+    assert L_WALK.mover() is L_WALK and is_scripted(L_WALK)
+    assert L_WALK.start_pose() == L_WALK.pose_at(0.0)
+    assert L_WALK.step(3.5, None) == L_WALK.pose_at(3.5)  # type: ignore[arg-type]

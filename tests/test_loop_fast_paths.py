@@ -44,18 +44,17 @@ def test_the_commands_check_still_rejects_fields_of_unequal_lengths():
         _check_commands(1.0, output([0.0], [0.5, 0.5]), ["a", "b"])
 
 
-def test_write_puts_the_same_wheel_commands_into_ctrl_as_apply():
+def test_write_puts_the_wheel_speeds_into_ctrl():
     scene = Episode(load_scenario("team_agree")).scene
     act = Actuation(scene)
     rng = np.random.default_rng(3)
     for _ in range(20):
         v, w = rng.uniform(-3, 3, 3), rng.uniform(-20, 20, 3)
-        wheels = act.apply(v, w)
-        applied = scene.data.ctrl.copy()
+        wheels = act.wheel_speeds(v, w)  # numpy arrays in, an array out: the plain version
         scene.data.ctrl[:] = 0.0
-        act.write(v.tolist(), w.tolist())
-        assert scene.data.ctrl.tobytes() == applied.tobytes()
+        act.write(v.tolist(), w.tolist())  # lists of floats, the loop's fast path
         assert scene.data.ctrl[: wheels.size].tobytes() == wheels.tobytes()
+        assert not scene.data.ctrl[wheels.size :].any()
     with pytest.raises(ValueError, match="non-finite"):
         act.write([math.nan, 0.0, 0.0], [0.0, 0.0, 0.0])
     with pytest.raises(ValueError, match="shape"):
@@ -79,8 +78,8 @@ def test_clearance_follows_the_state_and_is_kept_within_one():
     seen = []
     for _ in range(60):
         ep.step()
-        first = ep.contacts.human_clearance()
-        assert ep.contacts.human_clearance() is first  # the same state: the cached array
-        assert ep.contacts.human_clearance(exact_within=0.5) is not first
-        seen.append(float(ep.contacts.human_clearance()[0]))
+        first = ep.proximity.clearance()
+        assert ep.proximity.clearance() is first  # the same state: the cached array
+        assert ep.proximity.clearance(exact_within=0.5) is not first
+        seen.append(float(ep.proximity.clearance()[0]))
     assert len(set(seen)) == len(seen)  # a new value after every period

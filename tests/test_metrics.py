@@ -56,10 +56,10 @@ def run_both(sc):
     """Metrics and logged step counts with coarse stepping, then with every period fine."""
     episode = Episode(sc)
     coarse = episode.run()
-    coarse_steps = episode.contacts.proximity().steps
+    coarse_steps = episode.proximity.summary().steps
     episode.stepper.coarse = False
     fine = episode.run()
-    assert episode.contacts.proximity().steps == fine.metrics["steps"]  # every step logged
+    assert episode.proximity.summary().steps == fine.metrics["steps"]  # every step logged
     assert np.array_equal(coarse.positions, fine.positions)  # near stepping changes nothing
     assert 0 < coarse_steps < fine.metrics["steps"]
     return coarse, fine, coarse_steps

@@ -61,7 +61,7 @@ class Capture:
             ("gain", out.gain),
             ("v", out.v),
             ("omega", out.omega),
-            ("clearance", episode.contacts.human_clearance()),
+            ("clearance", episode.proximity.clearance()),
             ("xpos", data.xpos),
             ("xquat", data.xquat),
             ("positions", info.positions),

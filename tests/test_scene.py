@@ -12,7 +12,7 @@ from snod_mujoco.humans.scripts import ConstantVelocityWalker, WaypointWalker
 from snod_mujoco.scenario.load import RobotPlacement
 from snod_mujoco.world.actuation import Actuation
 from snod_mujoco.world.contacts import ContactMonitor
-from snod_mujoco.world.mocap import HumanDriver
+from snod_mujoco.world.mocap import MoverDriver
 from snod_mujoco.world.scene import build_scene
 from snod_mujoco.world.stepping import Stepper
 from snod_mujoco.world.worlds import world_names
@@ -36,13 +36,11 @@ def three_by_two(world: str = "open"):
 def test_scene_compiles_and_survives_random_wheels_with_humans(world):
     scene = three_by_two(world)
     m, d = scene.model, scene.data
-    humans, stepper = HumanDriver(scene), Stepper(scene)
+    stepper = Stepper(scene, MoverDriver(scene, SCRIPTS))
     rng = np.random.default_rng(1)
     for _ in range(100):  # 2 s: random wheel commands every 20 ms, humans walking
         d.ctrl[:] = rng.uniform(*m.actuator_ctrlrange.T)
-        for _ in range(10):
-            humans.apply(d.time)
-            mujoco.mj_step(m, d)
+        stepper.step(10)  # no contacts watched: the humans posed before every step
         stepper.check_finite()
     assert warning_count(d) == 0
     # No robot left the floor: axle height stays at the wheel radius (5 cm; 1 cm of slack
@@ -144,11 +142,11 @@ def test_check_finite_reports_a_mujoco_warning_and_its_robot():
 
 def run_ten_seconds() -> np.ndarray:
     scene = three_by_two()
-    stepper = Stepper(scene, HumanDriver(scene), ContactMonitor(scene))
+    stepper = Stepper(scene, MoverDriver(scene, SCRIPTS), ContactMonitor(scene))
     act = Actuation(scene)
     rng = np.random.default_rng(7)
     for _ in range(500):  # 10 s at 50 Hz control
-        act.apply(rng.uniform(-0.5, 1.0, 3), rng.uniform(-2, 2, 3))
+        act.write(rng.uniform(-0.5, 1.0, 3), rng.uniform(-2, 2, 3))
         stepper.step(10)
     return scene.data.qpos.copy()
 

@@ -10,9 +10,10 @@ import pytest
 
 from snod_mujoco.humans.scripts import ConstantVelocityWalker, WaypointWalker
 from snod_mujoco.scenario.load import RobotPlacement
-from snod_mujoco.world.mocap import HumanDriver
+from snod_mujoco.world.mocap import MoverDriver
 from snod_mujoco.world.scene import build_scene
 from snod_mujoco.world.sensing import Observations, Sensing
+from snod_mujoco.world.stepping import Stepper
 
 # Robot at (1, 2) facing +y: its left is -x.
 ROBOT = RobotPlacement(start=(1.0, 2.0), heading=math.pi / 2, goal=(1.0, 8.0))
@@ -22,32 +23,38 @@ def standing(*points):
     return [ConstantVelocityWalker(start=p, speed=0.0) for p in points]
 
 
-def advance(scene, driver, n):
-    """n physics steps, then a forward pass so the sensors describe `data.time` itself."""
+def stepper(scene, humans):
+    """A stepper moving these humans (no contacts: every step fine)."""
+    return Stepper(scene, MoverDriver(scene, humans))
+
+
+def advance(scene, stepper, n):
+    """n physics steps, the humans posed before each (as the loop does), then the humans posed
+    for the present step and a forward pass, so the sensors describe `data.time` itself."""
     d = scene.data
-    for _ in range(n):
-        driver.apply(d.time)
-        mujoco.mj_step(scene.model, d)
-    driver.apply(d.time)
+    stepper.step(n)
+    pos, quat, idx = stepper.humans.rows(round(d.time / scene.timestep), 1)
+    d.mocap_pos[idx], d.mocap_quat[idx] = pos[0], quat[0]
     mujoco.mj_forward(scene.model, d)
 
 
 def test_rho_and_eta_match_hand_geometry():
     # Ahead 2 m; 1 m to the left; behind-right at world offset (2, -2).
     scene = build_scene("open", [ROBOT], standing((1.0, 4.0), (0.0, 2.0), (3.0, 0.0)))
-    obs = Sensing(scene).observe().robot(0)
+    obs = Sensing(scene).observe()
     # Robot frame of a robot facing +y: x_r = world dy, y_r = -world dx.
-    np.testing.assert_allclose(obs.human_rel, [[2, 0], [0, 1], [-2, -2]], atol=1e-9)
-    np.testing.assert_allclose(obs.rho, [2.0, 1.0, 2 * math.sqrt(2)], atol=1e-9)
-    np.testing.assert_allclose(obs.eta, [0.0, math.pi / 2, -3 * math.pi / 4], atol=1e-9)
+    np.testing.assert_allclose(obs.human_rel[0], [[2, 0], [0, 1], [-2, -2]], atol=1e-9)
+    np.testing.assert_allclose(obs.rho[0], [2.0, 1.0, 2 * math.sqrt(2)], atol=1e-9)
+    np.testing.assert_allclose(obs.eta[0], [0.0, math.pi / 2, -3 * math.pi / 4], atol=1e-9)
     # Surface distance of two vertical cylinders: centre distance - 0.2 m - 0.25 m.
-    np.testing.assert_allclose(obs.rho_surface, np.asarray(obs.rho) - 0.45, atol=1e-12)
-    assert obs.position == pytest.approx((1.0, 2.0), abs=1e-9)
-    assert obs.heading == pytest.approx(math.pi / 2, abs=1e-9)
-    assert obs.speed == pytest.approx(0.0, abs=1e-6) and obs.yaw_rate == pytest.approx(0, abs=1e-6)
+    np.testing.assert_allclose(obs.rho_surface[0], np.asarray(obs.rho[0]) - 0.45, atol=1e-12)
+    assert obs.position[0] == pytest.approx((1.0, 2.0), abs=1e-9)
+    assert obs.heading[0] == pytest.approx(math.pi / 2, abs=1e-9)
+    assert obs.speed[0] == pytest.approx(0.0, abs=1e-6)
+    assert obs.yaw_rate[0] == pytest.approx(0, abs=1e-6)
     # Standing humans: no heading yet.
     assert not any(obs.human_heading_known)
-    assert np.isnan(obs.eta_h).all() and np.isnan(obs.human_heading).all()
+    assert np.isnan(obs.eta_h[0]).all() and np.isnan(obs.human_heading).all()
 
 
 def test_eta_h_sign_convention_by_hand():
@@ -62,21 +69,22 @@ def test_eta_h_sign_convention_by_hand():
         ConstantVelocityWalker(start=(0.0, 2.0), heading=-0.5, speed=1.0),
     ]
     scene = build_scene("open", [ROBOT], humans)
-    driver, sensing = HumanDriver(scene), Sensing(scene)
-    advance(scene, driver, 0)
+    steps, sensing = stepper(scene, humans), Sensing(scene)
+    advance(scene, steps, 0)
     sensing.observe()
-    advance(scene, driver, 10)
-    obs = sensing.observe().robot(0)
+    advance(scene, steps, 10)
+    obs = sensing.observe()
     t = scene.data.time
-    rx, ry = obs.position  # (1, 2) up to ~1e-5 m of settling on the soft contacts
+    rx, ry = obs.position[0]  # (1, 2) up to ~1e-5 m of settling on the soft contacts
     expected = []
     for s in humans:
         x, y, h = s.pose_at(t)
         expected.append(math.remainder(h - math.atan2(ry - y, rx - x), 2 * math.pi))
-    np.testing.assert_allclose(obs.eta_h, expected, atol=1e-9)
-    np.testing.assert_allclose(obs.eta_h[:2], [0.0, 0.5], atol=0.02)  # 2 cm walked: ~unchanged
-    assert obs.eta_h[2] == pytest.approx(math.pi / 4, abs=0.02)
-    assert obs.eta_h[3] == pytest.approx(-0.5, abs=0.02)
+    eta_h = obs.eta_h[0]
+    np.testing.assert_allclose(eta_h, expected, atol=1e-9)
+    np.testing.assert_allclose(eta_h[:2], [0.0, 0.5], atol=0.02)  # 2 cm walked: ~unchanged
+    assert eta_h[2] == pytest.approx(math.pi / 4, abs=0.02)
+    assert eta_h[3] == pytest.approx(-0.5, abs=0.02)
     np.testing.assert_allclose(obs.human_heading, [-math.pi / 2, 0.5, math.pi, -0.5], atol=1e-9)
     assert all(obs.human_heading_known)
     # Velocity from successive sensed positions: exactly the scripted 1 m/s on a straight walk.
@@ -86,16 +94,16 @@ def test_eta_h_sign_convention_by_hand():
 def test_heading_estimate_is_kept_when_the_human_stops():
     stop = WaypointWalker(start=(1.0, 4.0), waypoints=((1.6, 4.6),), speeds=(1.0,))
     scene = build_scene("open", [ROBOT], [stop])
-    driver, sensing = HumanDriver(scene), Sensing(scene)
-    advance(scene, driver, 0)
+    steps, sensing = stepper(scene, [stop]), Sensing(scene)
+    advance(scene, steps, 0)
     sensing.observe()
-    advance(scene, driver, 10)
-    walking = sensing.observe().robot(0)
+    advance(scene, steps, 10)
+    walking = sensing.observe()
     assert walking.human_heading[0] == pytest.approx(math.pi / 4, abs=1e-9)
-    advance(scene, driver, 1000)  # long stopped at the waypoint
+    advance(scene, steps, 1000)  # long stopped at the waypoint
     sensing.observe()
-    advance(scene, driver, 10)
-    stopped = sensing.observe().robot(0)
+    advance(scene, steps, 10)
+    stopped = sensing.observe()
     np.testing.assert_allclose(stopped.human_velocity, 0.0, atol=1e-12)
     assert stopped.human_heading_known[0]
     assert stopped.human_heading[0] == pytest.approx(math.pi / 4, abs=1e-9)
@@ -108,31 +116,31 @@ def test_other_robots_relative_geometry_and_self_entries():
     ]
     scene = build_scene("open", robots, [])
     obs = Sensing(scene).observe()
-    o0, o1 = obs.robot(0), obs.robot(1)
-    np.testing.assert_allclose(o0.robot_rel[1], [3.0, 4.0], atol=1e-9)
-    np.testing.assert_allclose(o1.robot_rel[0], [3.0, 4.0], atol=1e-9)  # rotated by pi
-    assert o0.robot_dist[1] == pytest.approx(5.0) and o1.robot_dist[0] == pytest.approx(5.0)
-    assert o0.robot_bearing[1] == pytest.approx(math.atan2(4, 3))
-    assert np.isnan(o0.robot_rel[0]).all() and np.isnan(o0.robot_dist[0])
-    assert np.isnan(o1.robot_bearing[1])
-    assert o0.human_rel == [] and o0.rho == []
+    np.testing.assert_allclose(obs.robot_rel[0][1], [3.0, 4.0], atol=1e-9)
+    np.testing.assert_allclose(obs.robot_rel[1][0], [3.0, 4.0], atol=1e-9)  # rotated by pi
+    assert obs.robot_dist[0][1] == pytest.approx(5.0)
+    assert obs.robot_dist[1][0] == pytest.approx(5.0)
+    assert obs.robot_bearing[0][1] == pytest.approx(math.atan2(4, 3))
+    assert np.isnan(obs.robot_rel[0][0]).all() and np.isnan(obs.robot_dist[0][0])
+    assert np.isnan(obs.robot_bearing[1][1])
+    assert obs.human_rel == [[], []] and obs.rho == [[], []]
 
 
 def test_observations_come_from_sensors_not_from_the_state():
     scene = build_scene("open", [ROBOT], standing((1.0, 4.0)))
     sensing = Sensing(scene)
-    before = sensing.observe().robot(0)
+    before = sensing.observe()
     scene.data.qpos[0] += 0.5  # move the robot in the state only
     scene.data.mocap_pos[0, 0] += 0.5
-    same = sensing.observe().robot(0)
+    same = sensing.observe()
     np.testing.assert_array_equal(same.human_rel, before.human_rel)
     np.testing.assert_array_equal(same.position, before.position)
     mujoco.mj_forward(scene.model, scene.data)  # sensors recomputed: now it sees the move
-    moved = sensing.observe().robot(0)
-    assert moved.position[0] == pytest.approx(1.5)
+    moved = sensing.observe()
+    assert moved.position[0][0] == pytest.approx(1.5)
 
 
-def test_a_robots_view_is_its_row_of_the_batch():
+def test_observations_are_rows_per_robot_and_immutable():
     scene = build_scene(
         "open",
         [ROBOT, RobotPlacement(start=(-1.0, 0.0), heading=0.4, goal=(0, 0))],
@@ -140,12 +148,8 @@ def test_a_robots_view_is_its_row_of_the_batch():
     )
     batch = Sensing(scene).observe()
     assert isinstance(batch, Observations)
-    for i in range(2):
-        view = batch.robot(i)
-        assert set(vars(view)) == set(Observations._fields)
-        for name in ("position", "human_rel", "rho", "eta", "robot_rel", "robot_dist"):
-            np.testing.assert_array_equal(getattr(view, name), getattr(batch, name)[i])
-        assert view.heading == batch.heading[i]
-        np.testing.assert_array_equal(view.human_position, batch.human_position)  # shared
+    for name in ("position", "human_rel", "rho", "eta", "robot_rel", "robot_dist", "heading"):
+        assert len(getattr(batch, name)) == 2  # one row per robot
+    assert len(batch.human_position) == 2 and len(batch.rho[0]) == 2  # per human
     with pytest.raises(AttributeError):
         batch.heading = np.zeros(2)  # immutable

@@ -10,9 +10,11 @@ models (docs/baselines.md says what differs from a MuJoCo run):
   `goal_tolerance`, and a `Bounded` state estimation of range `PERCEPTION_RANGE`: the exact
   positions, radii and velocities of every human and every other robot;
 - each human is a navground agent with the radius of our human model, no behaviour and no
-  kinematics: before every control update it is placed at its script's pose (`movers`) with the
-  script's velocity, so the robots perceive it exactly; it ignores collisions (like our humans,
-  which never push a robot);
+  kinematics: before every control update it is placed at its mover's pose with that mover's
+  velocity, so the robots perceive it exactly; it ignores collisions (like our humans, which
+  never push a robot). The movers are sampled over the whole run through their fast path
+  (`humans.base.ScriptedMover.poses`), so the peers run scenarios of scripted movers only: a
+  mover that reacts to the world is an `InputError` (`scripted_movers`);
 - the robots' control runs every `control_period`, with that period as the planners' time
   step, and their kinematics are integrated every physics `timestep`: one
   `World.update_dry(control_period)` (perception, task, control) then `substeps`
@@ -23,7 +25,7 @@ models (docs/baselines.md says what differs from a MuJoCo run):
 
 Judging, in double precision from the recorded states (navground computes in float32):
 robot-human contact is geometric on the state before every physics step (centre distance <
-r_robot + r_human, humans at their script's pose); robot-robot contact is navground's own test
+r_robot + r_human, humans at their movers' poses); robot-robot contact is navground's own test
 after every integration step (centre distance <= r_i + r_j, before it separates the two).
 Collisions count as contact onsets; goal flags, time to goal, path length, clearance and the
 social-navigation fields come from `sim.metrics.robot_metrics` on the same samples a MuJoCo run
@@ -43,9 +45,10 @@ import numpy as np
 from snod_mujoco.baselines import PEERS, missing_extra_message
 from snod_mujoco.core.errors import InputError
 from snod_mujoco.core.events import CollisionEvent
+from snod_mujoco.humans.base import ScriptedMover, is_scripted
 from snod_mujoco.scenario.load import Scenario
 from snod_mujoco.sim.metrics import SocialInputs, metrics_json, robot_metrics
-from snod_mujoco.world.contacts import INTIMATE_ZONE, PERSONAL_ZONE
+from snod_mujoco.sim.proximity import INTIMATE_ZONE, PERSONAL_ZONE
 
 SAFETY_MARGIN = 0.05  # [m] the planners' safety margin around every neighbour
 PERCEPTION_RANGE = 50.0  # [m] neighbours within this centre distance are perceived exactly
@@ -73,7 +76,7 @@ class PeerRun(NamedTuple):
         metrics: the metrics JSON object.
         t: time of every state (N + 1,) [s], `s * timestep` (N physics steps run).
         robots: robot centres (N + 1, R, 2) [m], the state before each step and the last one.
-        humans: human centres from the scripts (N + 1, M, 2) [m], at the same times.
+        humans: human centres from the movers (N + 1, M, 2) [m], at the same times.
         perceived: human centres as navground held them at each control update (K, M, 2) [m].
         perceived_velocity: their velocities there (K, M, 2) [m/s].
         events: collision onsets, in time order.
@@ -124,6 +127,20 @@ def geometry(scenario: Scenario) -> Geometry:
     return _GEOMETRY[key]
 
 
+def scripted_movers(scenario: Scenario) -> list[ScriptedMover]:
+    """The run-time movers of `scenario`, every one scripted (a peer samples them over the run).
+
+    Raises:
+        InputError: a mover that is not scripted (field `humans[j].type`).
+    """
+    movers = [h.mover() for h in scenario.humans]
+    for j, (human, mover) in enumerate(zip(scenario.humans, movers, strict=True)):
+        if not is_scripted(mover):
+            what = f"the navground peers support only scripted movers; {human.name!r} is not"
+            raise InputError(scenario.source, f"humans[{j}].type", what)
+    return movers  # type: ignore[return-value]
+
+
 def _navground(peer: str, file: str) -> tuple[Any, Any, str]:
     """navground's core and sim modules and its version; InputError if it is not installed."""
     try:
@@ -168,12 +185,13 @@ def simulate(scenario: Scenario, peer: str, *, stop_at_goal: bool = False) -> Pe
 
     Raises:
         InputError: an unknown peer or navground not installed (field `controller`), a world
-            with walls (field `world`).
+            with walls (field `world`), a mover that is not scripted (`humans[j].type`).
     """
     file = scenario.source
     if peer not in PEERS:
         raise InputError(file, "controller", f"{peer!r} is not a peer (valid: {', '.join(PEERS)})")
     core, sim, version = _navground(peer, file)
+    movers = scripted_movers(scenario)
     geo = geometry(scenario)
     if geo.walls:
         raise InputError(file, "world", f"the navground peers support only worlds without walls "
@@ -185,8 +203,8 @@ def simulate(scenario: Scenario, peer: str, *, stop_at_goal: bool = False) -> Pe
     n_r, n_h = len(scenario.robots), len(scenario.humans)
     t = np.arange(periods * n + 1) * dt  # multiplied, not accumulated
     script = np.zeros((len(t), n_h, 3))
-    for j, human in enumerate(scenario.humans):
-        script[:, j] = human.poses(t)
+    for j, mover in enumerate(movers):
+        script[:, j] = mover.poses(t)
 
     world = sim.World()
     robots = [_robot_agent(core, sim, scenario, i, PEERS[peer].planner, geo) for i in range(n_r)]

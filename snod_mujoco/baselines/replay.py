@@ -3,7 +3,7 @@
 A peer (`baselines.PEERS`) runs in navground's kinematic simulator (`baselines.navground`), not
 in MuJoCo. To watch it like any other run, `record_peer` builds the scenario's MuJoCo scene and,
 for every control period, puts the robots where navground had them and the humans where their
-scripts are (robot free joints through `qpos`, humans through their mocap poses), computes the
+movers are (robot free joints through `qpos`, humans through their mocap poses), computes the
 kinematics (`mj_kinematics`: poses only, no physics step), and hands the scene to the same
 `recording.Recording` a MuJoCo run writes into. So the layout, colours and framing are those of
 every recording, and nothing is simulated twice: the metrics stay navground's own.
@@ -90,6 +90,7 @@ def record_peer(scenario: Scenario, peer: str, run: PeerRun, path: str | os.Path
         path: the .rrd file (a caller's temporary file: `outputs.OutputSet.reserve`).
         playback_speed: the viewer's initial playback speed (1: real time).
     """
+    from snod_mujoco.baselines.navground import scripted_movers
     from snod_mujoco.recording import Recording
     from snod_mujoco.sim.episode import make_scene
 
@@ -99,8 +100,12 @@ def record_peer(scenario: Scenario, peer: str, run: PeerRun, path: str | os.Path
     index = run.sample_steps
     period = scenario.physics.control_period
     qpos = scene.robot_qpos[:, 0]  # each robot's free joint: x, y, z, then the quaternion
-    human_pose = np.stack([h.poses(run.t[index]) for h in scene.human_scripts], axis=1) if (
-        scene.human_scripts) else np.zeros((len(index), 0, 3))  # fmt: skip
+    movers = scripted_movers(scenario)  # the peer ran with these: scripted
+    human_pose = (
+        np.stack([h.poses(run.t[index]) for h in movers], axis=1)
+        if movers
+        else np.zeros((len(index), 0, 3))
+    )
     mocap = scene.human_mocap_ids
     clearance = _clearance(scenario, run)
     nan = np.full(scene.n_robots, np.nan)
@@ -114,7 +119,7 @@ def record_peer(scenario: Scenario, peer: str, run: PeerRun, path: str | os.Path
             for i, adr in enumerate(qpos):
                 data.qpos[adr : adr + 2] = run.robots[s, i]
             data.qpos[qpos[:, None] + np.arange(3, 7)] = _yaw_quats(run.headings[k + 1])
-            data.mocap_pos[mocap, :2] = human_pose[k + 1, :, :2]  # z stays 0, as HumanDriver's
+            data.mocap_pos[mocap, :2] = human_pose[k + 1, :, :2]  # z stays 0, as MoverDriver's
             data.mocap_quat[mocap] = _yaw_quats(human_pose[k + 1, :, 2])
             mujoco.mj_kinematics(model, data)
             v, omega = run.commands[k].T

@@ -198,7 +198,7 @@ class VideoObserver:
         self._scn.flags[mujoco.mjtRndFlag.mjRND_SHADOW] = 0
         self._scn.flags[mujoco.mjtRndFlag.mjRND_REFLECTION] = 0
         self._opt = mujoco.MjvOption()
-        self._region = planned_region(scene, episode.duration)
+        self._region = planned_region(scene, episode.duration, episode.humans.movers)
         self._aspect = w / h
         self._cam = self._camera(model, self._region, self._aspect)
         self._rect = mujoco.MjrRect(0, 0, w, h)

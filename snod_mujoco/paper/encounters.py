@@ -98,7 +98,7 @@ def encounter_run(scenario: str, controller: str, *, seed: int | None = None) ->
         humans=rows[1:],
         z=res.z,
         goals=np.asarray(episode.scene.goals, dtype=float),
-        radius_sums=episode.contacts.radius_sums,
+        radius_sums=episode.proximity.radius_sums,
         z_on=sc.controller_params.z_on,
         events=tuple(res.events),
         metrics=res.metrics,

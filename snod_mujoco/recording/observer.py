@@ -51,11 +51,11 @@ class RecordingObserver:
         # The clearance the metrics use (MuJoCo geometry at the end of the period); h where the
         # controller reports it (`ControlOutput.h`), else a gap in its plot.
         # Kept by reference (copy=False): the outputs are new every period, and the clearance
-        # array is replaced, never changed, when the state changes (`ContactMonitor`).
+        # array is replaced, never changed, when the state changes (`world.gaps`).
         rec.log_step(
             info.t, episode.scene.data, out.z, out.us, out.u, out.gain,
             h=out.h if len(out.h) else None,
-            clearance=episode.contacts.human_clearance(), v=out.v, omega=out.omega, copy=False,
+            clearance=episode.proximity.clearance(), v=out.v, omega=out.omega, copy=False,
         )  # fmt: skip
         if any(out.spikes):
             for i in np.flatnonzero(out.spikes):

@@ -1,5 +1,5 @@
 """`Episode`: one scenario wired once (scene, movers, stepping, sensing, controller, actuation,
-contacts) and run many times.
+contacts, proximity) and run many times.
 
 One control period (`Episode.step`): sense (MuJoCo sensors only), decide (the controller, no
 MuJoCo), write wheel commands, then advance `substeps` physics steps during which the humans move
@@ -12,8 +12,9 @@ recording) see every period and never feed back.
     ep = ep.load(other_scenario)       # reused if only the controller side differs
 
 `reset(seed)` puts the scene back to t = 0 (`mj_resetData`: robots at their start poses, humans at
-their t = 0 poses) and every component to its initial state; a reset episode and a freshly built
-one give bit-identical runs (tested).
+their start poses) and every component to its initial state, the movers included (each reset with
+its own seed drawn from the episode's, `world.mocap.MoverDriver.reset`); a reset episode and a
+freshly built one give bit-identical runs (tested).
 """
 
 from __future__ import annotations
@@ -35,9 +36,11 @@ from snod_mujoco.io.outputs import OutputSet, output_path_problem, rrd_footer_pr
 from snod_mujoco.scenario.limits import check_rk4_steps, check_seed, run_periods
 from snod_mujoco.scenario.load import Scenario
 from snod_mujoco.sim.observers import MetricsObserver, Observer
+from snod_mujoco.sim.proximity import Proximity
 from snod_mujoco.world.actuation import Actuation
 from snod_mujoco.world.contacts import ContactMonitor
-from snod_mujoco.world.mocap import HumanDriver
+from snod_mujoco.world.gaps import Gaps
+from snod_mujoco.world.mocap import MoverDriver
 from snod_mujoco.world.placement import check_placements
 from snod_mujoco.world.robots import DEFAULT_ROBOT
 from snod_mujoco.world.scene import Scene, build_scene
@@ -170,18 +173,22 @@ class Episode:
         controller: a registered controller name (default: the scenario's).
 
     Attributes:
-        scenario, controller_name, seed; scene, humans, contacts, stepper, sensing, actuation,
-        controller: the wired components; k: control periods done since the reset; steps:
-        physics steps done; t: simulated time [s].
+        scenario, controller_name, seed; scene, humans (the `MoverDriver`), contacts, gaps,
+        proximity, stepper, sensing, actuation, controller: the wired components; k: control
+        periods done since the reset; steps: physics steps done; t: simulated time [s].
     """
 
     def __init__(self, scenario: Scenario, controller: str | None = None) -> None:
         self.dt = scenario.physics.control_period
         self.substeps = scenario.physics.substeps
         self.scene = make_scene(scenario)
-        self.humans = HumanDriver(self.scene)
+        self.humans = MoverDriver(self.scene, [h.mover() for h in scenario.humans])
         self.contacts = ContactMonitor(self.scene)
-        self.stepper = Stepper(self.scene, self.humans, self.contacts)
+        self.gaps = Gaps(self.scene)
+        self.proximity = Proximity(self.scene, self.gaps, self.contacts, self.humans)
+        self.stepper = Stepper(
+            self.scene, self.humans, self.contacts, gaps=self.gaps, log=self.proximity
+        )
         self.sensing = Sensing(self.scene)
         self.actuation = Actuation(self.scene)
         self._body_ids = self.scene.robot_body_ids
@@ -226,8 +233,10 @@ class Episode:
         """Back to t = 0. seed: the opinion-noise seed (default: the scenario's)."""
         self.seed = self.scenario.seed if seed is None else check_seed(seed, "Episode", "seed")
         self.scene.reset()
+        self.humans.reset(self.seed)
         self.sensing.reset()
         self.contacts.reset()
+        self.proximity.reset()
         self.stepper.reset()
         self.controller.reset(self.seed)
         self.k = 0

@@ -6,19 +6,25 @@ tens of metres past the robots (the team scenarios' walkers reach x = -31 m); fr
 made the robots a small cluster off to one side. So the rectangle is at most the robots' extent
 plus `NEAR + margin` on each side, however far the humans walk.
 
-Two framings, pure numpy:
+Two framings, pure numpy, each from what is known when it is made:
 - `run_region`: after a run, from where the robots were at every control period and where the
-  humans were at the same periods (the recording, written when the run is over);
-- `planned_region`: before a run, from the robots' starts and goals and the humans' scripts
-  (the video, which renders while the run goes on; it widens the rectangle itself when a robot
-  leaves it, `widened`).
+  humans were at the same periods (the recording, written when the run is over): what happened,
+  whatever moved the humans;
+- `planned_region`: before a run, from the robots' starts and goals and what can be known of
+  the humans: a scripted mover's whole walk (its fast path, `humans.base.ScriptedMover`), of any
+  other mover only where it starts, since where it goes depends on the run (the video, which
+  renders while the run goes on; it widens the rectangle itself when a robot leaves it,
+  `widened`).
 """
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from typing import Any, NamedTuple
 
 import numpy as np
+
+from snod_mujoco.humans.base import is_scripted
 
 NEAR = 3.0  # [m] a human within this centre distance of a robot is framed
 MARGIN = 1.5  # [m] around the framed points, once the robots' paths are known
@@ -90,26 +96,36 @@ def _segment_distance(p: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray
 def planned_region(
     scene: Any,
     duration: float,
+    movers: Sequence[Any] = (),
     *,
     near: float = NEAR,
     margin: float = PLANNED_MARGIN,
     samples: int = 121,
 ) -> Region:
-    """The rectangle before a run: every robot's start and goal, and every human's scripted
-    position over [0, duration] [s] within `near` [m] of a robot's straight start-goal line,
-    with `margin` [m] around them.
+    """The rectangle before a run: every robot's start and goal, and every human position that
+    can be known before the run within `near` [m] of a robot's straight start-goal line, with
+    `margin` [m] around them.
 
     Args:
-        scene: has `data` (at the start), `robot_body_ids`, `goals` (R, 2) [m] and
-            `human_scripts` (objects with `poses(t)` -> (..., 3)).
-        samples: times at which the human scripts are sampled.
+        scene: has `data` (at the start), `robot_body_ids`, `human_body_ids`, `goals` (R, 2)
+            [m].
+        movers: the run's movers, one per human in scene order (`humans.base.Mover`): a
+            scripted one's positions over [0, duration] [s]; of any other its start (the
+            scene's data), the only place known before the run.
+        samples: times at which the scripted movers are sampled.
     """
     starts = scene.data.xpos[np.asarray(scene.robot_body_ids, dtype=int), :2]
     goals = np.asarray(scene.goals, dtype=float).reshape(-1, 2)
     points = [starts, goals]
-    if scene.human_scripts:
+    if len(movers):
         t = np.linspace(0.0, max(float(duration), 0.0), samples)
-        walked = np.concatenate([np.asarray(h.poses(t))[:, :2] for h in scene.human_scripts])
+        at = scene.data.xpos[np.asarray(scene.human_body_ids, dtype=int), :2]
+        walked = np.concatenate(
+            [
+                np.asarray(h.poses(t))[:, :2] if is_scripted(h) else at[j : j + 1]
+                for j, h in enumerate(movers)
+            ]
+        )
         points.append(walked[_segment_distance(walked, starts, goals).min(axis=1) <= near])
     return _box(np.concatenate(points), margin)
 
@@ -123,10 +139,3 @@ def widened(region: Region, xy: Any, margin: float = MARGIN) -> Region:
     if np.array_equal(lo, region.lo) and np.array_equal(hi, region.hi):
         return region
     return Region(0.5 * (lo + hi), 0.5 * (hi - lo))
-
-
-def agent_region(scene: Any, duration: float) -> Region:
-    """The frame before a run: `planned_region(scene, duration)`, under its old name (callers
-    that pass `Recording(region=...)` should leave it out: the recording frames the run it
-    logged, `run_region`)."""
-    return planned_region(scene, duration)

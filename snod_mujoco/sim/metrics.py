@@ -4,7 +4,7 @@ and the social-navigation metrics (proxemics, time to collision, SPL, jerk, deci
 Metrics judge a run, so unlike the controller they may use ground truth: robot positions from
 MuJoCo body poses, robot-human clearance from MuJoCo geometry (surface to surface), collisions from
 MuJoCo contact onsets. Everything is reduced once, at the end of a run, from per-period series
-(and the contact monitor's per-step proximity). The JSON layout is the contract in
+(and the per-step proximity, `sim.proximity`). The JSON layout is the contract in
 docs/design.md (metrics), which also gives each metric's definition and source.
 """
 
@@ -32,8 +32,8 @@ class SocialInputs(NamedTuple):
         u: attention of every period (K, R); risk_attention: the attention at which a human
             counts as a risk (`u0 + att_gain / (1 + 2^att_power)`: a mover at risk 1/17 by
             default, where the robot starts to attend), None when attention carries no risk.
-        min_gap, min_contact, intimate_steps, personal_steps: per robot (R,), the contact
-            monitor's per-step proximity (`world.contacts.Proximity`).
+        min_gap, min_contact, intimate_steps, personal_steps: per robot (R,), the per-step
+            proximity (`sim.proximity.ProximityStats`).
     """
 
     goals: np.ndarray

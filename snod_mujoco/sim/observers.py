@@ -34,8 +34,9 @@ class Observer(Protocol):
 class MetricsObserver:
     """Keeps what the run's metrics are computed from (`sim.metrics`), one row per period:
     robot and human positions, clearance to the nearest human (MuJoCo geometry, at the end of
-    each period), attention, spike onsets and goal flags; the per-step proximity is kept by the
-    contact monitor. The metrics themselves are computed once, at the end.
+    each period, `sim.proximity`), attention, spike onsets and goal flags; the per-step
+    proximity is kept by the episode's `Proximity`. The metrics themselves are computed once, at
+    the end.
     """
 
     def start(self, episode: Episode) -> None:
@@ -46,7 +47,7 @@ class MetricsObserver:
         self._geoms = scene.data.geom_xpos.tobytes
         self._humans = [self._geoms()]
         self._clearance: list[np.ndarray] = []
-        self._human_clearance = episode.contacts.human_clearance
+        self._human_clearance = episode.proximity.clearance
         # The controller's outputs, whole: u, spikes and reached are taken out at the end (one
         # append per period instead of three).
         self._outputs: list[ControlOutput] = []
@@ -76,7 +77,7 @@ class MetricsObserver:
     def to_dict(self, episode: Episode, wall_time: float) -> dict[str, Any]:
         """The metrics JSON object of the run so far."""
         scene, params = episode.scene, episode.scenario.controller_params
-        n, prox = scene.n_robots, episode.contacts.proximity()
+        n, prox = scene.n_robots, episode.proximity.summary()
         outs = self._outputs
         social = SocialInputs(
             goals=np.asarray(scene.goals, dtype=float),
@@ -86,7 +87,7 @@ class MetricsObserver:
             humans=np.frombuffer(b"".join(self._humans)).reshape(
                 len(self._humans), scene.model.ngeom, 3
             )[:, scene.human_geom_ids, :2],
-            radius_sums=episode.contacts.radius_sums,
+            radius_sums=episode.proximity.radius_sums,
             u=np.fromiter(itertools.chain.from_iterable(o.u for o in outs), float).reshape(-1, n),
             # At risk once the riskiest mover's risk reaches 1/17 (control.risk: a collision
             # course 2 att_time away, or a pass with a gap of 2 att_gap), where the robot starts

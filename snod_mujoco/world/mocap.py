@@ -1,21 +1,30 @@
-"""Scripted movers -> MuJoCo mocap poses, precomputed on the physics step grid.
+"""Movers -> MuJoCo mocap poses, before every physics step.
 
-`HumanDriver` precomputes the mocap poses of all humans for a chunk of physics steps (t = k dt)
-and hands them out as rows, so writing one step's poses costs one or two small array copies.
-It serves the two stepping modes of `world.stepping`: `rows(k, n)` for every step of a stretch,
-`row_at(k, stride)` for one step in `stride` (coarse stepping, where only the pose before the last
-step of a stretch is observed).
+`MoverDriver` holds one run-time mover (`humans.base.Mover`) per human and serves the stepping
+modes of `world.stepping`:
+- scripted movers (the fast path, `humans.base.ScriptedMover`): poses precomputed for a chunk of
+  physics steps (t = k dt) and handed out as rows, so writing one step's poses costs one or two
+  small array copies: `rows(k, n)` for every step of a stretch, `row_at(k, stride)` for one step
+  in `stride` (coarse stepping, where only the pose before the last step of a stretch is
+  observed);
+- every other mover: `step_others(k)` before each physics step k, which builds the world's view
+  at t = k dt (`humans.base.WorldView`, from `qpos`, `qvel` and the mocap poses) and writes the
+  pose each such mover returns.
 """
 
 from __future__ import annotations
 
+import math
+from collections.abc import Sequence
 from types import EllipsisType
 from typing import TYPE_CHECKING
 
 import numpy as np
 
+from snod_mujoco.core.errors import SimulationError
+from snod_mujoco.humans.base import Mover, States, WorldView, is_scripted
+
 if TYPE_CHECKING:
-    from snod_mujoco.humans.scripts import HumanScript
     from snod_mujoco.world.scene import Scene
 
 # Where a row of poses goes in the mocap arrays: all of them (...), a slice, or body ids.
@@ -34,34 +43,39 @@ def _mocap_table(poses: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return pos, quat
 
 
-class HumanDriver:
-    """Every human's scripted pose, as rows for the mocap arrays of `scene.data`.
+def _yaw(quat: np.ndarray) -> np.ndarray:
+    """Yaw [rad] of unit quaternions (..., 4) (w, x, y, z)."""
+    w, x, y, z = np.moveaxis(quat, -1, 0)
+    return np.arctan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
 
-    Poses are precomputed for `chunk_steps` physics steps at a time (the step grid t = k dt).
+
+class MoverDriver:
+    """Every human's pose, written into the mocap arrays of `scene.data`.
+
+    Scripted poses are precomputed for `chunk_steps` physics steps at a time (the step grid
+    t = k dt).
 
     Attributes:
-        scripts: one script per human, in scene order.
-        scripted: True when every script is a known function of time (`movers`), which is what
-            coarse stepping needs.
+        movers: one run-time mover per human, in scene order.
+        scripted: True when every mover is scripted (what coarse stepping needs).
+        max_speed: the scripted movers' fastest speed [m/s] (0 without any).
     """
 
-    def __init__(
-        self,
-        scene: Scene,
-        scripts: list[HumanScript] | tuple[HumanScript, ...] | None = None,
-        chunk_steps: int = 2500,
-    ) -> None:
-        self.scripts = list(scene.human_scripts if scripts is None else scripts)
-        if len(self.scripts) != scene.n_humans:
-            raise ValueError(
-                f"{len(self.scripts)} scripts for {scene.n_humans} humans in the scene"
-            )
+    def __init__(self, scene: Scene, movers: Sequence[Mover], chunk_steps: int = 2500) -> None:
+        self.movers = list(movers)
+        if len(self.movers) != scene.n_humans:
+            raise ValueError(f"{len(self.movers)} movers for {scene.n_humans} humans in the scene")
+        fast = [is_scripted(m) for m in self.movers]
+        self._scripts = [m for m, f in zip(self.movers, fast, strict=True) if f]
+        self._others = [j for j, f in enumerate(fast) if not f]
+        self.scripted = not self._others
+        self.max_speed = max((float(s.max_speed) for s in self._scripts), default=0.0)  # type: ignore[attr-defined]
         self._dt = scene.timestep
-        self._inv_dt = 1.0 / scene.timestep
-        self._ids = scene.human_mocap_ids
+        ids = scene.human_mocap_ids
+        self._ids = ids[np.array(fast, dtype=bool)] if len(ids) else ids
         n = len(self._ids)
-        # The usual case (humans are the only mocap bodies, in order) copies whole arrays: an
-        # Ellipsis index is the cheapest numpy assignment.
+        # The usual case (humans are the only mocap bodies, in order, all scripted) copies whole
+        # arrays: an Ellipsis index is the cheapest numpy assignment.
         self._slice: Index = self._ids
         if np.array_equal(self._ids, np.arange(n)):
             self._slice = ... if n == scene.model.nmocap else slice(0, n)
@@ -74,16 +88,31 @@ class HumanDriver:
         self._sk0, self._stride = 0, 0
         self._spos = np.zeros((0, n, 3))
         self._squat = np.zeros((0, n, 4))
-        self.scripted = all(s.scripted for s in self.scripts)
         self._mpos = scene.data.mocap_pos
         self._mquat = scene.data.mocap_quat
+        # What `step_others` reads: every human's mocap row, each robot's free joint.
+        self._all_ids = ids
+        self._other_ids = ids[self._others]
+        self._qpos, self._qvel = scene.data.qpos, scene.data.qvel
+        self._q0 = scene.robot_qpos[:, 0]
+        self._v0 = scene.robot_dofs[:, 0]
+        self._last: tuple[int, np.ndarray] | None = None  # (step, human positions) seen last
+
+    def reset(self, seed: int) -> None:
+        """Every mover back to t = 0. Mover j is reset with its own seed, drawn from
+        `SeedSequence(seed, spawn_key=(j,))`, so that two movers of one type draw apart."""
+        for j, mover in enumerate(self.movers):
+            state = np.random.SeedSequence(seed, spawn_key=(j,)).generate_state(1)
+            mover.reset(int(state[0]))
+        self._last = None
 
     def poses(self, t: np.ndarray | float) -> np.ndarray:
-        """Poses of all humans at times t: array (..., M, 3) of (x [m], y [m], heading [rad])."""
+        """Poses of the scripted movers (all of them when `scripted`) at times t: array
+        (..., S, 3) of (x [m], y [m], heading [rad])."""
         t = np.asarray(t, dtype=float)
-        if not self.scripts:
+        if not self._scripts:
             return np.zeros((*t.shape, 0, 3))
-        return np.stack([s.poses(t) for s in self.scripts], axis=-2)
+        return np.stack([s.poses(t) for s in self._scripts], axis=-2)  # type: ignore[attr-defined]
 
     def _fill(self, k0: int, n: int) -> None:
         """Precompute the poses of steps k0 .. k0 + max(n, chunk) - 1."""
@@ -96,10 +125,11 @@ class HumanDriver:
         self._same_quat = [False, *np.all(self._quat[1:] == self._quat[:-1], axis=(1, 2)).tolist()]
 
     def rows(self, k: int, n: int) -> tuple[list, list, Index]:
-        """Mocap poses of physics steps k .. k+n-1 (t = step * timestep) for a stepping loop.
+        """Mocap poses of the scripted movers for physics steps k .. k+n-1 (t = step *
+        timestep), for a stepping loop.
 
         Returns:
-            (pos, quat, index): lists of n rows, (M, 3) and (M, 4); write pos[i] into
+            (pos, quat, index): lists of n rows, (S, 3) and (S, 4); write pos[i] into
             `mocap_pos[index]` and, unless quat[i] is None (heading unchanged since the
             previous step), quat[i] into `mocap_quat[index]` before step k + i. quat[0] is
             never None, so a loop may start at any step.
@@ -120,7 +150,8 @@ class HumanDriver:
         return pos, quat, self._slice
 
     def row_at(self, k: int, stride: int) -> tuple[np.ndarray, np.ndarray, Index]:
-        """Mocap pose of physics step k alone: (pos (M, 3), quat (M, 4), index).
+        """Mocap pose of the scripted movers at physics step k alone: (pos (S, 3), quat (S, 4),
+        index).
 
         For coarse stepping, which needs one pose every `stride` steps: poses are precomputed
         for steps k, k + stride, k + 2 stride, ... (the same times, hence the same values, as
@@ -134,9 +165,37 @@ class HumanDriver:
             self._sk0, self._stride, i = k, stride, 0
         return self._spos[i], self._squat[i], self._slice
 
-    def apply(self, t: float) -> None:
-        """Set each human's mocap pose to its scripted pose at time t [s] (nearest step)."""
-        k = int(t * self._inv_dt + 0.5)
-        pos, quat, idx = self.rows(max(k, 0), 1)
-        self._mpos[idx] = pos[0]
-        self._mquat[idx] = quat[0]
+    def view(self, k: int) -> tuple[States, States]:
+        """The world at the start of physics step k: (robots, humans), every human as it
+        stands (its mocap pose, the velocity of its move since the last call: zero at the
+        first call after a reset)."""
+        q0, v0, qpos, qvel = self._q0, self._v0, self._qpos, self._qvel
+        quat = qpos[q0[:, None] + np.arange(3, 7)]
+        robots = States(
+            qpos[q0[:, None] + np.arange(2)], _yaw(quat), qvel[v0[:, None] + np.arange(2)]
+        )
+        xy = self._mpos[self._all_ids, :2]
+        velocity = np.zeros_like(xy)
+        if self._last is not None and k > self._last[0]:
+            velocity = (xy - self._last[1]) / ((k - self._last[0]) * self._dt)
+        self._last = (k, xy)
+        return robots, States(xy, _yaw(self._mquat[self._all_ids]), velocity)
+
+    def step_others(self, k: int) -> None:
+        """Step every mover that is not scripted for physics step k and write its pose: each
+        sees the world at t = k dt (`view`), the others as they stood before any of them moved
+        (so the order of the movers changes nothing). Call before the scripted rows of step k
+        are written (they would show as already moved)."""
+        t = k * self._dt
+        robots, humans = self.view(k)
+        poses = []
+        for j in self._others:
+            others = States(*(np.delete(a, j, axis=0) for a in humans))
+            x, y, heading = self.movers[j].step(t, WorldView(t, robots, others))
+            if not (math.isfinite(x) and math.isfinite(y) and math.isfinite(heading)):
+                what = f"human{j}'s mover returned a non-finite pose ({x}, {y}, {heading})"
+                raise SimulationError(t, "", what)
+            poses.append((x, y, heading))
+        pos, quat = _mocap_table(np.array(poses, dtype=float))
+        self._mpos[self._other_ids] = pos
+        self._mquat[self._other_ids] = quat

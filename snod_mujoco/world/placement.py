@@ -150,7 +150,7 @@ def check_placements(scene: Scene, scenario: Scenario) -> None:
                                  f"{where}, x in [{extent[0]:g}, {extent[1]:g}] m, "
                                  f"y in [{extent[2]:g}, {extent[3]:g}] m")  # fmt: skip
     for j, h in enumerate(scenario.humans):
-        hx, hy, _ = h.pose_at(0.0)
+        hx, hy, _ = h.start_pose()
         for i, r in enumerate(scenario.robots):
             gap = math.dist((hx, hy), r.start)
             need = radius[i] + float(scene.human_radius[j])

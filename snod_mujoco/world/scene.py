@@ -16,7 +16,7 @@ from __future__ import annotations
 import functools
 from collections.abc import Sequence
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Protocol
 
 import mujoco
 import numpy as np
@@ -26,12 +26,35 @@ from snod_mujoco.world.robots import RobotDescription, load_robot
 from snod_mujoco.world.worlds import world_path
 
 if TYPE_CHECKING:
-    from snod_mujoco.humans.scripts import HumanScript
-    from snod_mujoco.scenario.load import RobotPlacement
+    from snod_mujoco.humans.base import MoverType
 
 # Element names inside models/human/human.xml (the one human model).
 HUMAN_XML = "human/human.xml"
 HUMAN_BODY, HUMAN_GEOM, HUMAN_POS_SENSOR = "human", "body", "pos"
+
+
+class Placement(Protocol):
+    """Where a robot starts and goes, and its model (a scenario's `RobotPlacement`)."""
+
+    @property
+    def start(self) -> tuple[float, float]:
+        """(x, y) [m] at t = 0."""
+        ...
+
+    @property
+    def heading(self) -> float:
+        """Yaw at t = 0 [rad]."""
+        ...
+
+    @property
+    def goal(self) -> tuple[float, float]:
+        """(x, y) [m]."""
+        ...
+
+    @property
+    def model(self) -> str:
+        """A robot model (`world.robots.load_robot`)."""
+        ...
 
 
 def _yaw_quat(yaw: float) -> list[float]:
@@ -54,7 +77,8 @@ class Scene:
         model, data: the MuJoCo model and its data.
         world: world name; timestep: physics step [s].
         robot_names: ["robot0", ...]; human_names: ["human0", ...].
-        robots: the RobotDescription of each robot; human_scripts: the humans' scripts.
+        robots: the RobotDescription of each robot. (Of the humans the scene holds ids only:
+            what moves them is `world.mocap.MoverDriver`'s.)
         goals: (R, 2) goal positions [m].
         robot_body_ids, human_body_ids: body ids (R,), (M,); human_mocap_ids: (M,).
         chassis_geom_ids: (R,) collision geom of each robot; human_geom_ids: (M,).
@@ -75,15 +99,14 @@ class Scene:
         world: str,
         robots: Sequence[RobotDescription],
         goals: np.ndarray,
-        human_scripts: Sequence[HumanScript],
+        n_humans: int,
     ) -> None:
         self.model = model
         self.data = mujoco.MjData(model)
         self.world = world
         self.timestep = float(model.opt.timestep)
         self.robots = list(robots)
-        self.human_scripts = list(human_scripts)
-        n_r, n_h = len(self.robots), len(self.human_scripts)
+        n_r, n_h = len(self.robots), int(n_humans)
         self.robot_names = [f"robot{i}" for i in range(n_r)]
         self.human_names = [f"human{j}" for j in range(n_h)]
         self.goals = np.asarray(goals, dtype=float).reshape(n_r, 2)
@@ -198,17 +221,18 @@ def _parsed(path: Path) -> mujoco.MjSpec:
 
 def build_scene(
     world: str = "open",
-    robots: Sequence[RobotPlacement] = (),
-    humans: Sequence[HumanScript] = (),
+    robots: Sequence[Placement] = (),
+    humans: Sequence[MoverType] = (),
     timestep: float = 0.002,
 ) -> Scene:
-    """Build a scene: a world, robots at their start poses, humans at their script's t=0 pose.
+    """Build a scene: a world, robots at their start poses, humans at their start poses.
 
     Args:
         world: a name from `world.worlds.world_names()` ("open", "corridor", ...).
-        robots: one RobotPlacement per robot (start, heading, goal, model); robot i gets the
-            prefix `robot{i}/`.
-        humans: one script (`movers`) per human; human j gets the prefix `human{j}/`.
+        robots: one placement per robot (start, heading, goal, model: a scenario's
+            `RobotPlacement`); robot i gets the prefix `robot{i}/`.
+        humans: one mover type (`humans.base.MoverType`) per human, of which only the start
+            pose is read; human j gets the prefix `human{j}/`.
         timestep: physics step [s] (integrator implicitfast, required by velocity actuators).
 
     Returns:
@@ -239,12 +263,12 @@ def build_scene(
             rgba=[0.1, 0.8, 0.2, 0.6],
             group=2,
         )
-    for j, script in enumerate(humans):
-        x, y, yaw = script.pose_at(0.0)
+    for j, human in enumerate(humans):
+        x, y, yaw = human.start_pose()
         frame = spec.worldbody.add_frame(pos=[x, y, 0.0], quat=_yaw_quat(yaw))
         spec.attach(human_spec, prefix=f"human{j}/", frame=frame)
     model = spec.compile()
     goals = np.array([p.goal for p in robots], dtype=float).reshape(len(robots), 2)
-    scene = Scene(model, world, descriptions, goals, list(humans))
+    scene = Scene(model, world, descriptions, goals, len(humans))
     mujoco.mj_forward(model, scene.data)
     return scene
