@@ -38,25 +38,26 @@ def test_clipping_scales_both_wheels_and_keeps_the_curvature():
     np.testing.assert_allclose(within, [[(0.4 - 0.085) / 0.05, (0.4 + 0.085) / 0.05]])
 
 
-def test_apply_writes_only_ctrl_and_rejects_nan():
+def test_write_writes_only_ctrl_and_rejects_nan():
     scene = one_robot()
     d = scene.data
     act = Actuation(scene)
     qpos = d.qpos.copy()
-    wheels = act.apply(np.array([0.5]), np.array([1.0]))
-    np.testing.assert_array_equal(d.ctrl[scene.actuator_ids[0]], wheels[0])
+    act.write(np.array([0.5]), np.array([1.0]))
+    np.testing.assert_array_equal(d.ctrl[scene.actuator_ids[0]], act.wheel_speeds([0.5], [1.0])[0])
+    np.testing.assert_allclose(d.ctrl[scene.actuator_ids[0]], [6.6, 13.4], rtol=1e-12)
     np.testing.assert_array_equal(d.qpos, qpos)
     with pytest.raises(ValueError, match="non-finite"):
-        act.apply(np.array([np.nan]), np.array([0.0]))
+        act.write(np.array([np.nan]), np.array([0.0]))
     with pytest.raises(ValueError, match="shape"):
-        act.apply(np.array([0.5, 0.5]), np.array([0.0, 0.0]))
+        act.write(np.array([0.5, 0.5]), np.array([0.0, 0.0]))
 
 
 def steady_state(v: float, omega: float, heading: float = 0.3):
     """Drive 3 s at (v, omega); average the true body rates over the last second."""
     scene = one_robot(heading)
     m, d = scene.model, scene.data
-    Actuation(scene).apply(np.array([v]), np.array([omega]))
+    Actuation(scene).write([v], [omega])
     mujoco.mj_step(m, d, nstep=1000)  # 2 s: well past the ~15 ms servo transient
     speeds, yaw_rates = [], []
     for _ in range(500):
@@ -73,9 +74,9 @@ def test_commanded_velocity_is_tracked_within_5_percent(v, omega):
     scene, speed, yaw_rate = steady_state(v, omega)
     assert speed == pytest.approx(v, rel=0.05)
     assert yaw_rate == pytest.approx(omega, rel=0.05, abs=1e-3)
-    obs = Sensing(scene).observe().robot(0)
-    assert obs.speed == pytest.approx(v, rel=0.05)
-    assert obs.yaw_rate == pytest.approx(omega, rel=0.05, abs=1e-3)
+    obs = Sensing(scene).observe()
+    assert obs.speed[0] == pytest.approx(v, rel=0.05)
+    assert obs.yaw_rate[0] == pytest.approx(omega, rel=0.05, abs=1e-3)
 
 
 def test_straight_line_stays_straight():
@@ -90,11 +91,11 @@ def test_straight_line_stays_straight():
 def test_circle_radius_and_sensed_heading():
     scene, _, _ = steady_state(0.5, 1.0)
     m, d = scene.model, scene.data
-    obs = Sensing(scene).observe().robot(0)
+    obs = Sensing(scene).observe()
     # Sensors are evaluated at the start of mj_step, like xquat: same instant, same heading.
     body = scene.robot_body_ids[0]
-    assert obs.heading == pytest.approx(yaw_of(d.xquat[body]), abs=1e-9)
-    np.testing.assert_allclose(obs.position, d.xpos[body][:2], atol=1e-12)
+    assert obs.heading[0] == pytest.approx(yaw_of(d.xquat[body]), abs=1e-9)
+    np.testing.assert_allclose(obs.position[0], d.xpos[body][:2], atol=1e-12)
     # Over one more lap the path is a circle of radius v / omega = 0.5 m (within 5 %).
     xy = []
     for _ in range(int(2 * np.pi / 1.0 / m.opt.timestep)):

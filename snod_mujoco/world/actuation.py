@@ -86,16 +86,13 @@ class Actuation:
             out += (left, right)
         return out
 
-    def apply(self, v: np.ndarray, omega: np.ndarray) -> np.ndarray:
-        """Write the wheel commands for forward speeds v (R,) [m/s] and yaw rates omega (R,)
-        [rad/s] into `data.ctrl`; returns the (R, 2) wheel speeds written [rad/s]."""
-        wheels = self.wheel_speeds(v, omega)
-        self._ctrl[self._ctrl_idx] = wheels
-        return wheels
-
     def write(self, v: Sequence[float] | np.ndarray, omega: Sequence[float] | np.ndarray) -> None:
-        """`apply` without building the returned array (the control loop's call): the same
-        values written, the same ValueError for commands that are not finite."""
+        """Write the wheel commands for forward speeds v (R,) [m/s] and yaw rates omega (R,)
+        [rad/s] into `data.ctrl`: the values of `wheel_speeds`, without building its array.
+
+        Raises:
+            ValueError: as `wheel_speeds`.
+        """
         wheels = self._wheel_speeds(v, omega)
         if self._ctrl_flat is not None:
             self._ctrl_flat[:] = wheels  # list -> float64: the same values as via an array

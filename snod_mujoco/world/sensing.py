@@ -28,7 +28,6 @@ the state one physics step before `data.time` (true of every MuJoCo sensor; 2 ms
 from __future__ import annotations
 
 import math
-import types
 from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
@@ -88,17 +87,6 @@ class Observations(NamedTuple):
     robot_dist: list[list[float]]
     robot_bearing: list[list[float]]
     radius: list[float]
-
-    def robot(self, i: int) -> types.SimpleNamespace:
-        """Robot i's view: element i of every per-robot field; the shared fields (time and
-        the human estimates indexed by human only) as they are."""
-        return types.SimpleNamespace(
-            **{k: v if k in _SHARED else v[i] for k, v in self._asdict().items()}
-        )
-
-
-# Fields of Observations indexed by human (or nothing), not by robot.
-_SHARED = ("time", "human_position", "human_heading", "human_heading_known", "human_velocity")
 
 
 class Sensing:
