@@ -12,7 +12,7 @@ import pytest
 
 from snod_mujoco import cli
 from snod_mujoco.control import controller_class, controller_fields
-from snod_mujoco.humans.scripts import MOVER_TYPES
+from snod_mujoco.humans import mover_class, mover_names
 from snod_mujoco.scenario.controller_tables import owners
 from snod_mujoco.scenario.fields import field_doc
 from snod_mujoco.scenario.load import Scenario, load_scenario, parse_scenario, scenario_names
@@ -38,11 +38,14 @@ def test_the_committed_reference_is_the_generated_one() -> None:
 @pytest.mark.parametrize("cls", sorted({t[2] for t in tables()}, key=lambda c: c.__name__))
 def test_every_field_of_every_table_is_described_and_listed(cls: type) -> None:
     names = [f.name for f in init_fields(cls)]
-    # Each field is described once: where it is declared (`param(doc=...)`), or in DOC.
+    # Each field is described once: where it is declared (`param(doc=...)`), in its mover
+    # type's own `field_doc`, or in DOC.
     declared = {f.name: field_doc(f) for f in init_fields(cls) if field_doc(f) is not None}
+    own = getattr(cls, "field_doc", None) or {}
     listed = DOC.get(cls.__name__, {})
-    assert sorted([*declared, *listed]) == sorted(names), "one description per field, no other"
-    assert all(meaning for _, meaning in [*declared.values(), *listed.values()])
+    described = [*declared, *own, *listed]
+    assert sorted(described) == sorted(names), "one description per field, no other"
+    assert all(m for _, m in [*declared.values(), *own.values(), *listed.values()])
     # Each field is a row of its table's section in the document.
     text = reference()
     for heading, _, table_cls, _ in tables():
@@ -62,7 +65,9 @@ def test_the_top_level_keys_and_tables_are_every_scenario_field() -> None:
     assert defaults == {"description": "", "seed": 0, "controller": "snod"}
     assert "| `seed` | integer | - | `0` |" in reference()
     every_table = {t[2] for t in tables()}
-    assert set(MOVER_TYPES.values()) <= every_table and len(every_table) == len(tables())
+    movers = {mover_class(n) for n in mover_names()}
+    assert movers <= every_table and len(every_table) == len(tables())
+    assert not {c.__name__ for c in movers} & set(DOC)  # a mover type documents its own fields
     # Every controller's own parameters have their section, and so does every field they use.
     own = {controller_class(n).Params for n in owners()}
     assert own <= every_table
@@ -85,7 +90,7 @@ def test_units_and_the_fields_a_newcomer_had_to_guess() -> None:
 def test_the_example_is_a_valid_scenario_using_every_table(tmp_path: Path) -> None:
     doc = tomllib.loads(EXAMPLE)
     s = parse_scenario(doc, "example.toml", "example")
-    assert {type(h).__name__ for h in s.humans} == {c.__name__ for c in MOVER_TYPES.values()}
+    assert {type(h).name for h in s.humans} == set(mover_names())
     assert s.description and s.controller_params.opinion.noise > 0 and s.humans[1].turns
     assert s.controller_params.own(controller_class("nod")).Ku == 0.6
     assert set(doc) == (set(TOP_LEVEL) | set(SCENARIO_TABLES) | set(FOLDED_TABLES)) - {"network"}

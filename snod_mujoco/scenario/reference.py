@@ -2,12 +2,12 @@
 
 Types, defaults and ranges are read from the dataclasses the loader builds (`scenario.Physics`,
 `RobotPlacement`, the controllers' components and each registered controller's own parameters
-(`control.params`), `NetworkParams`, the scripts of `humans.scripts`, `expect.Expectation`) and
-from the loader itself (top-level defaults), so they cannot drift. Units and meanings: a
-component's fields declare theirs (`fields.param(doc=..., unit=...)`), and a registered
-controller's table appears here with no edit; the other tables' are in `DOC`. Every field has
-exactly one of the two (tests/test_reference.py checks it, and that docs/scenarios.md is this
-module's output).
+(`control.params`), `NetworkParams`, every registered mover type of `humans`,
+`expect.Expectation`) and from the loader itself (top-level defaults), so they cannot drift.
+Units and meanings: a component's fields declare theirs (`fields.param(doc=..., unit=...)`), a
+mover type in its own `field_doc`, and a registered controller's or mover's table appears here
+with no edit; the other tables' are in `DOC`. Every field has exactly one description
+(tests/test_reference.py checks it, and that docs/scenarios.md is this module's output).
 
     python -m snod_mujoco.scenario.reference docs/scenarios.md     # regenerate
 """
@@ -23,7 +23,7 @@ from typing import Any
 
 from snod_mujoco.control import COMPONENTS, NetworkParams, controller_class, controller_names
 from snod_mujoco.control.params import EVERY_RUN
-from snod_mujoco.humans.scripts import MOVER_TYPES
+from snod_mujoco.humans import mover_class, mover_names
 from snod_mujoco.scenario.controller_tables import LEGACY_FIELDS, owners
 from snod_mujoco.scenario.expect import Expectation
 from snod_mujoco.scenario.fields import field_doc
@@ -70,6 +70,16 @@ def _component_tables() -> list[tuple[str, str, type, str]]:
     return out
 
 
+def mover_tables() -> list[tuple[str, str, type, str]]:
+    """(heading, TOML form, dataclass, note) of every registered mover type, in listing order."""
+    out = []
+    for name in mover_names():
+        cls = mover_class(name)
+        note = f'One table per human (none is fine), with `type = "{name}"`. {cls.summary}'
+        out.append((f'Humans, `type = "{name}"`', "[[humans]]", cls, note))
+    return out
+
+
 def tables() -> list[tuple[str, str, type, str]]:
     """(heading, TOML form, dataclass, note) of every table, in the order of the reference; the
     controllers' from the registry, so that a registered controller's own table is listed."""
@@ -83,12 +93,7 @@ def tables() -> list[tuple[str, str, type, str]]:
         ("Robots", "[[robots]]", RobotPlacement,
          "One table per robot, at least one. Robots are named `robot0`, `robot1`, ... in file "
          "order."),
-        *(
-            (f"Humans, `type = \"{name}\"`", "[[humans]]", cls,
-             f"One table per human (none is fine), with `type = \"{name}\"`. Humans are "
-             "scripted: they never react to the robots and are never pushed.")
-            for name, cls in MOVER_TYPES.items()
-        ),
+        *mover_tables(),
         ("What a run must show", "[expect.<controller>]", Expectation,
          "Optional, one table per controller (`[expect.snod]`, ...). `snod run` checks a run of "
          "the scenario as written (its own seed and duration) against it and prints `expect: "
@@ -150,8 +155,10 @@ def _cell(text: str) -> str:
 
 
 def describe(cls: type, f: dataclasses.Field) -> tuple[str, str]:
-    """(unit, meaning) of a field: what it declares (`fields.param(doc=...)`), else `DOC`'s."""
-    return field_doc(f) or DOC[cls.__name__][f.name]
+    """(unit, meaning) of a field: what it declares (`fields.param(doc=...)`), else its mover
+    type's own `field_doc`, else `DOC`'s."""
+    own = getattr(cls, "field_doc", None)
+    return field_doc(f) or (own if own is not None else DOC[cls.__name__])[f.name]
 
 
 def field_rows(cls: type) -> list[str]:

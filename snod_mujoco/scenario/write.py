@@ -15,7 +15,6 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from snod_mujoco.control import controller_class
-from snod_mujoco.humans.scripts import MOVER_TYPES
 from snod_mujoco.scenario.controller_tables import owners
 
 if TYPE_CHECKING:
@@ -86,7 +85,6 @@ def table(obj: Any) -> dict[str, Any]:
 def scenario_document(s: Scenario) -> dict[str, Any]:
     """The scenario as a TOML document with every field, defaults included: its controller's
     fields in `[controller_params]`, every other controller's own in `[controllers.<name>]`."""
-    kinds = {cls: name for name, cls in MOVER_TYPES.items()}
     params = s.controller_params
     others = {
         name: table(params.own(controller_class(name))) for name in owners() if name != s.controller
@@ -102,7 +100,7 @@ def scenario_document(s: Scenario) -> dict[str, Any]:
         **({"controllers": others} if others else {}),
         "network": table(s.network),
         "robots": [table(r) for r in s.robots],
-        "humans": [{"type": kinds[type(h)], **table(h)} for h in s.humans],
+        "humans": [{"type": type(h).name, **table(h)} for h in s.humans],
     }
     if s.expect:
         doc["expect"] = {name: table(e) for name, e in s.expect.items()}
