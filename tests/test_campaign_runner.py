@@ -88,7 +88,7 @@ def snod(argv: list[str]) -> int:
     commands = next(a for a in parser._actions if a.dest == "command").choices
     if "campaign" in commands:
         return cli.main(argv)
-    from snod_mujoco.campaign import cli as ccli
+    from snod_mujoco.cli import campaign as ccli
 
     top = cli._Parser(prog="snod")
     top_sub = top.add_subparsers(dest="command", required=True, parser_class=cli._Parser)
@@ -218,7 +218,7 @@ def long_clean(tmp_path_factory) -> tuple[Path, list[dict]]:
 RUN_CLI = """\
 import sys
 from snod_mujoco import cli
-from snod_mujoco.campaign import cli as ccli
+from snod_mujoco.cli import campaign as ccli
 top = cli._Parser(prog="snod")
 ccli.add_parser(top.add_subparsers(dest="command", parser_class=cli._Parser))
 raise SystemExit(ccli.main(top.parse_args(sys.argv[1:])))
@@ -520,13 +520,13 @@ def test_cli_bad_files_are_one_line_errors(tmp_path, capsys) -> None:
 
 def test_cli_parser_imports_no_pyarrow_mujoco_or_ray_and_matches_the_runner() -> None:
     code = (
-        "import argparse, sys\nfrom snod_mujoco.campaign import cli\n"
+        "import argparse, sys\nfrom snod_mujoco.cli import campaign as cli\n"
         "cli.add_parser(argparse.ArgumentParser().add_subparsers())\n"
         "print(sorted({'pyarrow', 'mujoco', 'ray', 'matplotlib'} & set(sys.modules)))\n"
     )
     res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
     assert res.stdout.strip() == "[]", res.stdout + res.stderr
-    from snod_mujoco.campaign import cli as ccli
+    from snod_mujoco.cli import campaign as ccli
 
     assert ccli.BACKENDS == crun.BACKENDS and Path(ccli.RUNS_DIR) == crun.RUNS_DIR
 
