@@ -28,6 +28,7 @@ import time
 from collections.abc import Callable
 from pathlib import Path
 
+from snod_mujoco.baselines import is_peer, run_peer
 from snod_mujoco.campaign import load_campaign, sample
 from snod_mujoco.campaign.results import read_rows
 from snod_mujoco.campaign.run import run_campaign
@@ -35,12 +36,16 @@ from snod_mujoco.sim import Episode
 
 
 def baseline(campaign, n: int) -> None:
-    """The campaign's episodes in a plain loop: sample, then every variant on its world."""
+    """The campaign's episodes in a plain loop: sample, then every variant on its world (a peer
+    planner's in navground, as the runner does: `baselines.run_peer`)."""
     episode = None
     for index in range(n):
         drawn = sample(campaign, index)
         for variant in campaign.variants:
             scenario = variant.apply(drawn.scenario)
+            if is_peer(scenario.controller):
+                run_peer(scenario, scenario.controller)
+                continue
             episode = Episode(scenario) if episode is None else episode.load(scenario)
             episode.run()
 
