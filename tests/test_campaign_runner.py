@@ -1,6 +1,7 @@
-"""Running campaigns (`snod_mujoco.campaign.run`, `.results`, `.plots`, `.progress`, `.cli`):
-rows complete and deterministic over backends and worker counts, resume after deletion or a
-hard kill, failures reported as rows, a changed campaign file refused, and the statistics."""
+"""Running campaigns (`snod_mujoco.campaign.run`, `.results`, `.plots`, `.cli`, and
+`parallel.progress`): rows complete and deterministic over backends and worker counts, resume
+after deletion or a hard kill, failures reported as rows, a changed campaign file refused, and
+the statistics."""
 
 from __future__ import annotations
 
@@ -18,7 +19,6 @@ import pytest
 from snod_mujoco import cli
 from snod_mujoco.campaign import load_campaign, plots
 from snod_mujoco.campaign import run as crun
-from snod_mujoco.campaign.progress import Progress
 from snod_mujoco.campaign.results import (
     CampaignChanged,
     read_rows,
@@ -29,6 +29,7 @@ from snod_mujoco.campaign.summary import write_summary
 from snod_mujoco.control import ControllerParams
 from snod_mujoco.core.errors import InputError, OutputError
 from snod_mujoco.core.provenance import provenance
+from snod_mujoco.parallel.progress import Progress
 
 TINY = """\
 family = "head_on"

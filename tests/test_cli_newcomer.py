@@ -12,9 +12,9 @@ from pathlib import Path
 import pytest
 
 from snod_mujoco import __version__, cli
-from snod_mujoco.campaign.progress import terminal_progress
 from snod_mujoco.cli.run import FAILURE_STATUS
 from snod_mujoco.core.errors import install_hint
+from snod_mujoco.parallel.progress import terminal_progress
 
 SNOD = [sys.executable, "-m", "snod_mujoco"]
 

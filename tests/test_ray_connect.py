@@ -1,4 +1,4 @@
-"""Reaching a Ray cluster (`campaign.cluster`, `--address`, `--connect-timeout`): an address
+"""Reaching a Ray cluster (`parallel.cluster`, `--address`, `--connect-timeout`): an address
 where nothing answers is one error line with status 2 within the timeout, before anything is
 written; SIGTERM stops the probe at once and leaves no process behind; a real Ray instance
 answers."""
@@ -17,8 +17,8 @@ from pathlib import Path
 
 import pytest
 
-from snod_mujoco.campaign.cluster import probe
 from snod_mujoco.core.errors import InputError
+from snod_mujoco.parallel.cluster import probe
 
 TINY = """\
 family = "head_on"

@@ -9,8 +9,8 @@ index, variant names); each worker process keeps the campaign it loaded and the 
 
 Failures: a variant whose run raises is retried once on a freshly built world, then reported as
 a `failed` row with the error; a task that raises as a whole (the sample cannot be drawn, a worker
-dies) is retried once more (local: resubmitted; Ray: `max_retries`), then every variant it had
-left becomes a failed row. Nothing is dropped.
+dies) is retried once more (`TASK_RETRY`, through `parallel.loop`: local processes resubmit it,
+Ray's `max_retries`), then every variant it had left becomes a failed row. Nothing is dropped.
 
 Determinism: a row depends only on (campaign file, sample, variant), never on the backend, the
 worker count or the order of completion; `results.read_rows` sorts them. A variant whose
@@ -26,19 +26,14 @@ import dataclasses
 import fcntl
 import hashlib
 import json
-import multiprocessing
 import os
 import signal
 import tempfile
 import threading
-from collections.abc import Callable, Iterator, Sequence
-from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
-from concurrent.futures.process import BrokenProcessPool
+from collections.abc import Iterator, Sequence
 from pathlib import Path
 from typing import Any
 
-from snod_mujoco.campaign.cluster import CONNECT_TIMEOUT, check_timeout, ray_session
-from snod_mujoco.campaign.progress import Progress
 from snod_mujoco.campaign.results import (
     RowStore,
     episode_row,
@@ -49,11 +44,26 @@ from snod_mujoco.campaign.summary import write_summary
 from snod_mujoco.core.errors import InputError, Interrupted
 from snod_mujoco.core.provenance import provenance
 from snod_mujoco.io.outputs import check_folder
+from snod_mujoco.parallel.cluster import CONNECT_TIMEOUT
+from snod_mujoco.parallel.loop import BACKENDS, START_METHOD, Retry, check_pool, open_pool
+from snod_mujoco.parallel.progress import Progress
 
-BACKENDS = ("local", "ray")
+__all__ = [
+    "BACKENDS",  # re-exported: the backends a campaign runs on are the pool's
+    "RUNS_DIR",
+    "TASK_RETRY",
+    "Task",
+    "file_digest",
+    "identity",
+    "run_campaign",
+    "run_task",
+    "task_failed_rows",
+]
+
 RUNS_DIR = Path("runs") / "campaigns"
-TASK_ATTEMPTS = 2  # a task that raises as a whole runs at most this often
-START_METHOD = "spawn"  # pyarrow (and Ray) keep threads: a fork could inherit a held lock
+# A task that raises as a whole (or whose worker dies) runs at most twice, then its variants are
+# failed rows: a campaign never stops for one sample.
+TASK_RETRY = Retry(attempts=2, errors=True, record=True)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -172,101 +182,6 @@ def task_failed_rows(campaign, task: Task, error: BaseException) -> list[dict[st
     ]
 
 
-Sink = Callable[[Task, "list[dict] | BaseException"], None]
-
-
-def _run_local(tasks: Sequence[Task], workers: int, sink: Sink, start_method: str) -> None:
-    """Tasks on a process pool (`workers` processes; 1: in this process), at most 2 per worker
-    in flight so that a broken pool (a worker killed) costs only the tasks it held: they are
-    retried on a new pool. A pool that breaks before any task has finished is an error (the
-    workers cannot start, e.g. a script without an `if __name__ == "__main__":` guard)."""
-    if workers == 1:
-        for task in tasks:
-            for _ in range(TASK_ATTEMPTS):
-                try:
-                    result: list[dict] | BaseException = run_task(task)
-                    break
-                except Exception as err:
-                    result = err
-            sink(task, result)
-        return
-    queue = [(task, 0) for task in reversed(tasks)]  # popped from the end: in order
-    context = multiprocessing.get_context(start_method)
-    finished = False
-    while queue:
-        pool = ProcessPoolExecutor(max_workers=workers, mp_context=context)
-        running: dict[Any, tuple[Task, int]] = {}
-        broken = False
-        try:
-            while (queue or running) and not broken:
-                while queue and len(running) < 2 * workers:
-                    task, tries = queue.pop()
-                    running[pool.submit(run_task, task)] = (task, tries)
-                done, _ = wait(running, return_when=FIRST_COMPLETED)
-                for future in done:
-                    task, tries = running.pop(future)
-                    try:
-                        result = future.result()
-                    except BrokenProcessPool as err:
-                        if not finished:
-                            raise RuntimeError(_NO_WORKERS) from err
-                        broken = True
-                        _retry_or_fail(queue, task, tries, err, sink)
-                    except Exception as err:
-                        _retry_or_fail(queue, task, tries, err, sink)
-                    else:
-                        finished = True
-                        sink(task, result)
-            for task, tries in running.values():  # the pool broke under them
-                _retry_or_fail(queue, task, tries, BrokenProcessPool("worker died"), sink)
-        except BaseException:  # interrupted: keep what the running tasks finish
-            pool.shutdown(wait=True, cancel_futures=True)
-            for future, (task, _) in running.items():
-                if future.done() and not future.cancelled() and future.exception() is None:
-                    sink(task, future.result())
-            raise
-        pool.shutdown(wait=True)
-
-
-_NO_WORKERS = (
-    "the campaign's worker processes died before finishing any task (a script that runs a "
-    "campaign with workers > 1 needs an `if __name__ == '__main__':` guard)"
-)
-
-
-def _retry_or_fail(queue: list, task: Task, tries: int, err: BaseException, sink: Sink) -> None:
-    if tries + 1 < TASK_ATTEMPTS:
-        queue.append((task, tries + 1))
-    else:
-        sink(task, err)
-
-
-def _run_ray(ray: Any, tasks: Sequence[Task], workers: int, sink: Sink) -> None:
-    """Tasks as Ray tasks on the instance `cluster.ray_session` started or joined; Ray retries
-    a task that raises or whose worker dies."""
-    remote = ray.remote(max_retries=TASK_ATTEMPTS - 1, retry_exceptions=True)(run_task)
-    queue = list(reversed(tasks))
-    running: dict[Any, Task] = {}
-    window = 2 * max(workers, int(ray.cluster_resources().get("CPU", workers)))
-    try:
-        while queue or running:
-            while queue and len(running) < window:
-                task = queue.pop()
-                running[remote.remote(task)] = task
-            done, _ = ray.wait(list(running), num_returns=1, timeout=1.0)
-            for ref in done:
-                task = running.pop(ref)
-                try:
-                    result = ray.get(ref)
-                except Exception as err:  # after Ray's retries
-                    result = getattr(err, "cause", None) or err
-                sink(task, result)
-    finally:
-        with contextlib.suppress(Exception):
-            for ref in running:
-                ray.cancel(ref, force=True)
-
-
 @contextlib.contextmanager
 def _terminate_as_interrupt() -> Iterator[None]:
     """SIGTERM raises `errors.Interrupted` (a KeyboardInterrupt) while a campaign runs, so
@@ -325,13 +240,9 @@ def run_campaign(
             holds results of another version of the file; field `results`: another run is
             writing the folder; field `--address ADDR`: no Ray cluster answered there.
     """
-    if backend not in BACKENDS:
-        raise InputError("run_campaign", "backend", f"{backend!r} is not one of local, ray")
-    if not (isinstance(workers, int) and workers >= 1):
-        raise InputError("run_campaign", "workers", f"{workers!r} must be an integer >= 1")
+    check_pool("run_campaign", backend, workers, connect_timeout)
     if samples is not None and not (isinstance(samples, int) and samples >= 1):
         raise InputError("run_campaign", "samples", f"{samples!r} must be an integer >= 1")
-    check_timeout(connect_timeout, "run_campaign", "connect_timeout")
     chosen, skipped = campaign.runnable(campaign.select(variants))
     if not chosen:
         from snod_mujoco.baselines import missing_extra_message
@@ -344,16 +255,25 @@ def run_campaign(
     names = tuple(v.name for v in chosen)
     folder = check_folder(Path(out_dir) / campaign.name, "results")  # before any work
     # The file's text lets `snod campaign verify` redo rows after the file moved or changed.
-    manifest = {"campaign": campaign.name, "file": str(path), "campaign_sha256": digest,
-                "family": _family(campaign), "samples": campaign.samples,
-                "variants": [v.name for v in campaign.variants], "skipped": skipped,
-                "provenance": provenance(),
-                "campaign_toml": text}  # fmt: skip
+    manifest = {
+        "campaign": campaign.name,
+        "file": str(path),
+        "campaign_sha256": digest,
+        "family": _family(campaign),
+        "samples": campaign.samples,
+        "variants": [v.name for v in campaign.variants],
+        "skipped": skipped,
+        "provenance": provenance(),
+        "campaign_toml": text,
+    }
     n = campaign.samples if samples is None else min(samples, campaign.samples)
-    session = (ray_session(workers, address, connect_timeout) if backend == "ray"
-               else contextlib.nullcontext())  # fmt: skip
-    # Ray first: a cluster that does not answer is an error before anything is written.
-    with _terminate_as_interrupt(), session as ray, _folder_lock(folder):
+    # Ray first (`open_pool`): a cluster that does not answer is an error before anything is
+    # written.
+    with (
+        _terminate_as_interrupt(),
+        open_pool(backend, workers, address, connect_timeout, start_method) as pool,
+        _folder_lock(folder),
+    ):
         store = RowStore.open(folder, manifest, fresh=fresh, batch_rows=batch_rows)
         tasks = []
         for index in range(n):
@@ -372,10 +292,7 @@ def run_campaign(
 
         bar.start()
         try:
-            if backend == "ray":
-                _run_ray(ray, tasks, workers, sink)
-            else:
-                _run_local(tasks, workers, sink, start_method)
+            pool.run(run_task, tasks, sink, TASK_RETRY)
         finally:
             store.close()
             bar.close()

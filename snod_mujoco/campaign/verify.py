@@ -87,7 +87,8 @@ def campaign_text(folder: Path, manifest: dict[str, Any]) -> tuple[str, str]:
 def verify_folder(folder: str | Path, *, samples: int = 3, workers: int = 1) -> Verdict:
     """Re-run the first `samples` samples of a campaign folder (every variant with a row) and
     compare the rows (module docstring)."""
-    from snod_mujoco.campaign.run import START_METHOD, Task, _run_local
+    from snod_mujoco.campaign.run import TASK_RETRY, Task, run_task
+    from snod_mujoco.parallel.loop import open_pool
 
     folder = Path(folder)
     path = folder / MANIFEST
@@ -115,7 +116,8 @@ def verify_folder(folder: str | Path, *, samples: int = 3, workers: int = 1) -> 
             raise result
         fresh.extend(result)
 
-    _run_local(tasks, workers, sink, START_METHOD)
+    with open_pool("local", workers) as pool:
+        pool.run(run_task, tasks, sink, TASK_RETRY)
     theirs = next((row_provenance(r) for r in chosen if r.get("provenance")), None)
     versions = differs_from_here(theirs) if theirs else {}
     diffs = compare_rows(chosen, fresh)

@@ -164,8 +164,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             print(check_report(args.file), end="")
             return 0
         if args.command == "figures":
-            from snod_mujoco.campaign.progress import terminal_progress
             from snod_mujoco.paper.figures import write_figures
+            from snod_mujoco.parallel.progress import terminal_progress
 
             for path in write_figures(args.out, terminal_progress("figures", "figures")):
                 print(path)
@@ -185,8 +185,8 @@ def main(argv: Sequence[str] | None = None) -> int:
 
             return map_main(args)
         if args.command == "compare":
-            from snod_mujoco.campaign.progress import terminal_progress
             from snod_mujoco.cli.compare import comparison, format_table
+            from snod_mujoco.parallel.progress import terminal_progress
             from snod_mujoco.scenario.limits import check_seed
 
             if args.seed is not None:

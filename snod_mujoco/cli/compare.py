@@ -48,7 +48,7 @@ def comparison(
     """Rows for every scenario (default: all shipped) under every registered controller.
 
     progress: called as progress(runs done, runs in all) before the first run and after each
-    (e.g. `campaign.progress.terminal_progress`).
+    (e.g. `parallel.progress.terminal_progress`).
     """
     loaded = [load_scenario(name) for name in scenarios or scenario_names()]  # all, before a run
     total = len(loaded) * len(controller_names())

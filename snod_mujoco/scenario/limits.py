@@ -53,7 +53,7 @@ MAX_EPISODES = 1_000_000
 MAX_WORKERS = 1024
 MAX_MAP_GRID = 2000  # points along each axis of `snod map`
 MAX_MAP_STEPS = 1_000_000
-MAX_CONNECT_TIMEOUT = 3600.0  # [s]: reaching a Ray cluster (`campaign.cluster.probe`)
+MAX_CONNECT_TIMEOUT = 3600.0  # [s]: reaching a Ray cluster (`parallel.cluster.probe`)
 # Relative tolerance of "a whole number of control periods" (7.3 s / 0.1 s = 72.99999999999999).
 _WHOLE = 1e-9
 

@@ -1,4 +1,4 @@
-"""Starting Ray, the campaign and map runners' distributed backend (the `ray` extra).
+"""Starting Ray, the distributed backend of `parallel.loop` (the `ray` extra).
 
 Joining a cluster (`--address`) is bounded in time: Ray's own connection retries run in C++ for
 minutes, deaf to SIGINT and SIGTERM, when nothing answers. So before `ray.init` joins, the
@@ -8,8 +8,8 @@ a child process that is killed after `connect_timeout` seconds (`--connect-timeo
 its own process group, killed whole when the probe ends early (a timeout, SIGINT, SIGTERM), and
 an alarm ends it by itself after the timeout should this process die first (SIGKILL), so no
 probe outlives its command. Only then does this process join; the runners start Ray
-(`ray_session`) before they write anything, so a campaign writes nothing before the cluster has
-answered.
+(`ray_session`, through `loop.open_pool`) before they write anything, so a campaign writes
+nothing before the cluster has answered.
 """
 
 from __future__ import annotations
