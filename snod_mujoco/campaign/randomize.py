@@ -45,6 +45,7 @@ from snod_mujoco.campaign.distributions import (
     scenario_field,
 )
 from snod_mujoco.campaign.families import Draws, Family
+from snod_mujoco.campaign.timestep import CAMPAIGN_TIMESTEP
 from snod_mujoco.campaign.variants import Variant
 from snod_mujoco.control import ControllerParams
 from snod_mujoco.core.errors import FieldError, InputError
@@ -143,8 +144,6 @@ def _timing(randomize: Sequence[Randomized], base: Mapping[str, Any],
             variants: Sequence[Variant], file: str) -> None:  # fmt: skip
     """Every combination of timestep, control period, duration and ode_dt a sample or a variant
     may have is one a scenario accepts."""
-    from snod_mujoco.campaign.sampling import CAMPAIGN_TIMESTEP  # (sampling imports spec)
-
     physics, cp = base.get("physics", {}), base.get("controller_params", {})
     fixed = {"physics.timestep": physics.get("timestep", CAMPAIGN_TIMESTEP),
              "physics.control_period": physics.get("control_period", Physics().control_period),

@@ -28,20 +28,13 @@ import numpy as np
 
 from snod_mujoco.campaign.families import FAMILIES, Draws
 from snod_mujoco.campaign.spec import Campaign
+from snod_mujoco.campaign.timestep import CAMPAIGN_TIMESTEP
 from snod_mujoco.control import ControllerParams
 from snod_mujoco.core.errors import InputError
 from snod_mujoco.scenario.load import Scenario, parse_scenario
 from snod_mujoco.scenario.write import dumps_document, inline, key
 
 Params = dict[str, float | int | str]
-# The physics step of every campaign sample [s] unless the file's `[base.physics]` sets one;
-# an exported sample writes it in its `[physics]` table, so `snod run` of the export gives its
-# row. It is the coarsest step that flipped no outcome of S-NOD, the best NOD and goal-only on
-# any family's 200 samples: 2.5, 4 and 5 ms all flip crowd outcomes (2-22 of 200 per variant,
-# more at 2.5 than at 4 ms: the crowd is chaotic, not under-resolved), while the seven
-# single-human families flip none at 4 or 5 ms (docs/design.md, "The campaigns' physics step";
-# 3 ms does not divide the 0.1 s control period). So campaigns keep 2 ms, as single runs do.
-CAMPAIGN_TIMESTEP = 0.002
 _TABLES = ("physics", "controller_params", "network")
 _ORDER = ("description", "world", "duration", "seed", "controller", *_TABLES, "robots", "humans")
 
