@@ -40,7 +40,7 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
-from snod_mujoco.baselines import PEERS, missing_extra_message
+from snod_mujoco.baselines.peers import PEERS, missing_extra_message
 from snod_mujoco.core.errors import InputError
 from snod_mujoco.core.events import CollisionEvent
 from snod_mujoco.scenario.load import Scenario
