@@ -35,11 +35,11 @@ from snod_mujoco.maps import (
     MapSpec,
     frequency_map,
     integrate_points,
-    plot_map,
     write_map,
 )
 from snod_mujoco.model import detect_spikes
 from snod_mujoco.model.threshold import onset_threshold
+from snod_mujoco.paper.map_figure import plot_map
 
 P = CDC2025
 FULL = 500 * 500

@@ -398,7 +398,7 @@ def test_every_figure_labels_its_panels_once_each(drawn, analysis_figs, tmp_path
     some order, none skipped (Fig. 6 had "(c)" twice)."""
     from matplotlib.figure import Figure
 
-    from snod_mujoco.maps.output import cdc2025_figure
+    from snod_mujoco.paper.map_figure import cdc2025_figure
 
     labels: dict[str, list[str]] = {}
     save = Figure.savefig

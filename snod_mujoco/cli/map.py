@@ -60,8 +60,9 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
 def main(args: argparse.Namespace) -> int:
     """Run `snod map ...` with parsed arguments; returns the exit status."""
     from snod_mujoco.maps.grid import MapSpec
-    from snod_mujoco.maps.output import plot_map, write_map
+    from snod_mujoco.maps.output import write_map
     from snod_mujoco.maps.run import frequency_map
+    from snod_mujoco.paper.map_figure import plot_map
 
     workers = (os.cpu_count() or 1) if args.workers is None else args.workers
     if not 2 <= args.grid <= MAX_MAP_GRID:

@@ -1,13 +1,13 @@
 """Two-parameter maps of single-agent S-NOD: spike frequency over a (u0, b) grid.
 
-    from snod_mujoco.maps import MapSpec, frequency_map, write_map, plot_map
+    from snod_mujoco.maps import MapSpec, frequency_map, write_map
     fmap = frequency_map(MapSpec(n_u0=500, n_b=500), workers=2)   # the CDC-2025 map
-    write_map(fmap, "runs/maps/freqmap.parquet"); plot_map(fmap, "runs/maps/freqmap.png")
+    write_map(fmap, "runs/maps/freqmap.parquet")
 
-`grid` (the spec and the batched RK4 kernel), `run` (local processes or Ray, progress),
-`output` (Parquet, figure), `cli` (`snod map`). The analytic threshold b*(u0) that the map is
-checked against is `snod_mujoco.model.threshold`. Imports numpy only; pyarrow, matplotlib and
-ray when used.
+`grid` (the spec and the batched RK4 kernel), `run` (the batches through `parallel`: local
+processes or Ray, progress), `output` (Parquet). The command is `cli.map` (`snod map`), the
+figure `paper.map_figure.plot_map`. The analytic threshold b*(u0) that the map is checked
+against is `snod_mujoco.model.threshold`. Imports numpy only; pyarrow and ray when used.
 """
 
 from snod_mujoco.core.lazy import lazy_exports
@@ -20,7 +20,6 @@ _EXPORTS = {
     "MapSpec": "grid",
     "PointResult": "grid",
     "integrate_points": "grid",
-    "plot_map": "output",
     "read_map": "output",
     "write_map": "output",
     "BACKENDS": "run",
@@ -41,7 +40,6 @@ __all__ = [
     "PointResult",
     "frequency_map",
     "integrate_points",
-    "plot_map",
     "read_map",
     "run_batch",
     "write_map",

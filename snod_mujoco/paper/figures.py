@@ -370,8 +370,8 @@ def write_figures(out_dir: str | pathlib.Path, progress: Any = None) -> list[pat
     freqmap_cdc2025.png, in out_dir (created); the paths. Calls `progress(done, total)`."""
     pyplot()  # fail early, with the InputError, before creating anything
     from snod_mujoco.io.outputs import write_files  # each file atomic; the folder checked first
-    from snod_mujoco.maps.output import cdc2025_figure
     from snod_mujoco.paper import encounter_figures as enc  # MuJoCo, only when drawing
+    from snod_mujoco.paper.map_figure import cdc2025_figure  # the map's own figure
 
     jobs = [(enc.fig1, "fig1_robot_vs_human"), (fig2, "fig2_bifurcation"),
             (fig3, "fig3_nod_vs_snod"), (fig4, "fig4_phase_portraits"), (fig5, "fig5_three_agents"),
