@@ -18,9 +18,10 @@ the order of completion. The backends:
 `Retry` says what happens to a task whose worker dies, or that raises: run again up to
 `attempts` times, then either handed to the sink as its result (`record`: a campaign's failed
 rows) or raised, ending the run (a map fails fast). On an error or an interrupt the tasks not
-started are cancelled, the running ones finish (local) or are cancelled (Ray), what finished is
-still sunk, and the exception goes on. Results never depend on the backend, the worker count or
-the order of completion as long as `fn` is deterministic: the loop only moves them.
+started are cancelled and the exception goes on; local processes finish their running tasks
+first, and those results are still sunk, while Ray's running tasks are cancelled. Results
+never depend on the backend, the worker count or the order of completion as long as `fn` is
+deterministic: the loop only moves them.
 """
 
 from __future__ import annotations
