@@ -20,14 +20,14 @@ import os
 import sys
 from typing import Any
 
-from snod_mujoco.campaign.cluster import CONNECT_TIMEOUT
 from snod_mujoco.cli.campaign import connect_timeout
 from snod_mujoco.core.errors import InputError
 from snod_mujoco.io.outputs import check_folder
+from snod_mujoco.parallel.cluster import CONNECT_TIMEOUT
 from snod_mujoco.scenario.limits import MAX_MAP_GRID, MAX_MAP_STEPS, MAX_WORKERS
 
 PROG = "snod map"
-BACKENDS = ("local", "ray")  # = maps.run.BACKENDS; not imported, so building the parser is cheap
+BACKENDS = ("local", "ray")  # = parallel.loop.BACKENDS; not imported: the parser stays cheap
 OUT_DIR = "runs/maps"
 
 
@@ -60,8 +60,9 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
 def main(args: argparse.Namespace) -> int:
     """Run `snod map ...` with parsed arguments; returns the exit status."""
     from snod_mujoco.maps.grid import MapSpec
-    from snod_mujoco.maps.output import plot_map, write_map
+    from snod_mujoco.maps.output import write_map
     from snod_mujoco.maps.run import frequency_map
+    from snod_mujoco.paper.map_figure import plot_map
 
     workers = (os.cpu_count() or 1) if args.workers is None else args.workers
     if not 2 <= args.grid <= MAX_MAP_GRID:

@@ -1,4 +1,4 @@
-"""Starting Ray, the campaign and map runners' distributed backend (the `ray` extra).
+"""Starting Ray, the distributed backend of `parallel.loop` (the `ray` extra).
 
 Joining a cluster (`--address`) is bounded in time: Ray's own connection retries run in C++ for
 minutes, deaf to SIGINT and SIGTERM, when nothing answers. So before `ray.init` joins, the
@@ -8,8 +8,8 @@ a child process that is killed after `connect_timeout` seconds (`--connect-timeo
 its own process group, killed whole when the probe ends early (a timeout, SIGINT, SIGTERM), and
 an alarm ends it by itself after the timeout should this process die first (SIGKILL), so no
 probe outlives its command. Only then does this process join; the runners start Ray
-(`ray_session`) before they write anything, so a campaign writes nothing before the cluster has
-answered.
+(`ray_session`, through `loop.open_pool`) before they write anything, so a campaign writes
+nothing before the cluster has answered.
 """
 
 from __future__ import annotations
@@ -48,8 +48,9 @@ def check_timeout(value: object, file: str, field: str) -> float:
     if isinstance(value, bool) or not isinstance(value, int | float):
         raise InputError(file, field, f"expected a number of seconds, got {value!r}")
     if not (math.isfinite(value) and 0 < value <= MAX_CONNECT_TIMEOUT):
-        raise InputError(file, field, f"{value:g} must be a number of seconds > 0 and <= "
-                         f"{MAX_CONNECT_TIMEOUT:g}")  # fmt: skip
+        raise InputError(
+            file, field, f"{value:g} must be a number of seconds > 0 and <= {MAX_CONNECT_TIMEOUT:g}"
+        )
     return float(value)
 
 
@@ -84,15 +85,21 @@ def probe(address: str, timeout: float = CONNECT_TIMEOUT) -> None:
         try:
             socket.create_connection(where, timeout=timeout).close()
         except socket.gaierror as err:
-            raise InputError("", f"--address {address}", f"cannot resolve {where[0]!r}: "
-                             f"{err.strerror or err}") from None  # fmt: skip
+            raise InputError(
+                "", f"--address {address}", f"cannot resolve {where[0]!r}: {err.strerror or err}"
+            ) from None
         except OSError:
             raise fail from None
     left = max(timeout - (time.monotonic() - start), 1.0)
     command = [sys.executable, "-c", _PROBE, address, str(math.ceil(left) + 1)]
-    child = subprocess.Popen(command, stdin=subprocess.DEVNULL, stdout=subprocess.PIPE,
-                             stderr=subprocess.DEVNULL, text=True,
-                             start_new_session=True)  # fmt: skip
+    child = subprocess.Popen(
+        command,
+        stdin=subprocess.DEVNULL,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.DEVNULL,
+        text=True,
+        start_new_session=True,
+    )
     try:
         out, _ = child.communicate(timeout=left)
     except subprocess.TimeoutExpired:
@@ -125,8 +132,12 @@ def start_ray(
             probe(address, connect_timeout)
             ray.init(address=address, **quiet)
         else:  # Ray nices its workers to 15: on a shared machine they would starve
-            ray.init(num_cpus=workers, include_dashboard=False,
-                     _system_config={"worker_niceness": 0}, **quiet)  # fmt: skip
+            ray.init(
+                num_cpus=workers,
+                include_dashboard=False,
+                _system_config={"worker_niceness": 0},
+                **quiet,
+            )
     return ray, started
 
 
