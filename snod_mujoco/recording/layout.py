@@ -1,4 +1,5 @@
-"""How a run maps onto Rerun: timeline, series entities, colours, MuJoCo geoms as archetypes."""
+"""How a run maps onto Rerun: timeline, series entities, colours, MuJoCo geoms as archetype
+fields, the blueprint."""
 
 from __future__ import annotations
 
@@ -82,26 +83,23 @@ def geom_rgba(model: mujoco.MjModel, g: int) -> np.ndarray:
     return np.round(np.clip(rgba, 0.0, 1.0) * 255).astype(np.uint8)
 
 
-def geom_archetype(
+def geom_fields(
     model: mujoco.MjModel,
     g: int,
     pos: np.ndarray,
     quat_wxyz: np.ndarray,
     color: np.ndarray,
     plane_half: float,
-    label: str | None,
-) -> Any:
-    """Rerun archetype for geom g placed at pos [m] / quat (wxyz) in its parent frame."""
+) -> tuple[str, dict[str, Any]] | None:
+    """Geom g placed at pos [m] / quat (wxyz) in its parent frame, as a Rerun archetype's name
+    and fields (one instance each, `columns.StaticColumns.fields`), e.g. ("Boxes3D",
+    {"half_sizes": [[hx, hy, hz]], ...}); None for geoms not drawn (height fields, SDFs)."""
     gt = model.geom_type[g]
     size = model.geom_size[g]
-    quat = rr.Quaternion(xyzw=[quat_wxyz[1], quat_wxyz[2], quat_wxyz[3], quat_wxyz[0]])
-    extra: dict[str, Any] = {"colors": [color]}
-    if label is not None:
-        extra.update(labels=[label], show_labels=True)
+    quat = [[quat_wxyz[1], quat_wxyz[2], quat_wxyz[3], quat_wxyz[0]]]  # Rerun's xyzw
+    solid = {"quaternions": quat, "fill_mode": "solid", "colors": [color]}
     if gt == mujoco.mjtGeom.mjGEOM_BOX:
-        return rr.Boxes3D(
-            half_sizes=[size], centers=[pos], quaternions=[quat], fill_mode="solid", **extra
-        )
+        return "Boxes3D", {"half_sizes": [size], "centers": [pos], **solid}
     if gt == mujoco.mjtGeom.mjGEOM_PLANE:
         # A zero plane size means infinite in MuJoCo; draw it as far as the scene reaches.
         hx = size[0] if size[0] > 0 else plane_half
@@ -109,45 +107,21 @@ def geom_archetype(
         # Thin slab whose top face is the plane (z = 0 in the plane frame).
         thick = 0.002
         center = pos + rotate(quat_wxyz, np.array([0.0, 0.0, -thick]))
-        return rr.Boxes3D(
-            half_sizes=[[hx, hy, thick]],
-            centers=[center],
-            quaternions=[quat],
-            fill_mode="solid",
-            **extra,
-        )
+        return "Boxes3D", {"half_sizes": [[hx, hy, thick]], "centers": [center], **solid}
     if gt == mujoco.mjtGeom.mjGEOM_SPHERE:
-        return rr.Ellipsoids3D(
-            half_sizes=[[size[0]] * 3],
-            centers=[pos],
-            quaternions=[quat],
-            fill_mode="solid",
-            **extra,
-        )
+        return "Ellipsoids3D", {"half_sizes": [[size[0]] * 3], "centers": [pos], **solid}
     if gt == mujoco.mjtGeom.mjGEOM_ELLIPSOID:
-        return rr.Ellipsoids3D(
-            half_sizes=[size], centers=[pos], quaternions=[quat], fill_mode="solid", **extra
-        )
+        return "Ellipsoids3D", {"half_sizes": [size], "centers": [pos], **solid}
     if gt == mujoco.mjtGeom.mjGEOM_CYLINDER:
-        return rr.Cylinders3D(
-            lengths=[2 * size[1]],
-            radii=[size[0]],
-            centers=[pos],
-            quaternions=[quat],
-            fill_mode="solid",
-            **extra,
-        )
+        return "Cylinders3D", {
+            "lengths": [2 * size[1]], "radii": [size[0]], "centers": [pos], **solid,
+        }  # fmt: skip
     if gt == mujoco.mjtGeom.mjGEOM_CAPSULE:
         # Rerun's capsule runs from its origin along +z; MuJoCo's is centred on the geom frame.
         start = pos + rotate(quat_wxyz, np.array([0.0, 0.0, -size[1]]))
-        return rr.Capsules3D(
-            lengths=[2 * size[1]],
-            radii=[size[0]],
-            translations=[start],
-            quaternions=[quat],
-            fill_mode="solid",
-            **extra,
-        )
+        return "Capsules3D", {
+            "lengths": [2 * size[1]], "radii": [size[0]], "translations": [start], **solid,
+        }  # fmt: skip
     if gt == mujoco.mjtGeom.mjGEOM_MESH:
         mesh = model.geom_dataid[g]
         v0, nv = model.mesh_vertadr[mesh], model.mesh_vertnum[mesh]
@@ -155,11 +129,11 @@ def geom_archetype(
         rot = np.empty(9)
         mujoco.mju_quat2Mat(rot, quat_wxyz)
         verts = model.mesh_vert[v0 : v0 + nv] @ rot.reshape(3, 3).T + pos
-        return rr.Mesh3D(
-            vertex_positions=verts,
-            triangle_indices=model.mesh_face[f0 : f0 + nf],
-            albedo_factor=color,
-        )
+        return "Mesh3D", {
+            "vertex_positions": verts,
+            "triangle_indices": model.mesh_face[f0 : f0 + nf],
+            "albedo_factor": [color],
+        }
     return None  # height fields and SDFs are not drawn
 
 
@@ -211,7 +185,17 @@ def blueprint(
     the plots of what the robot does (clearance to the nearest human, v, omega, the proxy h),
     each drawn as `styles[entity]` says (y range, legend corner; `styling.plot_style`; default:
     the viewer's range, legend at the right top). The time panel plays at `playback_speed`
-    times real time."""
+    times real time. (A recording writes it as `blueprint_batch.blueprint_batch` does.)"""
+    return blueprint_views(region, playback_speed, styles)[0]
+
+
+def blueprint_views(
+    region: Region,
+    playback_speed: float = 1.0,
+    styles: Mapping[str, PlotStyle] | None = None,
+) -> tuple[rrb.Blueprint, dict[str, rrb.View]]:
+    """`blueprint(...)` and its views by what they show: "scene" (the 3D view) and each of
+    `SERIES` (the time-series view whose style is `styles[entity]`)."""
     history = rrb.VisibleTimeRange(
         TIMELINE,
         start=rrb.TimeRangeBoundary.infinite(),
@@ -226,6 +210,7 @@ def blueprint(
         eye_controls=rrb.EyeControls3D(position=eye, look_target=target, eye_up=[0.0, 0.0, 1.0]),
     )
     styles = styles or {}
+    views: dict[str, rrb.View] = {"scene": scene_view}
 
     def plot(name: str, entity: str, **kwargs: Any) -> rrb.TimeSeriesView:
         """The view of the series `entity` (origin: the entity unless given)."""
@@ -239,7 +224,8 @@ def blueprint(
                 if style.legend is None
                 else rrb.PlotLegend(style.legend, visible=True)
             )
-        return rrb.TimeSeriesView(name=name, **kwargs)
+        views[entity] = rrb.TimeSeriesView(name=name, **kwargs)
+        return views[entity]
 
     shares = [ROW_SHARES[e] for e in ("opinion/z", "opinion/u_s", "attention/u", "attention/gain")]
     opinion = rrb.Vertical(
@@ -260,9 +246,10 @@ def blueprint(
     )
     left = rrb.Vertical(scene_view, rrb.TextLogView(name="Events", origin="events"),
                         row_shares=[4, 1])  # fmt: skip
-    return rrb.Blueprint(
+    bp = rrb.Blueprint(
         rrb.Horizontal(left, opinion, acts, column_shares=[5, 3, 3]),
         # Collapsed: the play controls and the time bar, not the streams tree under them.
         rrb.TimePanel(timeline=TIMELINE, playback_speed=playback_speed, state="collapsed"),
         collapse_panels=True,
     )
+    return bp, views

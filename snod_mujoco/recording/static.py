@@ -1,9 +1,11 @@
 """The static part of a recording: which MuJoCo body becomes which entity, and the geometry
-logged once (`static=True`): fixed geoms, the agents' geoms in their body frames, goals, the
-path, spike-marker and series styles (the entity layout: `recording/__init__.py`)."""
+logged once (static): fixed geoms, the agents' geoms in their body frames, goals, the path,
+spike-marker and series styles (the entity layout: `recording/__init__.py`), all added to one
+`columns.StaticColumns` batch (one `send_record_batch` for the whole static part)."""
 
 from __future__ import annotations
 
+from functools import cache
 from typing import Any, NamedTuple
 
 import mujoco
@@ -16,7 +18,7 @@ from snod_mujoco.recording.layout import (
     PATH_HEIGHT,
     SERIES,
     drawn_geoms,
-    geom_archetype,
+    geom_fields,
     geom_rgba,
     object_name,
     path_part,
@@ -88,14 +90,20 @@ def floor_half(xy: np.ndarray, goals: np.ndarray, region: Region | None) -> floa
     return float(reach) + 30.0
 
 
+@cache
+def _view_coordinates() -> list[Any]:
+    """The world's axes (Z up), converted once per process."""
+    return rr.ViewCoordinates.RIGHT_HAND_Z_UP.as_component_batches()
+
+
 def log_static(
-    rec: rr.RecordingStream, model: mujoco.MjModel, d: mujoco.MjData, bodies: Bodies,
-    goals: np.ndarray, half: float, static: StaticColumns,
+    model: mujoco.MjModel, d: mujoco.MjData, bodies: Bodies, goals: np.ndarray, half: float,
+    static: StaticColumns,
 ) -> None:  # fmt: skip
-    """Log the static entities: geoms at their poses in `d` (`initial_kinematics`), the goals
-    (R, 2) [m], the path styles, spike markers and series lines (the last into `static`, sent
-    by the caller); infinite planes are drawn `half` [m] (+5 m when fixed) each way."""
-    rec.log("world", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
+    """Add the static entities to `static` (sent by the caller, one batch): geoms at their poses
+    in `d` (`initial_kinematics`), the goals (R, 2) [m], the path styles, spike markers and
+    series lines; infinite planes are drawn `half` [m] (+5 m when fixed) each way."""
+    static.archetype("world", _view_coordinates())
     # Fixed geometry, already in the world frame.
     for b in range(model.nbody):
         if model.body_weldid[b] != 0:
@@ -103,12 +111,10 @@ def log_static(
         for g in drawn_geoms(model, b):
             quat = np.empty(4)
             mujoco.mju_mat2Quat(quat, d.geom_xmat[g])
-            arch = geom_archetype(
-                model, g, d.geom_xpos[g], quat, geom_rgba(model, g), half + 5.0, None
-            )
-            if arch is not None:
+            geom = geom_fields(model, g, d.geom_xpos[g], quat, geom_rgba(model, g), half + 5.0)
+            if geom is not None:
                 gname = object_name(model, mujoco.mjtObj.mjOBJ_GEOM, g, "geom")
-                rec.log(f"world/env/{path_part(gname)}", arch, static=True)
+                static.fields(f"world/env/{path_part(gname)}", geom[0], **geom[1])
     # Moving bodies: geoms in the body frame; the robot's chassis takes the robot's colour.
     labels = {b: n for b, n in zip(bodies.robot_roots, bodies.robot_names, strict=True)}
     labels.update({b: n for b, n in zip(bodies.human_roots, bodies.human_names, strict=True)})
@@ -119,56 +125,45 @@ def log_static(
         geoms = drawn_geoms(model, root)
         if geoms:
             tint[max(geoms, key=lambda g: model.geom_rbound[g])] = robot_color(i)
+    prefixes = [f"{n}/" for n in bodies.robot_names + bodies.human_names]
     for b in bodies.moving:
         label = labels.get(b)
         for g in drawn_geoms(model, b):
             color = tint.get(g, geom_rgba(model, g))
-            arch = geom_archetype(
-                model, g, model.geom_pos[g], model.geom_quat[g], color, half, label
-            )
-            if arch is None:
+            geom = geom_fields(model, g, model.geom_pos[g], model.geom_quat[g], color, half)
+            if geom is None:
                 continue
-            label = None  # one label per robot / human
+            kind, fields = geom
+            if label is not None:  # one label per robot / human
+                fields.update(labels=[label], show_labels=True)
+                label = None
             gname = object_name(model, mujoco.mjtObj.mjOBJ_GEOM, g, "geom")
-            for prefix in (f"{n}/" for n in bodies.robot_names + bodies.human_names):
+            for prefix in prefixes:
                 if gname.startswith(prefix):
                     gname = gname[len(prefix) :]
                     break
-            rec.log(f"{bodies.entity[b]}/{path_part(gname)}", arch, static=True)
-    if len(goals):
-        rec.log(
-            "world/goals",
-            rr.Points3D(
-                np.column_stack([goals, np.full(len(goals), PATH_HEIGHT)]),
-                radii=0.12,
-                colors=[robot_color(i) for i in range(len(goals))],
-                labels=[f"goal {n}" for n in bodies.robot_names],
-                show_labels=True,
-            ),
-            static=True,
-        )
-    # All paths are one entity: row k holds every agent's segment of step k, robots first.
+            static.fields(f"{bodies.entity[b]}/{path_part(gname)}", kind, **fields)
     n_r, n_h = len(bodies.robot_names), len(bodies.human_names)
-    rec.log(
-        "world/trajectories",
-        rr.LineStrips3D.from_fields(
-            colors=[robot_color(i) for i in range(n_r)] + [HUMAN_PATH_COLOR] * n_h,
-            radii=[0.02] * n_r + [0.015] * n_h,
-        ),
-        static=True,
-    )
+    colors = [robot_color(i) for i in range(n_r)]
+    if len(goals):
+        static.fields(
+            "world/goals", "Points3D",
+            positions=np.column_stack([goals, np.full(len(goals), PATH_HEIGHT)]),
+            radii=0.12, colors=colors, labels=[f"goal {n}" for n in bodies.robot_names],
+            show_labels=True,
+        )  # fmt: skip
+    # All paths are one entity: row k holds every agent's segment of step k, robots first.
+    static.fields(
+        "world/trajectories", "LineStrips3D",
+        colors=colors + [HUMAN_PATH_COLOR] * n_h, radii=[0.02] * n_r + [0.015] * n_h,
+    )  # fmt: skip
     for i, n in enumerate(bodies.robot_names):
-        rec.log(
-            f"opinion/spikes/{path_part(n)}",
-            # Named as the robot's z line: the legend shows one entry for both.
-            rr.SeriesPoints(colors=[robot_color(i)], names=[n], marker_sizes=5.0),
-            static=True,
-        )
+        # Named as the robot's z line: the legend shows one entry for both.
+        static.fields(
+            f"opinion/spikes/{path_part(n)}", "SeriesPoints",
+            colors=[robot_color(i)], names=[n], marker_sizes=5.0,
+        )  # fmt: skip
     # One entity per quantity holds every robot's series (a row has R scalars): a quarter
     # of the entities, and the file's fixed cost is mostly per entity.
-    line = rr.SeriesLines(
-        colors=[robot_color(i) for i in range(len(bodies.robot_names))], names=bodies.robot_names
-    )
-    batches = line.as_component_batches()  # the same style on every series: converted once
     for root in SERIES:
-        static.archetype(root, batches)
+        static.fields(root, "SeriesLines", colors=colors, names=list(bodies.robot_names))

@@ -12,6 +12,7 @@ import rerun as rr
 
 from snod_mujoco.errors import InputError
 from snod_mujoco.outputs import output_path_problem
+from snod_mujoco.recording.blueprint_batch import BlueprintBatch
 from snod_mujoco.recording.columns import Columns, StaticColumns
 from snod_mujoco.recording.events import Collision, Spike, send_events
 from snod_mujoco.recording.layout import (
@@ -20,14 +21,11 @@ from snod_mujoco.recording.layout import (
     ROW_SHARES,
     SERIES,
     TIMELINE,
-    blueprint,
 )
 from snod_mujoco.recording.sink import RrdSink
 from snod_mujoco.recording.static import floor_half, initial_kinematics, log_static, plan_bodies
 from snod_mujoco.recording.styling import plot_style
 from snod_mujoco.sim.framing import Region, run_region
-
-PROPERTIES = "__properties"  # the entity under which `send_property` stores a property
 
 
 def _copy(values: Any) -> Any:
@@ -146,8 +144,8 @@ class Recording:
                     **props.get("run", {}),
                 }
             for key, values in props.items():
-                static.values(f"{PROPERTIES}/{key}", values)
-            log_static(self._rec, model, kin, bodies, goals, half, static)
+                static.properties(key, values)
+            log_static(model, kin, bodies, goals, half, static)
             static.send(self._rec)
         except Exception as err:
             self._closed = False
@@ -299,8 +297,9 @@ class Recording:
             self._sink.close()  # bounded waits on Rerun, then the file (OSError: ENOSPC)
 
     def _send_blueprint(self) -> None:
-        """The default layout (`layout.blueprint`), framed on the run and with each plot's range
-        and legend corner chosen from its data (`styling`), as the file's default blueprint."""
+        """The default layout (`layout.blueprint`, written as `blueprint_batch` does), framed on
+        the run and with each plot's range and legend corner chosen from its data (`styling`),
+        as the file's default blueprint."""
         R = self._R
         xy = np.concatenate(self._agent_xy)  # (K + 1, R + M, 2), the start first
         region = self._region or run_region(xy[:, :R], self._goals, xy[:, R:])
@@ -312,7 +311,7 @@ class Recording:
                     t, y[:, q], R, ROW_SHARES[root], clearance=root == "clearance/human",
                     legend=root in LEGENDS,
                 )  # fmt: skip
-        bp = blueprint(region, self._playback_speed, styles)
+        bp = BlueprintBatch(region, self._playback_speed, styles)
         self._rec.send_blueprint(bp, make_active=False, make_default=True)
 
     def discard(self) -> None:

@@ -1,0 +1,196 @@
+"""The default blueprint (`layout.blueprint`) as one Arrow record batch, its fixed part built
+once per process.
+
+`rec.send_blueprint(layout.blueprint(...))` builds about 50 archetypes (`ViewBlueprint`,
+`ContainerBlueprint`, `ViewContents`, the views' properties) and logs each into a blueprint
+stream with its own `log` call: 6-7 ms a recording, about 4 % of a 30 s one-robot run, for a
+layout that is the same in every run but for a few values. Here the layout is logged once per
+process into a stand-in stream (`_Capture`, which keeps each entity's component arrays exactly
+as `rr.log` converts them) and kept as record-batch columns; a recording's blueprint is that
+template with the values that depend on the run swapped in: the 3D eye and its target
+(`layout.eye_position` of the region), each time-series view's y range (`ScalarAxis`, logged
+only where the style has one) and legend (`PlotLegend`: corner and visible, or only
+visible=False; neither without a style), and the time panel's playback speed. It is written by
+one `send_record_batch` into the blueprint stream that `rec.send_blueprint` makes
+(`BlueprintBatch` is a `BlueprintLike`: Rerun calls its `_log_to_stream(stream)`), with the
+`blueprint` (sequence 0) and `log_time` index columns that `log` adds: the same chunks, one per
+entity (`tests/test_recording.py` compares the two for many regions and styles). The view and
+container ids (`uuid4`, drawn when an `rrb.View` is made) are the template's, the same in every
+recording of a process, as when one `rrb.Blueprint` object is sent to many recordings: each
+file's blueprint is its own store (a new store id per `send_blueprint`).
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Mapping
+from functools import cache
+from typing import Any, NamedTuple
+
+import numpy as np
+import pyarrow as pa
+import rerun as rr
+import rerun.blueprint as rrb
+
+from snod_mujoco.recording.layout import SERIES, blueprint_views, eye_position
+from snod_mujoco.recording.styling import CORNERS, PlotStyle
+from snod_mujoco.sim.framing import Region
+
+
+class _Capture:
+    """Stands in for the blueprint stream `Blueprint._log_to_stream` logs into: keeps each
+    entity's (descriptor, arrow array) pairs, converted as `rr.log` converts them."""
+
+    def __init__(self) -> None:
+        self.logged: list[tuple[str, list[tuple[Any, pa.Array]]]] = []
+
+    def log(self, entity_path: str, entity: Any) -> None:
+        batches = entity.as_component_batches()
+        self.logged.append(
+            (entity_path, [(b.component_descriptor(), b.as_arrow_array()) for b in batches])
+        )
+
+
+def captured(bp: rrb.Blueprint) -> list[tuple[str, list[tuple[Any, pa.Array]]]]:
+    """What `bp` logs into a blueprint stream: [(entity path, [(descriptor, array)])]."""
+    stream = _Capture()
+    bp._log_to_stream(stream)  # type: ignore[arg-type]  # the duck-typed stream Rerun uses
+    return stream.logged
+
+
+class _Template(NamedTuple):
+    fields: list[pa.Field]  # the index columns, then every entity's components
+    columns: list[pa.Array]  # one row each
+    at: dict[tuple[str, str], int]  # (entity path, component) -> position in `columns`
+    scene: str  # the 3D view's entity path
+    series: dict[str, str]  # SERIES entity -> its view's entity path
+
+
+@cache
+def _template() -> _Template:
+    """The layout logged once, every optional property present (a range and a legend corner on
+    every plot): per-run values are swapped in, properties a run lacks dropped."""
+    styles = {e: PlotStyle((0.0, 1.0), CORNERS[0]) for e in SERIES}
+    bp, views = blueprint_views(Region(np.zeros(2), np.ones(2)), 1.0, styles)
+    index = {b"rerun:kind": b"index"}
+    fields = [
+        pa.field(name, datatype, metadata={**index, b"rerun:index_name": name.encode()})
+        for name, datatype in (("blueprint", pa.int64()), ("log_time", pa.timestamp("ns")))
+    ]
+    columns: list[pa.Array] = [pa.array([0], pa.int64()), pa.array([0], pa.timestamp("ns"))]
+    at: dict[tuple[str, str], int] = {}
+    for path, pairs in captured(bp):
+        entity = "/" + path
+        for d, values in pairs:
+            if (path, d.component) in at:  # one row per entity is what the batch writes
+                raise RuntimeError(f"the blueprint logs {entity} twice")
+            meta = {
+                b"rerun:kind": b"data",
+                b"rerun:entity_path": entity.encode(),
+                b"rerun:component": d.component.encode(),
+            }
+            if d.archetype:
+                meta[b"rerun:archetype"] = d.archetype.encode()
+            if d.component_type:
+                meta[b"rerun:component_type"] = d.component_type.encode()
+            column = pa.ListArray.from_arrays(pa.array([0, len(values)], pa.int32()), values)
+            at[(path, d.component)] = len(columns)
+            fields.append(pa.field(f"{entity}:{d.component}", column.type, metadata=meta))
+            columns.append(column)
+    return _Template(
+        fields,
+        columns,
+        at,
+        views["scene"].blueprint_path(),
+        {e: views[e].blueprint_path() for e in SERIES},
+    )
+
+
+@cache
+def _legend(corner: str | None) -> tuple[pa.ListArray | None, pa.ListArray]:
+    """The PlotLegend columns (corner or None, visible) of a legend in `corner` (None: hidden),
+    as Rerun's own batches convert them: six values, built once per process."""
+    visible = pa.ListArray.from_arrays(pa.array([0, 1], pa.int32()), pa.array([corner is not None]))
+    if corner is None:
+        return None, visible
+    value = rrb.components.Corner2DBatch(corner).as_arrow_array()
+    return pa.ListArray.from_arrays(pa.array([0, 1], pa.int32()), value), visible
+
+
+def _floats(template: pa.ListArray, values: list[float]) -> pa.ListArray:
+    """One instance of the template's fixed-size list of floats (a point, a range)."""
+    item = template.type.value_type  # e.g. fixed_size_list<float>[3]
+    flat = pa.array(values, item.value_type)
+    return pa.ListArray.from_arrays(
+        template.offsets, pa.FixedSizeListArray.from_arrays(flat, type=item)
+    )
+
+
+def _run_columns(
+    region: Region, playback_speed: float, styles: Mapping[str, PlotStyle]
+) -> dict[int, pa.Array | None]:
+    """{template column: this run's column, or None: not logged} for every value that
+    depends on the run; the other columns are the template's."""
+    t = _template()
+    eye, target = eye_position(region)
+    scene = f"{t.scene}/EyeControls3D"
+    i_eye = t.at[(scene, "EyeControls3D:position")]
+    i_target = t.at[(scene, "EyeControls3D:look_target")]
+    i_speed = t.at[("time_panel", "TimePanelBlueprint:playback_speed")]
+    out: dict[int, pa.Array | None] = {
+        i_eye: _floats(t.columns[i_eye], [float(v) for v in eye]),
+        i_target: _floats(t.columns[i_target], [float(v) for v in target]),
+        i_speed: pa.ListArray.from_arrays(
+            t.columns[i_speed].offsets, pa.array([float(playback_speed)], pa.float64())
+        ),
+    }
+    for entity, view in t.series.items():
+        style = styles.get(entity)
+        i_range = t.at[(f"{view}/ScalarAxis", "ScalarAxis:range")]
+        i_corner = t.at[(f"{view}/PlotLegend", "PlotLegend:corner")]
+        i_visible = t.at[(f"{view}/PlotLegend", "PlotLegend:visible")]
+        if style is None:  # no axis_y, no plot_legend: neither property is logged
+            out[i_range] = out[i_corner] = out[i_visible] = None
+            continue
+        rng = style.y_range
+        out[i_range] = None if rng is None else _floats(t.columns[i_range], [*map(float, rng)])
+        out[i_corner], out[i_visible] = _legend(style.legend)
+    return out
+
+
+def blueprint_batch(
+    region: Region,
+    playback_speed: float = 1.0,
+    styles: Mapping[str, PlotStyle] | None = None,
+) -> pa.RecordBatch:
+    """`layout.blueprint(region, playback_speed, styles)` as the one-row-per-entity record batch
+    its archetypes make in a blueprint stream."""
+    t = _template()
+    swap = _run_columns(region, playback_speed, styles or {})
+    swap[1] = pa.array([time.time_ns()], pa.timestamp("ns"))  # what `log` stamps rows with
+    fields, columns = [], []
+    for i, (field, column) in enumerate(zip(t.fields, t.columns, strict=True)):
+        column = swap.get(i, column)
+        if column is not None:  # None: a property this run does not log
+            fields.append(field)
+            columns.append(column)
+    return pa.RecordBatch.from_arrays(columns, schema=pa.schema(fields))
+
+
+class BlueprintBatch:
+    """A `BlueprintLike` for `rec.send_blueprint`: the blueprint as `blueprint_batch` writes it
+    (Rerun makes the blueprint stream, calls `_log_to_stream`, and sends what was logged)."""
+
+    def __init__(
+        self,
+        region: Region,
+        playback_speed: float = 1.0,
+        styles: Mapping[str, PlotStyle] | None = None,
+    ) -> None:
+        self.batch = blueprint_batch(region, playback_speed, styles)
+
+    def to_blueprint(self) -> BlueprintBatch:
+        return self
+
+    def _log_to_stream(self, stream: rr.RecordingStream) -> None:
+        stream.send_record_batch(self.batch)
