@@ -31,6 +31,7 @@ import numpy as np
 import pyarrow as pa
 import rerun as rr
 import rerun.blueprint as rrb
+from rerun.chunk import Chunk
 
 from snod_mujoco.recording.layout import SERIES, blueprint_views, eye_position
 from snod_mujoco.recording.styling import CORNERS, PlotStyle
@@ -61,9 +62,18 @@ def captured(bp: rrb.Blueprint) -> list[tuple[str, list[tuple[Any, pa.Array]]]]:
 class _Template(NamedTuple):
     fields: list[pa.Field]  # the index columns, then every entity's components
     columns: list[pa.Array]  # one row each
+    entities: list[str]  # each column's entity path ("" for the index columns)
     at: dict[tuple[str, str], int]  # (entity path, component) -> position in `columns`
     scene: str  # the 3D view's entity path
     series: dict[str, str]  # SERIES entity -> its view's entity path
+
+    def varying(self) -> set[str]:
+        """The entities with a value that depends on the run (`_run_columns`)."""
+        return {f"{self.scene}/EyeControls3D", "time_panel"} | {
+            f"{view}/{prop}"
+            for view in self.series.values()
+            for prop in ("ScalarAxis", "PlotLegend")
+        }
 
 
 @cache
@@ -78,6 +88,7 @@ def _template() -> _Template:
         for name, datatype in (("blueprint", pa.int64()), ("log_time", pa.timestamp("ns")))
     ]
     columns: list[pa.Array] = [pa.array([0], pa.int64()), pa.array([0], pa.timestamp("ns"))]
+    entities = ["", ""]
     at: dict[tuple[str, str], int] = {}
     for path, pairs in captured(bp):
         entity = "/" + path
@@ -97,9 +108,11 @@ def _template() -> _Template:
             at[(path, d.component)] = len(columns)
             fields.append(pa.field(f"{entity}:{d.component}", column.type, metadata=meta))
             columns.append(column)
+            entities.append(path)
     return _Template(
         fields,
         columns,
+        entities,
         at,
         views["scene"].blueprint_path(),
         {e: views[e].blueprint_path() for e in SERIES},
@@ -158,28 +171,53 @@ def _run_columns(
     return out
 
 
+def _batch(columns: list[tuple[pa.Field, pa.Array | None]]) -> pa.RecordBatch:
+    kept = [(f, c) for f, c in columns if c is not None]  # None: a property not logged
+    return pa.RecordBatch.from_arrays([c for _, c in kept], schema=pa.schema([f for f, _ in kept]))
+
+
+def _now() -> pa.Array:
+    """A `log_time` column: what `log` stamps a row with."""
+    return pa.array([time.time_ns()], pa.timestamp("ns"))
+
+
+@cache
+def _fixed_chunks() -> list[Chunk]:
+    """The blueprint's entities that are the same in every run, as chunks, once per process:
+    every recording sends these same chunks (and ids, and `log_time`, of when they were
+    made), as re-sending one `rrb.Blueprint` would send the same layout."""
+    t = _template()
+    varying = t.varying()
+    columns = [(t.fields[0], t.columns[0]), (t.fields[1], _now())]
+    columns += [
+        (f, c) for f, c, e in zip(t.fields, t.columns, t.entities, strict=True)
+        if e and e not in varying
+    ]  # fmt: skip
+    return Chunk.from_record_batch(_batch(columns))
+
+
 def blueprint_batch(
     region: Region,
     playback_speed: float = 1.0,
     styles: Mapping[str, PlotStyle] | None = None,
 ) -> pa.RecordBatch:
-    """`layout.blueprint(region, playback_speed, styles)` as the one-row-per-entity record batch
-    its archetypes make in a blueprint stream."""
+    """The entities of `layout.blueprint(region, playback_speed, styles)` whose values depend
+    on the run (the 3D eye, the plots' ranges and legends, the time panel), as the
+    one-row-per-entity record batch their archetypes make in a blueprint stream; the rest
+    is `_fixed_chunks()`."""
     t = _template()
     swap = _run_columns(region, playback_speed, styles or {})
-    swap[1] = pa.array([time.time_ns()], pa.timestamp("ns"))  # what `log` stamps rows with
-    fields, columns = [], []
-    for i, (field, column) in enumerate(zip(t.fields, t.columns, strict=True)):
-        column = swap.get(i, column)
-        if column is not None:  # None: a property this run does not log
-            fields.append(field)
-            columns.append(column)
-    return pa.RecordBatch.from_arrays(columns, schema=pa.schema(fields))
+    varying = t.varying()
+    columns = [(t.fields[0], t.columns[0]), (t.fields[1], _now())]
+    at = enumerate(zip(t.fields, t.columns, t.entities, strict=True))
+    columns += [(f, swap.get(i, c)) for i, (f, c, e) in at if e in varying]
+    return _batch(columns)
 
 
 class BlueprintBatch:
-    """A `BlueprintLike` for `rec.send_blueprint`: the blueprint as `blueprint_batch` writes it
-    (Rerun makes the blueprint stream, calls `_log_to_stream`, and sends what was logged)."""
+    """A `BlueprintLike` for `rec.send_blueprint`: the blueprint's fixed chunks (built once per
+    process) and this run's `blueprint_batch` (Rerun makes the blueprint stream, calls
+    `_log_to_stream`, and sends what was logged)."""
 
     def __init__(
         self,
@@ -187,10 +225,12 @@ class BlueprintBatch:
         playback_speed: float = 1.0,
         styles: Mapping[str, PlotStyle] | None = None,
     ) -> None:
+        self.fixed = _fixed_chunks()
         self.batch = blueprint_batch(region, playback_speed, styles)
 
     def to_blueprint(self) -> BlueprintBatch:
         return self
 
     def _log_to_stream(self, stream: rr.RecordingStream) -> None:
+        stream.send_chunks(self.fixed)
         stream.send_record_batch(self.batch)

@@ -44,25 +44,31 @@ class RecordingObserver:
             properties=run_properties(episode),
             playback_speed=self.playback_speed,
         )
+        # Looked up once: `step` runs every control period.
+        self._log, self._data = self.recording.log_step, episode.scene.data
+        self._clearance = episode.contacts.human_clearance
 
     def step(self, episode: Episode, info: StepInfo) -> None:
-        rec, out = self.recording, info.output
-        assert rec is not None
+        out = info.output
         # The clearance the metrics use (MuJoCo geometry at the end of the period); h where the
         # controller reports it (`ControlOutput.h`), else a gap in its plot.
         # Kept by reference (copy=False): the outputs are new every period, and the clearance
         # array is replaced, never changed, when the state changes (`ContactMonitor`).
-        rec.log_step(
-            info.t, episode.scene.data, out.z, out.us, out.u, out.gain,
-            h=out.h if len(out.h) else None,
-            clearance=episode.contacts.human_clearance(), v=out.v, omega=out.omega, copy=False,
+        self._log(
+            info.t, self._data, out.z, out.us, out.u, out.gain,
+            h=out.h if len(out.h) else None, clearance=self._clearance(), v=out.v, omega=out.omega,
+            copy=False,
         )  # fmt: skip
         if any(out.spikes):
+            rec = self.recording
+            assert rec is not None
             for i in np.flatnonzero(out.spikes):
                 rec.log_spike(info.t, int(i), int(out.spikes[i]), info.positions[i])
-        names = episode.scene.robot_names
-        for ev in info.events:
-            rec.log_collision(ev.time, names.index(ev.robot), ev.kind, ev.other, ev.position)
+        if info.events:
+            rec, names = self.recording, episode.scene.robot_names
+            assert rec is not None
+            for ev in info.events:
+                rec.log_collision(ev.time, names.index(ev.robot), ev.kind, ev.other, ev.position)
 
     def close(self, episode: Episode) -> None:
         if self.recording is not None:

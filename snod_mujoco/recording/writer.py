@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import os
 from collections.abc import Mapping
+from itertools import chain
 from pathlib import Path
 from typing import Any
 
@@ -232,14 +233,16 @@ class Recording:
     def _scalars(self) -> np.ndarray:
         """The buffered rows as (n, len(SERIES), R) floats; NaN for a value left out or inf."""
         n, R = len(self._rows), self._R
-        try:  # every value given (the shipped controllers): one conversion, which checks shapes
-            out = np.array(self._rows, dtype=float).reshape(n, len(SERIES), R)
-        except (TypeError, ValueError):  # some left out (None): column by column
-            out = np.empty((n, len(SERIES), R))
-            for q, column in enumerate(zip(*self._rows, strict=True)):
-                if any(c is None for c in column):
-                    column = tuple(np.full(R, np.nan) if c is None else c for c in column)
-                out[:, q] = column
+        out = np.empty((n, len(SERIES), R))
+        for q, column in enumerate(zip(*self._rows, strict=True)):
+            if any(c is None for c in column):  # left out: a gap
+                column = tuple(np.full(R, np.nan) if c is None else c for c in column)
+            if type(column[0]) is list and set(map(len, column)) == {R}:
+                # The controllers' lists of floats, read in one pass: converting the nested
+                # rows with np.array cost three times as much.
+                out[:, q] = np.fromiter(chain.from_iterable(column), float, n * R).reshape(n, R)
+            else:
+                out[:, q] = column  # arrays (the clearance); checks every row's shape
         clearance = out[:, SERIES.index("clearance/human")]
         clearance[np.isinf(clearance)] = np.nan  # no human: no clearance to plot
         return out
