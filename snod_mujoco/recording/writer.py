@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import os
 from collections.abc import Mapping
+from itertools import chain
 from pathlib import Path
 from typing import Any
 
@@ -12,6 +13,7 @@ import rerun as rr
 
 from snod_mujoco.core.errors import InputError
 from snod_mujoco.io.outputs import output_path_problem
+from snod_mujoco.recording.blueprint_batch import BlueprintBatch
 from snod_mujoco.recording.columns import Columns, StaticColumns
 from snod_mujoco.recording.events import Collision, Spike, send_events
 from snod_mujoco.recording.layout import (
@@ -20,14 +22,11 @@ from snod_mujoco.recording.layout import (
     ROW_SHARES,
     SERIES,
     TIMELINE,
-    blueprint,
 )
 from snod_mujoco.recording.sink import RrdSink
 from snod_mujoco.recording.static import floor_half, initial_kinematics, log_static, plan_bodies
 from snod_mujoco.recording.styling import plot_style
 from snod_mujoco.sim.framing import Region, run_region
-
-PROPERTIES = "__properties"  # the entity under which `send_property` stores a property
 
 
 def _copy(values: Any) -> Any:
@@ -146,8 +145,8 @@ class Recording:
                     **props.get("run", {}),
                 }
             for key, values in props.items():
-                static.values(f"{PROPERTIES}/{key}", values)
-            log_static(self._rec, model, kin, bodies, goals, half, static)
+                static.properties(key, values)
+            log_static(model, kin, bodies, goals, half, static)
             static.send(self._rec)
         except Exception as err:
             self._closed = False
@@ -234,14 +233,16 @@ class Recording:
     def _scalars(self) -> np.ndarray:
         """The buffered rows as (n, len(SERIES), R) floats; NaN for a value left out or inf."""
         n, R = len(self._rows), self._R
-        try:  # every value given (the shipped controllers): one conversion, which checks shapes
-            out = np.array(self._rows, dtype=float).reshape(n, len(SERIES), R)
-        except (TypeError, ValueError):  # some left out (None): column by column
-            out = np.empty((n, len(SERIES), R))
-            for q, column in enumerate(zip(*self._rows, strict=True)):
-                if any(c is None for c in column):
-                    column = tuple(np.full(R, np.nan) if c is None else c for c in column)
-                out[:, q] = column
+        out = np.empty((n, len(SERIES), R))
+        for q, column in enumerate(zip(*self._rows, strict=True)):
+            if any(c is None for c in column):  # left out: a gap
+                column = tuple(np.full(R, np.nan) if c is None else c for c in column)
+            if type(column[0]) is list and set(map(len, column)) == {R}:
+                # The controllers' lists of floats, read in one pass: converting the nested
+                # rows with np.array cost three times as much.
+                out[:, q] = np.fromiter(chain.from_iterable(column), float, n * R).reshape(n, R)
+            else:
+                out[:, q] = column  # arrays (the clearance); checks every row's shape
         clearance = out[:, SERIES.index("clearance/human")]
         clearance[np.isinf(clearance)] = np.nan  # no human: no clearance to plot
         return out
@@ -299,8 +300,9 @@ class Recording:
             self._sink.close()  # bounded waits on Rerun, then the file (OSError: ENOSPC)
 
     def _send_blueprint(self) -> None:
-        """The default layout (`layout.blueprint`), framed on the run and with each plot's range
-        and legend corner chosen from its data (`styling`), as the file's default blueprint."""
+        """The default layout (`layout.blueprint`, written as `blueprint_batch` does), framed on
+        the run and with each plot's range and legend corner chosen from its data (`styling`),
+        as the file's default blueprint."""
         R = self._R
         xy = np.concatenate(self._agent_xy)  # (K + 1, R + M, 2), the start first
         region = self._region or run_region(xy[:, :R], self._goals, xy[:, R:])
@@ -312,7 +314,7 @@ class Recording:
                     t, y[:, q], R, ROW_SHARES[root], clearance=root == "clearance/human",
                     legend=root in LEGENDS,
                 )  # fmt: skip
-        bp = blueprint(region, self._playback_speed, styles)
+        bp = BlueprintBatch(region, self._playback_speed, styles)
         self._rec.send_blueprint(bp, make_active=False, make_default=True)
 
     def discard(self) -> None:
