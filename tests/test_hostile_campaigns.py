@@ -12,7 +12,7 @@ import pytest
 from snod_mujoco import cli
 from snod_mujoco.campaign import load_campaign, sample
 from snod_mujoco.core.errors import InputError
-from snod_mujoco.scenario.limits import MAX_EPISODES, MAX_VARIANTS
+from snod_mujoco.core.limits import MAX_EPISODES, MAX_VARIANTS
 
 HEAD = 'family = "head_on"\nsamples = 4\n'
 SNOD = '[[variants]]\nname = "snod"\ncontroller = "snod"\n'

@@ -18,9 +18,9 @@ from conftest import toml_text
 from snod_mujoco import cli
 from snod_mujoco.campaign import load_campaign
 from snod_mujoco.control import NetworkParams, controller_class, controller_fields
+from snod_mujoco.core import limits
 from snod_mujoco.core.errors import InputError, SnodError
 from snod_mujoco.humans.scripts import ConstantVelocityWalker, WaypointWalker
-from snod_mujoco.scenario import limits
 from snod_mujoco.scenario.expect import Expectation
 from snod_mujoco.scenario.load import Physics, RobotPlacement, load_scenario, scenario_notes
 from snod_mujoco.sim import Episode
@@ -164,7 +164,7 @@ TWO_ROBOTS = [{"start": [0.0, 0.0], "heading": 0.0, "goal": [6.0, 0.0]},
 CORRIDOR_ROBOT = {"start": [-8.0, 0.0], "heading": 0.0, "goal": [8.0, 0.0]}
 
 # (case, changes to GOOD, field named, words in the message); rejected when the file is
-# loaded, or (world.placement) when the scene is built.
+# loaded, or (sim.placement) when the scene is built.
 SEMANTIC = [
     ("duration shorter than a period", {"duration": 0.05}, "duration", "shorter than one"),
     ("duration not whole periods", {"duration": 0.15}, "duration", "use 0.1 or 0.2"),

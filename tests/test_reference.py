@@ -12,9 +12,9 @@ import pytest
 
 from snod_mujoco import cli
 from snod_mujoco.control import controller_class, controller_fields
+from snod_mujoco.core.fields import field_doc
 from snod_mujoco.humans import mover_class, mover_names
 from snod_mujoco.scenario.controller_tables import owners
-from snod_mujoco.scenario.fields import field_doc
 from snod_mujoco.scenario.load import Scenario, load_scenario, parse_scenario, scenario_names
 from snod_mujoco.scenario.reference import init_fields, reference, tables, top_level_defaults
 from snod_mujoco.scenario.reference_text import (

@@ -186,7 +186,7 @@ def _walls(scene) -> tuple[float, float, float, float]:
 
 
 def test_the_corridor_declares_its_usable_extent_between_its_walls() -> None:
-    from snod_mujoco.world.placement import floor_extent, usable_extent
+    from snod_mujoco.world.extent import floor_extent, usable_extent
 
     scene = Episode(load_scenario("corridor")).scene
     declared = usable_extent(scene)  # the MJCF's custom numeric "usable_extent"
@@ -239,7 +239,7 @@ def test_a_malformed_usable_extent_is_an_input_error_naming_the_world_file() -> 
 
     import mujoco
 
-    from snod_mujoco.world.placement import usable_extent
+    from snod_mujoco.world.extent import usable_extent
 
     spec = mujoco.MjSpec.from_file(str(world_path("corridor")))
     spec.numerics[0].data = [10.0, -10.0, -2.0, 2.0]  # x_min > x_max

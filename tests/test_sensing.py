@@ -8,11 +8,12 @@ import mujoco
 import numpy as np
 import pytest
 
+from snod_mujoco.core.contracts import Observations
 from snod_mujoco.humans.scripts import ConstantVelocityWalker, WaypointWalker
 from snod_mujoco.scenario.load import RobotPlacement
 from snod_mujoco.world.mocap import MoverDriver
 from snod_mujoco.world.scene import build_scene
-from snod_mujoco.world.sensing import Observations, Sensing
+from snod_mujoco.world.sensing import Sensing
 from snod_mujoco.world.stepping import Stepper
 
 # Robot at (1, 2) facing +y: its left is -x.

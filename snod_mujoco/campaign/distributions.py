@@ -33,6 +33,7 @@ import numpy as np
 
 from snod_mujoco.control import ControllerParams, NetworkParams, controller_names
 from snod_mujoco.core.errors import InputError
+from snod_mujoco.core.limits import MAX_COORDINATE, MAX_DURATION, MAX_SEED, MAX_TIME
 from snod_mujoco.humans.scripts import (
     MAX_ANGLE,
     ConstantVelocityWalker,
@@ -40,7 +41,6 @@ from snod_mujoco.humans.scripts import (
     WaypointWalker,
 )
 from snod_mujoco.scenario.controller_tables import every_field
-from snod_mujoco.scenario.limits import MAX_COORDINATE, MAX_DURATION, MAX_SEED, MAX_TIME
 from snod_mujoco.scenario.load import MAX_HEADING, Physics, RobotPlacement
 from snod_mujoco.world.worlds import world_names
 

@@ -16,7 +16,7 @@ every sample that draws it, instead of leaving a campaign of failed rows:
   almost never does: refused (use choice). Every combination of the choices with the fixed
   values (`[base]`, the campaign timestep, the defaults; the first `_COMBINATIONS`) is checked.
 - robot starts and goals that leave the floor of the campaign's world (each `world` choice,
-  else `[base] world`, else the family's): its plane geoms' extent, as `world.placement`
+  else `[base] world`, else the family's): its plane geoms' extent, as `sim.placement`
   checks a scenario's.
 
 The family's world and duration are those its generator writes (`family_fixed`: no shipped
@@ -49,8 +49,8 @@ from snod_mujoco.campaign.timestep import CAMPAIGN_TIMESTEP
 from snod_mujoco.campaign.variants import Variant
 from snod_mujoco.control import ControllerParams
 from snod_mujoco.core.errors import FieldError, InputError
+from snod_mujoco.core.limits import check_rk4_steps, run_periods
 from snod_mujoco.scenario.controller_tables import read_tables
-from snod_mujoco.scenario.limits import check_rk4_steps, run_periods
 from snod_mujoco.scenario.load import DEFAULT_CONTROLLER, Physics
 from snod_mujoco.scenario.write import key
 
@@ -188,7 +188,7 @@ def floor_of(world: str) -> tuple[float, float, float, float] | None:
     the world compiled alone), or None when it has no floor of finite size."""
     import mujoco
 
-    from snod_mujoco.world.placement import floor_extent
+    from snod_mujoco.world.extent import floor_extent
     from snod_mujoco.world.worlds import world_path
 
     model = mujoco.MjModel.from_xml_path(str(world_path(world)))

@@ -66,8 +66,8 @@ from snod_mujoco.campaign.randomize import (
 )
 from snod_mujoco.campaign.variants import Variant, parse_variants
 from snod_mujoco.core.errors import InputError
+from snod_mujoco.core.limits import MAX_EPISODES, MAX_SAMPLES, MAX_SEED
 from snod_mujoco.io.resources import scenarios_dir
-from snod_mujoco.scenario.limits import MAX_EPISODES, MAX_SAMPLES, MAX_SEED
 from snod_mujoco.scenario.load import parse_scenario, read_toml
 from snod_mujoco.scenario.write import key
 

@@ -33,9 +33,9 @@ from snod_mujoco.baselines import PEER_PARAMS, is_peer, peer_names
 from snod_mujoco.control import ControllerParams, controller_names
 from snod_mujoco.control.task_params import GoalParams
 from snod_mujoco.core.errors import FieldError, InputError
+from snod_mujoco.core.fields import range_problem
+from snod_mujoco.core.limits import MAX_VARIANTS
 from snod_mujoco.scenario.controller_tables import field_of, read_tables, set_fields, unknown_field
-from snod_mujoco.scenario.fields import range_problem
-from snod_mujoco.scenario.limits import MAX_VARIANTS
 from snod_mujoco.scenario.load import DEFAULT_CONTROLLER, Scenario
 from snod_mujoco.scenario.write import key
 

@@ -207,8 +207,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             return map_main(args)
         if args.command == "compare":
             from snod_mujoco.cli.compare import comparison, format_table
+            from snod_mujoco.core.limits import check_seed
             from snod_mujoco.parallel.progress import terminal_progress
-            from snod_mujoco.scenario.limits import check_seed
 
             if args.seed is not None:
                 check_seed(args.seed, "snod compare", "--seed")

@@ -31,9 +31,9 @@ from pathlib import Path
 from typing import Any
 
 from snod_mujoco.core.errors import InputError, one_line
+from snod_mujoco.core.limits import MAX_WORKERS
 from snod_mujoco.io.outputs import check_folder
 from snod_mujoco.parallel.cluster import CONNECT_TIMEOUT, check_timeout
-from snod_mujoco.scenario.limits import MAX_WORKERS
 
 PROG = "snod campaign"
 BACKENDS = ("local", "ray")  # = run.BACKENDS, RUNS_DIR: not imported, so that building the

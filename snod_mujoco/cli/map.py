@@ -22,9 +22,9 @@ from typing import Any
 
 from snod_mujoco.cli.campaign import connect_timeout
 from snod_mujoco.core.errors import InputError
+from snod_mujoco.core.limits import MAX_MAP_GRID, MAX_MAP_STEPS, MAX_WORKERS
 from snod_mujoco.io.outputs import check_folder
 from snod_mujoco.parallel.cluster import CONNECT_TIMEOUT
-from snod_mujoco.scenario.limits import MAX_MAP_GRID, MAX_MAP_STEPS, MAX_WORKERS
 
 PROG = "snod map"
 BACKENDS = ("local", "ray")  # = parallel.loop.BACKENDS; not imported: the parser stays cheap

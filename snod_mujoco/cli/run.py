@@ -21,9 +21,9 @@ from typing import Any
 
 from snod_mujoco.baselines import is_peer, missing_extra_message, navground_available
 from snod_mujoco.core.errors import InputError, OutputError
+from snod_mujoco.core.limits import check_seed, run_periods
 from snod_mujoco.io.outputs import OutputSet, output_path_problem, rrd_problem
 from snod_mujoco.scenario.expect import check
-from snod_mujoco.scenario.limits import check_seed, run_periods
 from snod_mujoco.scenario.load import Scenario, load_scenario, scenario_notes
 from snod_mujoco.sim import run
 from snod_mujoco.sim.metrics import TABLE_LEGEND, summary_table

@@ -1,6 +1,6 @@
 """What a controller is: the `Controller` protocol, its output, and the opinion state.
 
-A controller turns the robots' observations (`world.sensing.Observations`, never MuJoCo) into
+A controller turns the robots' observations (`core.contracts.Observations`, never MuJoCo) into
 body commands (v, omega) once per control period. Its state lives in an `OpinionState`, apart
 from the law, so `reset(seed)` starts a run afresh without rebuilding the controller.
 Controllers register by name (`control.register`) and are built with
@@ -17,8 +17,8 @@ from typing import ClassVar, NamedTuple, Protocol
 import numpy as np
 
 from snod_mujoco.control.opinion_model import OpinionParams
+from snod_mujoco.core.contracts import Observations
 from snod_mujoco.model import SpikeDetector
-from snod_mujoco.world.sensing import Observations
 
 
 class ControlOutput(NamedTuple):

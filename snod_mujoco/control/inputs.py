@@ -37,8 +37,8 @@ from typing import NamedTuple
 from snod_mujoco.control.risk import mover_risk
 from snod_mujoco.control.speed import SpeedParams, speed_factor
 from snod_mujoco.control.task_params import TaskParams
-from snod_mujoco.scenario.fields import check_ranges, param
-from snod_mujoco.world.sensing import Observations
+from snod_mujoco.core.contracts import Observations
+from snod_mujoco.core.fields import check_ranges, param
 
 
 @dataclass(frozen=True)

@@ -11,7 +11,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from snod_mujoco.scenario.fields import check_ranges, param
+from snod_mujoco.core.fields import check_ranges, param
 
 
 @dataclass(frozen=True)

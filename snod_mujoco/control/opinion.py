@@ -27,8 +27,8 @@ from snod_mujoco.control.inputs import opinion_inputs
 from snod_mujoco.control.network import NetworkParams, adjacency
 from snod_mujoco.control.params import ControllerParams
 from snod_mujoco.control.steering import steer
+from snod_mujoco.core.contracts import Observations
 from snod_mujoco.model import SnodParams, rk4_step
-from snod_mujoco.world.sensing import Observations
 
 
 class OpinionController:

@@ -12,8 +12,8 @@ import math
 from dataclasses import dataclass
 
 from snod_mujoco.core.errors import FieldError
+from snod_mujoco.core.fields import check_ranges, param
 from snod_mujoco.model.params import SnodParams
-from snod_mujoco.scenario.fields import check_ranges, param
 
 
 @dataclass(frozen=True)

@@ -23,7 +23,7 @@ import math
 from dataclasses import dataclass
 
 from snod_mujoco.control.risk import GAP_CAP, cpa
-from snod_mujoco.scenario.fields import check_ranges, param
+from snod_mujoco.core.fields import check_ranges, param
 
 SPEED_FACTORS = (0.0, 0.25, 0.5, 0.75, 1.0, 1.25, 1.5)  # candidate speeds, x cruise_speed
 REVERSE_STEPS = (-1.0, -0.75, -0.5, -0.25)  # backing-off candidates, x reverse_factor x cruise

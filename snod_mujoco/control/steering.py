@@ -24,8 +24,8 @@ import math
 from dataclasses import dataclass
 
 from snod_mujoco.control.task_params import TaskParams
+from snod_mujoco.core.fields import check_ranges, param
 from snod_mujoco.core.geometry import wrap_angle
-from snod_mujoco.scenario.fields import check_ranges, param
 
 APPROACH_FLOOR = 0.25  # least speed factor of the goal approach, so a robot still arrives
 

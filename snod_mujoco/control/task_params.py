@@ -13,7 +13,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from snod_mujoco.scenario.fields import check_ranges, param
+from snod_mujoco.core.fields import check_ranges, param
 
 
 @dataclass(frozen=True)

@@ -32,11 +32,11 @@ from typing import ClassVar
 import numpy as np
 
 from snod_mujoco.core.errors import FieldError
+from snod_mujoco.core.fields import check_ranges, param
 from snod_mujoco.core.geometry import wrap_angle
+from snod_mujoco.core.limits import MAX_COORDINATE, MAX_POINTS, MAX_TIME
 from snod_mujoco.humans import register
 from snod_mujoco.humans.base import Pose, WorldView
-from snod_mujoco.scenario.fields import check_ranges, param
-from snod_mujoco.scenario.limits import MAX_COORDINATE, MAX_POINTS, MAX_TIME
 
 DEFAULT_TURN_RATE = 3.0  # [rad/s]: a brisk human turn, 90 degrees in about half a second
 MAX_SPEED = 10.0  # [m/s]: faster than any human runs

@@ -8,7 +8,7 @@
 `cluster` (starting or joining Ray: `ray_session`, `probe`, `CONNECT_TIMEOUT`), `progress`
 (the progress line on stderr: `Progress`, `terminal_progress`). The runners (`campaign.run`,
 `maps.run`) build their tasks and sinks; this package knows neither. Imports nothing of the
-rest of the package but `core` and `scenario.limits`; ray when used.
+rest of the package but `core` and `core.limits`; ray when used.
 """
 
 from snod_mujoco.core.lazy import lazy_exports

@@ -27,7 +27,7 @@ from collections.abc import Iterator
 from typing import Any
 
 from snod_mujoco.core.errors import InputError, install_hint
-from snod_mujoco.scenario.limits import MAX_CONNECT_TIMEOUT
+from snod_mujoco.core.limits import MAX_CONNECT_TIMEOUT
 
 CONNECT_TIMEOUT = 30.0  # [s] default bound on reaching a Ray cluster (`--connect-timeout`)
 # The child: SIGALRM's default action ends it even inside Ray's C++ retries (argv: address,

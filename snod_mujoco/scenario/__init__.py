@@ -2,10 +2,11 @@
 
     from snod_mujoco.scenario import load_scenario, scenario_names
 
-`load` (the loader and the `Scenario` dataclasses), `fields` (declared ranges), `limits` (hard
-caps), `expect` (`[expect.<controller>]` tables), `write` (a scenario back as TOML), `reference`
-and `reference_text` (docs/scenarios.md). The public names are exported lazily, so that
-`scenario.fields` can be imported by the components that declare their parameters.
+`load` (the loader and the `Scenario` dataclasses), `controller_tables`, `tables`, `expect`
+(`[expect.<controller>]` tables), `write` (a scenario back as TOML), `reference` and
+`reference_text` (docs/scenarios.md). Declared ranges (`core.fields`) and hard caps
+(`core.limits`) live in `core/`, as every component declares its parameters with them. The
+public names are exported lazily.
 """
 
 from snod_mujoco.core.lazy import lazy_exports

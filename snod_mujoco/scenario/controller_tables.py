@@ -30,7 +30,7 @@ from snod_mujoco.control import (
     controller_names,
 )
 from snod_mujoco.core.errors import FieldError, InputError
-from snod_mujoco.scenario.fields import range_problem
+from snod_mujoco.core.fields import range_problem
 from snod_mujoco.scenario.tables import build, coerce
 
 # Old name -> (controller, field of its own parameters).

@@ -21,7 +21,7 @@ from dataclasses import dataclass, fields
 from typing import Any
 
 from snod_mujoco.core.errors import FieldError
-from snod_mujoco.scenario.fields import param
+from snod_mujoco.core.fields import param
 
 _TURN = {1: "L", -1: "R"}  # spike direction -> letter (+1: up, left; -1: down, right)
 

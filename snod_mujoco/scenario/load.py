@@ -25,13 +25,8 @@ from typing import Any
 
 from snod_mujoco.control import ControllerParams, NetworkParams, controller_names
 from snod_mujoco.core.errors import FieldError, InputError
-from snod_mujoco.humans import mover_class, mover_names
-from snod_mujoco.humans.base import MoverType
-from snod_mujoco.io.resources import scenarios_dir
-from snod_mujoco.scenario.controller_tables import read_tables
-from snod_mujoco.scenario.expect import Expectation
-from snod_mujoco.scenario.fields import check_ranges, param
-from snod_mujoco.scenario.limits import (
+from snod_mujoco.core.fields import check_ranges, param
+from snod_mujoco.core.limits import (
     MAX_COORDINATE,
     MAX_FILE_BYTES,
     MAX_HUMANS,
@@ -40,6 +35,11 @@ from snod_mujoco.scenario.limits import (
     check_seed,
     run_periods,
 )
+from snod_mujoco.humans import mover_class, mover_names
+from snod_mujoco.humans.base import MoverType
+from snod_mujoco.io.resources import scenarios_dir
+from snod_mujoco.scenario.controller_tables import read_tables
+from snod_mujoco.scenario.expect import Expectation
 from snod_mujoco.scenario.tables import build, coerce
 from snod_mujoco.world.robots import DEFAULT_ROBOT, robot_folder
 from snod_mujoco.world.worlds import world_names
@@ -201,7 +201,7 @@ def check_scenario(s: Scenario) -> None:
     """The checks of a scenario as a whole that need no MuJoCo (`limits`): its duration is a
     whole number of control periods within the caps, its opinions take at most
     `limits.MAX_RK4_STEPS` RK4 steps per period. (Placements against the world's geometry are
-    checked when the scene is built: `world.placement`.) InputError naming the field."""
+    checked when the scene is built: `sim.placement`.) InputError naming the field."""
     ph = s.physics
     run_periods(s.duration, ph.control_period, ph.substeps, s.source, "duration")
     check_rk4_steps(ph.control_period, s.controller_params.opinion.ode_dt, s.source,

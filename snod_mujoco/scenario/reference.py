@@ -23,10 +23,10 @@ from typing import Any
 
 from snod_mujoco.control import COMPONENTS, NetworkParams, controller_class, controller_names
 from snod_mujoco.control.params import EVERY_RUN
+from snod_mujoco.core.fields import field_doc
 from snod_mujoco.humans import mover_class, mover_names
 from snod_mujoco.scenario.controller_tables import LEGACY_FIELDS, owners
 from snod_mujoco.scenario.expect import Expectation
-from snod_mujoco.scenario.fields import field_doc
 from snod_mujoco.scenario.load import Physics, RobotPlacement, parse_scenario
 from snod_mujoco.scenario.reference_text import COMPONENT_TITLES, DOC, EXAMPLE, INTRO, TOP_LEVEL
 from snod_mujoco.world.robots import robot_models

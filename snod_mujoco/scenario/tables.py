@@ -16,7 +16,7 @@ from collections.abc import Mapping
 from typing import Any
 
 from snod_mujoco.core.errors import FieldError, InputError
-from snod_mujoco.scenario.fields import range_problem
+from snod_mujoco.core.fields import range_problem
 
 
 def type_name(tp: Any) -> str:

@@ -29,22 +29,23 @@ from typing import NamedTuple
 import numpy as np
 
 from snod_mujoco.control import ControlOutput, make_controller
+from snod_mujoco.core.contracts import Observations
 from snod_mujoco.core.errors import InputError, OutputError, SimulationError, SnodError
 from snod_mujoco.core.events import CollisionEvent
+from snod_mujoco.core.limits import check_rk4_steps, check_seed, run_periods
 from snod_mujoco.io import interrupt
 from snod_mujoco.io.outputs import OutputSet, output_path_problem, rrd_footer_problem, rrd_problem
-from snod_mujoco.scenario.limits import check_rk4_steps, check_seed, run_periods
 from snod_mujoco.scenario.load import Scenario
 from snod_mujoco.sim.observers import MetricsObserver, Observer
+from snod_mujoco.sim.placement import check_placements
 from snod_mujoco.sim.proximity import Proximity
 from snod_mujoco.world.actuation import Actuation
 from snod_mujoco.world.contacts import ContactMonitor
 from snod_mujoco.world.gaps import Gaps
 from snod_mujoco.world.mocap import MoverDriver
-from snod_mujoco.world.placement import check_placements
 from snod_mujoco.world.robots import DEFAULT_ROBOT
 from snod_mujoco.world.scene import Scene, build_scene
-from snod_mujoco.world.sensing import Observations, Sensing
+from snod_mujoco.world.sensing import Sensing
 from snod_mujoco.world.stepping import Stepper
 
 _new_tuple = tuple.__new__  # builds a NamedTuple from all its fields, skipping the checks

@@ -15,11 +15,12 @@ Conventions (docs/design.md): angles counter-clockwise positive, bearings and he
   `min_speed` the last heading estimate is kept; before any estimate exists the heading is
   unknown: `human_heading` and `eta_h` are NaN and `human_heading_known` is False.
 
-`Sensing.observe()` returns one `Observations`: what every controller sees (`control` imports this
-type only; it never sees MuJoCo). Its fields are plain Python floats in nested lists, indexed
-[robot][human] or [robot][robot]: the geometry of a few agents is a few dozen multiplications,
-and in plain floats it costs less than numpy's per-call overhead at the control rate (the
-controllers compute in plain floats as well). `numpy.asarray(obs.rho)` gives an (R, M) array.
+`Sensing.observe()` returns one `core.contracts.Observations`: what every controller sees
+(`control` imports that type only, from `core`; it never sees MuJoCo). Its fields are plain
+Python floats in nested lists, indexed [robot][human] or [robot][robot]: the geometry of a few
+agents is a few dozen multiplications, and in plain floats it costs less than numpy's per-call
+overhead at the control rate (the controllers compute in plain floats as well).
+`numpy.asarray(obs.rho)` gives an (R, M) array.
 
 Note: MuJoCo computes sensors at the start of `mj_step`, so after a step `sensordata` describes
 the state one physics step before `data.time` (true of every MuJoCo sensor; 2 ms by default).
@@ -28,65 +29,17 @@ the state one physics step before `data.time` (true of every MuJoCo sensor; 2 ms
 from __future__ import annotations
 
 import math
-from typing import TYPE_CHECKING, NamedTuple
+from typing import TYPE_CHECKING
 
 import numpy as np
+
+from snod_mujoco.core.contracts import Observations, Pair
 
 if TYPE_CHECKING:
     from snod_mujoco.world.scene import Scene
 
-Pair = tuple[float, float]
 _NAN = math.nan
 _new_tuple = tuple.__new__  # builds a NamedTuple from all its fields, skipping the checks
-
-
-class Observations(NamedTuple):
-    """What every robot senses at one control instant (world frame unless stated).
-
-    R robots, M humans; robot i's own quantities are element i, pair quantities row i.
-
-    Attributes:
-        time: `data.time` of the observation [s].
-        position: [R][2] own position (wheel-axle midpoint) [m].
-        heading: [R] own yaw, CCW from +x [rad].
-        speed: [R] signed forward speed (velocimeter x, robot frame) [m/s].
-        yaw_rate: [R] gyro z [rad/s] (CCW positive; the world yaw rate on flat floor).
-        goal: [R][2] own goal [m] (known, not sensed).
-        human_position: [M][2] sensed human positions [m].
-        human_rel: [R][M] (x ahead, y left) of each human in each robot's frame [m].
-        rho: [R][M] centre-to-centre distance [m].
-        rho_surface: [R][M] surface-to-surface distance of the two vertical cylinders
-            (rho - robot_radius - human_radius) [m]; < 0 means overlap.
-        eta: [R][M] bearing of each human in the robot frame (0 ahead, + left) [rad].
-        eta_h: [R][M] wrap(human_heading - atan2(p_robot - p_human)) [rad]; NaN if unknown.
-        human_heading: [M] estimated human heading [rad]; NaN if unknown.
-        human_heading_known: [M] False until a human has been seen moving.
-        human_velocity: [M] (vx, vy) estimated human velocity [m/s] (zero at first).
-        robot_rel: [R][R] (x, y) of robot k in robot i's frame [m]; (NaN, NaN) for k = i.
-        robot_dist: [R][R] centre-to-centre distances [m]; NaN for k = i.
-        robot_bearing: [R][R] bearing of robot k in robot i's frame [rad]; NaN for k = i.
-        radius: [R] own footprint radius [m] (known from the robot description, not sensed).
-    """
-
-    time: float
-    position: list[list[float]]
-    heading: list[float]
-    speed: list[float]
-    yaw_rate: list[float]
-    goal: list[list[float]]
-    human_position: list[list[float]]
-    human_rel: list[list[Pair]]
-    rho: list[list[float]]
-    rho_surface: list[list[float]]
-    eta: list[list[float]]
-    eta_h: list[list[float]]
-    human_heading: list[float]
-    human_heading_known: list[bool]
-    human_velocity: list[Pair]
-    robot_rel: list[list[Pair]]
-    robot_dist: list[list[float]]
-    robot_bearing: list[list[float]]
-    radius: list[float]
 
 
 class Sensing:

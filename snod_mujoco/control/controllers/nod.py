@@ -6,8 +6,8 @@ from dataclasses import dataclass
 
 from snod_mujoco.control import register
 from snod_mujoco.control.opinion import OpinionController
+from snod_mujoco.core.fields import check_ranges, param
 from snod_mujoco.model import SnodParams
-from snod_mujoco.scenario.fields import check_ranges, param
 
 
 @dataclass(frozen=True)

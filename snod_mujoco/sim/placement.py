@@ -29,62 +29,14 @@ import mujoco
 import numpy as np
 
 from snod_mujoco.core.errors import InputError
+from snod_mujoco.world.extent import floor_extent, usable_extent
 from snod_mujoco.world.scene import Scene
-from snod_mujoco.world.worlds import world_path
 
 if TYPE_CHECKING:
     from snod_mujoco.scenario.load import Scenario
 
 _TOUCH = 1e-3  # [m]: a chassis this deep into a wall at the start is inside it
 _FAR = 1.0  # [m]: distances beyond this are not computed exactly (mj_geomDistance distmax)
-
-
-def floor_extent(scene: Scene) -> tuple[float, float, float, float] | None:
-    """(x_min, x_max, y_min, y_max) [m] of the world's plane geoms (axis-aligned), or None when
-    the world has no plane of finite size."""
-    m = scene.model
-    planes = [
-        g
-        for g in range(m.ngeom)
-        if m.geom_bodyid[g] == 0 and m.geom_type[g] == mujoco.mjtGeom.mjGEOM_PLANE
-    ]
-    boxes = []
-    for g in planes:
-        hx, hy = (float(v) for v in m.geom_size[g, :2])
-        if hx <= 0 or hy <= 0:  # size 0: an infinite plane
-            return None
-        x, y = (float(v) for v in m.geom_pos[g, :2])
-        boxes.append((x - hx, x + hx, y - hy, y + hy))
-    if not boxes:
-        return None
-    return (
-        min(b[0] for b in boxes),
-        max(b[1] for b in boxes),
-        min(b[2] for b in boxes),
-        max(b[3] for b in boxes),
-    )
-
-
-USABLE_EXTENT = "usable_extent"  # the world's custom numeric: x_min x_max y_min y_max [m]
-
-
-def usable_extent(scene: Scene) -> tuple[float, float, float, float] | None:
-    """(x_min, x_max, y_min, y_max) [m] declared by the world's custom numeric `usable_extent`,
-    or None when it declares none.
-
-    Raises:
-        InputError: the numeric is not four numbers with x_min < x_max and y_min < y_max
-            (file: the world, field "usable_extent").
-    """
-    m = scene.model
-    names = [m.numeric(i).name for i in range(m.nnumeric)]
-    if USABLE_EXTENT not in names:
-        return None
-    data = [float(v) for v in m.numeric(USABLE_EXTENT).data]
-    if len(data) != 4 or not (data[0] < data[1] and data[2] < data[3]):
-        what = f"{data} is not x_min x_max y_min y_max [m], x_min < x_max and y_min < y_max"
-        raise InputError(str(world_path(scene.world)), USABLE_EXTENT, what)
-    return data[0], data[1], data[2], data[3]
 
 
 def _wall_name(m: mujoco.MjModel, g: int) -> str:
