@@ -37,6 +37,11 @@ def timed(f):  # wall, process CPU, main-thread CPU [s]; the same clocks in both
 B._timed = timed  # bare_physics times its replay with it too
 from snod_mujoco.scenario.load import load_scenario
 from snod_mujoco.sim import Episode
+try:  # a tree since the recording left the loop (recording.record)
+    from snod_mujoco.recording import record
+except ImportError:  # an older tree: Episode.run(save=...)
+    def record(episode, path):
+        return episode.run(save=path)
 sc = load_scenario(sys.argv[1])
 episode = Episode(sc, "snod")
 log = B.CommandLog()
@@ -44,12 +49,12 @@ episode.run(observers=[log])
 times = {"bare": [], "loop": [], "record": []}
 with tempfile.TemporaryDirectory() as tmp:
     rrd = Path(tmp) / "ab.rrd"
-    episode.run(save=rrd)  # rerun imported, the file's folder warm
+    record(episode, rrd)  # rerun imported, the file's folder warm
     gc.disable()
     for _ in range(int(sys.argv[2])):
         times["bare"].append(B.bare_physics(sc, log.commands)[0])
         times["loop"].append(timed(lambda: episode.run()))
-        times["record"].append(timed(lambda: episode.run(save=rrd)))
+        times["record"].append(timed(lambda: record(episode, rrd)))
         gc.collect()
 print(json.dumps(times))
 """

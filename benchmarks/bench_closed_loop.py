@@ -101,7 +101,7 @@ def measure(name: str, sc: Scenario, controller: str, stop: bool, repeats: int) 
         for _ in range(repeats):
             times["bare"].append(bare_physics(sc, log.commands)[0])
             times["loop"].append(_timed(lambda: episode.run(stop_at_goal=stop)))
-            times["record"].append(_timed(lambda: episode.run(stop_at_goal=stop, save=rrd)))
+            times["record"].append(_timed(lambda: record(episode, rrd, stop_at_goal=stop)))
             gc.collect()
         size = rrd.stat().st_size
     gc.enable()

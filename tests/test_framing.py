@@ -1,4 +1,4 @@
-"""`sim.framing`: the floor rectangle the video (before the run) and the recording (after it)
+"""`recording.framing`: the floor rectangle the video (before the run) and the recording (after it)
 frame, on real runs of the shipped scenarios: the robots in view, the humans' far walks not."""
 
 from __future__ import annotations
@@ -6,9 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from snod_mujoco.scenario.load import load_scenario, scenario_names
-from snod_mujoco.sim import Episode
-from snod_mujoco.sim.framing import (
+from snod_mujoco.recording.framing import (
     MARGIN,
     NEAR,
     PLANNED_MARGIN,
@@ -16,6 +14,8 @@ from snod_mujoco.sim.framing import (
     run_region,
     widened,
 )
+from snod_mujoco.scenario.load import load_scenario, scenario_names
+from snod_mujoco.sim import Episode
 
 
 def _walks(episode: Episode) -> np.ndarray:

@@ -19,7 +19,7 @@ from conftest import assert_rrd_verifies, toml_text
 from snod_mujoco import cli
 from snod_mujoco.core.errors import OutputError, SimulationError
 from snod_mujoco.io.outputs import OutputSet, partial_path, rrd_problem, write_json_atomic
-from snod_mujoco.recording import read_scalars
+from snod_mujoco.recording import read_scalars, record
 from snod_mujoco.scenario.load import load_scenario
 from snod_mujoco.sim import Episode
 
@@ -84,11 +84,11 @@ def test_the_library_keeps_the_same_promise(tmp_path, earlier) -> None:
     scenario = tmp_path / "first.toml"
     scenario.write_text(toml_text(FIRST_PERIOD))
     with pytest.raises(SimulationError) as caught:
-        Episode(load_scenario(str(scenario))).run(save=rrd)
+        record(Episode(load_scenario(str(scenario))), rrd)
     assert caught.value.time == pytest.approx(0.1) and caught.value.partial is not None
     assert _digest(rrd) == d_rrd and rrd_problem(Path(caught.value.partial)) is None
     # A good run replaces the file only once the new one is complete and verified.
-    result = Episode(load_scenario("head_on")).run(duration=0.5, save=rrd)
+    result = record(Episode(load_scenario("head_on")), rrd, duration=0.5)
     t, _ = read_scalars(rrd, "opinion/z")
     assert len(t) == len(result.t) == 5 and _digest(rrd) != d_rrd
 

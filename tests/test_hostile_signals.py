@@ -19,7 +19,7 @@ from conftest import assert_rrd_verifies
 from snod_mujoco.core.errors import Interrupted
 from snod_mujoco.io import interrupt
 from snod_mujoco.io.outputs import partial_path
-from snod_mujoco.recording import read_scalars
+from snod_mujoco.recording import read_scalars, record
 from snod_mujoco.scenario.load import load_scenario
 from snod_mujoco.sim import Episode
 
@@ -132,7 +132,7 @@ class _SignalAt:
 def test_the_loop_stops_at_the_next_control_period(tmp_path) -> None:
     path = tmp_path / "b.rrd"
     with interrupt.handling(), pytest.raises(Interrupted) as caught:
-        Episode(load_scenario("head_on")).run(save=path, observers=[_SignalAt(4, signal.SIGTERM)])
+        record(Episode(load_scenario("head_on")), path, observers=[_SignalAt(4, signal.SIGTERM)])
     err = caught.value
     assert err.signum == signal.SIGTERM and err.exit_status == 143
     assert err.time == pytest.approx(0.5)  # periods 0..4 done: stopped before period 5

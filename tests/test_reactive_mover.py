@@ -16,10 +16,10 @@ import pytest
 from snod_mujoco import humans
 from snod_mujoco.core.errors import InputError
 from snod_mujoco.humans.base import Pose, WorldView
+from snod_mujoco.recording.framing import planned_region
 from snod_mujoco.scenario.load import load_scenario
 from snod_mujoco.scenario.reference import reference
 from snod_mujoco.sim import Episode
-from snod_mujoco.sim.framing import planned_region
 
 
 @dataclass(frozen=True)

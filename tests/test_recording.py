@@ -30,6 +30,7 @@ from snod_mujoco.recording import (
     read_scalars,
     robot_color,
 )
+from snod_mujoco.recording import record as record_episode
 from snod_mujoco.scenario.load import load_scenario
 from snod_mujoco.sim import Episode
 
@@ -300,9 +301,9 @@ def test_buffers_reach_the_file_in_chunks_of_flush_every(run: types.SimpleNamesp
 def test_identical_runs_record_identical_data(tmp_path: Path) -> None:
     a, b, c = tmp_path / "a.rrd", tmp_path / "b.rrd", tmp_path / "c.rrd"
     episode = Episode(load_scenario(SCENARIO))
-    episode.run(duration=4.0, save=a)
-    episode.run(duration=4.0, save=b)  # the same episode, reset
-    Episode(load_scenario(SCENARIO)).run(duration=4.0, save=c)  # a fresh one
+    record_episode(episode, a, duration=4.0)
+    record_episode(episode, b, duration=4.0)  # the same episode, reset
+    record_episode(Episode(load_scenario(SCENARIO)), c, duration=4.0)  # a fresh one
     for other in (b, c):
         for entity in SERIES:
             ta, va = read_scalars(a, entity)
@@ -584,7 +585,7 @@ def test_thirty_second_three_robot_recording_stays_under_5_mb(
         scenario = dataclasses.replace(scenario, physics=physics)
     episode = Episode(scenario)
     path = tmp_path / "long.rrd"
-    result = episode.run(duration=30.0, save=path)  # the default chunk size
+    result = record_episode(episode, path, duration=30.0)  # the default chunk size
     assert len(episode.scene.robot_names) == 3
     assert len(result.t) == round(30.0 / episode.dt)
     assert abs(result.t[-1] - 30.0) < 1e-9

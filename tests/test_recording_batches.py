@@ -24,13 +24,13 @@ from rerun.chunk import RrdReader
 from snod_mujoco.recording import Recording, RecordingObserver, read_events
 from snod_mujoco.recording.blueprint_batch import BlueprintBatch
 from snod_mujoco.recording.columns import StaticColumns
+from snod_mujoco.recording.framing import Region
 from snod_mujoco.recording.layout import SERIES, blueprint
 from snod_mujoco.recording.properties import run_properties
 from snod_mujoco.recording.static import initial_kinematics, log_static, plan_bodies
 from snod_mujoco.recording.styling import PlotStyle
 from snod_mujoco.scenario import load_scenario
 from snod_mujoco.sim import Episode
-from snod_mujoco.sim.framing import Region
 
 # Every geom type the recording draws, a textured floor, a robot with a body of its own and a
 # mocap "human"; names with a space and a slash (escaped entity-path parts).

@@ -24,25 +24,26 @@ from snod_mujoco.recording import (
     read_events,
     read_properties,
     read_scalars,
+    record,
 )
+from snod_mujoco.recording.framing import MARGIN, NEAR
 from snod_mujoco.recording.layout import TAN_HALF_FOV, VIEW_ASPECT
 from snod_mujoco.recording.styling import LEGEND_WIDTH
 from snod_mujoco.scenario.load import load_scenario, parse_scenario
-from snod_mujoco.sim import run
-from snod_mujoco.sim.framing import MARGIN, NEAR
+from snod_mujoco.sim import Episode
 
 
 @pytest.fixture(scope="module")
 def team_run(tmp_path_factory: pytest.TempPathFactory):
     path = tmp_path_factory.mktemp("rec") / "team.rrd"
-    result = run(load_scenario("team_disagree"), save=path)
+    result = record(Episode(load_scenario("team_disagree")), path)
     return path, result
 
 
 @pytest.fixture(scope="module")
 def agree_run(tmp_path_factory: pytest.TempPathFactory):
     path = tmp_path_factory.mktemp("rec") / "agree.rrd"
-    result = run(load_scenario("team_agree"), save=path)
+    result = record(Episode(load_scenario("team_agree")), path)
     return path, result
 
 
@@ -193,7 +194,7 @@ def test_static_geometry_has_one_entry_per_robot_and_human(team_run) -> None:
 
 def test_collisions_are_recorded_as_events(tmp_path: Path) -> None:
     path = tmp_path / "goal.rrd"
-    result = run(load_scenario("head_on"), controller="goal", save=path)
+    result = record(Episode(load_scenario("head_on"), "goal"), path)
     n = sum(r["collisions"]["human"] for r in result.metrics["robots"])
     assert n > 0
     collisions = [e for e in read_events(path) if "collision" in e[2]]
@@ -214,7 +215,7 @@ def test_default_snod_run_writes_a_valid_recording(tmp_path: Path, monkeypatch) 
 
 def test_a_30_s_three_robot_recording_stays_under_5_mb(tmp_path: Path) -> None:
     path = tmp_path / "team.rrd"
-    run(load_scenario("team_agree"), duration=30.0, stop_at_goal=False, save=path)
+    record(Episode(load_scenario("team_agree")), path, duration=30.0, stop_at_goal=False)
     assert path.stat().st_size < 5e6
 
 

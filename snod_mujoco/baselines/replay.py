@@ -42,9 +42,13 @@ def peer_properties(scenario: Scenario, peer: str, run: PeerRun) -> dict[str, di
     which says where the motion came from and which panels are empty."""
     from snod_mujoco.recording.properties import run_properties
 
-    shim = SimpleNamespace(scenario=scenario, controller_name=peer, seed=scenario.seed,
-                           duration=scenario.duration)  # fmt: skip
-    props = run_properties(shim)  # type: ignore[arg-type]
+    shim = SimpleNamespace(
+        scenario=scenario, controller_name=peer, seed=scenario.seed, duration=scenario.duration
+    )
+    from snod_mujoco.baselines import PEER_PARAMS
+
+    task = scenario.controller_params.task  # a peer reads the goal it is given, nothing else
+    props = run_properties(shim, {name: getattr(task, name) for name in PEER_PARAMS})  # type: ignore[arg-type]
     props["run"]["seed_matters"] = False  # navground's planners draw no noise
     props["peer"] = {
         "simulator": run.metrics["simulator"],
@@ -78,8 +82,14 @@ def _clearance(scenario: Scenario, run: PeerRun) -> np.ndarray:
     return (np.hypot(d[..., 0], d[..., 1]) - r_sum).min(axis=2)
 
 
-def record_peer(scenario: Scenario, peer: str, run: PeerRun, path: str | os.PathLike, *,
-                playback_speed: float = 1.0) -> int:  # fmt: skip
+def record_peer(
+    scenario: Scenario,
+    peer: str,
+    run: PeerRun,
+    path: str | os.PathLike,
+    *,
+    playback_speed: float = 1.0,
+) -> int:
     """Write the recording of a peer's run (module docstring) to `path` [.rrd]; returns the
     number of control periods written.
 
@@ -110,9 +120,13 @@ def record_peer(scenario: Scenario, peer: str, run: PeerRun, path: str | os.Path
     clearance = _clearance(scenario, run)
     nan = np.full(scene.n_robots, np.nan)
     rec = Recording(
-        path, scene, scenario=scenario.name, controller=peer,
-        properties=peer_properties(scenario, peer, run), playback_speed=playback_speed,
-    )  # fmt: skip
+        path,
+        scene,
+        scenario=scenario.name,
+        controller=peer,
+        properties=peer_properties(scenario, peer, run),
+        playback_speed=playback_speed,
+    )
     try:
         for k in range(len(run.commands)):
             s = index[k + 1]
@@ -123,8 +137,9 @@ def record_peer(scenario: Scenario, peer: str, run: PeerRun, path: str | os.Path
             data.mocap_quat[mocap] = _yaw_quats(human_pose[k + 1, :, 2])
             mujoco.mj_kinematics(model, data)
             v, omega = run.commands[k].T
-            rec.log_step((k + 1) * period, data, nan, nan, nan, nan,
-                         clearance=clearance[k], v=v, omega=omega)  # fmt: skip
+            rec.log_step(
+                (k + 1) * period, data, nan, nan, nan, nan, clearance=clearance[k], v=v, omega=omega
+            )
         names = scene.robot_names
         for ev in run.events:
             rec.log_collision(ev.time, names.index(ev.robot), ev.kind, ev.other, ev.position)

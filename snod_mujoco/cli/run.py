@@ -25,7 +25,7 @@ from snod_mujoco.core.limits import check_seed, run_periods
 from snod_mujoco.io.outputs import OutputSet, output_path_problem, rrd_problem
 from snod_mujoco.scenario.expect import check
 from snod_mujoco.scenario.load import Scenario, load_scenario, scenario_notes
-from snod_mujoco.sim import run
+from snod_mujoco.sim import Episode
 from snod_mujoco.sim.metrics import TABLE_LEGEND, summary_table
 
 RUNS_DIR = Path("runs")
@@ -120,9 +120,21 @@ def run_from_cli(args: argparse.Namespace) -> int:
                     observers.append(VideoObserver(outs.reserve(video, "--video"), size=size))
                 except InputError as err:
                     raise InputError(video, "--video", err.what) from None
-            result = run(scenario, controller=controller, seed=seed, duration=args.duration,
-                         save=save, observers=observers, outputs=outs,
-                         verify_recording=True)  # fmt: skip
+            episode = Episode(scenario, controller)
+            if save is None:
+                result = episode.run(seed=seed, duration=args.duration, observers=observers)
+            else:
+                from snod_mujoco.recording import record  # rerun only when recording
+
+                result = record(
+                    episode,
+                    save,
+                    seed=seed,
+                    duration=args.duration,
+                    observers=observers,
+                    outputs=outs,
+                    verify=True,
+                )
             if metrics_path is not None:
                 outs.write_json(metrics_path, "--metrics", result.metrics)
     except InputError as err:

@@ -1,7 +1,7 @@
 """Videos of a run for people without Rerun: MuJoCo renders the scene offscreen, headless.
 
 `VideoObserver(path)` is an `Episode` observer: at every control period it renders the scene
-from a camera framed on the robots (`sim.framing.planned_region`: their starts and goals, and
+from a camera framed on the robots (`recording.framing.planned_region`: their starts and goals, and
 the humans' scripted walks only where they pass within 3 m of a robot's way; the camera backs
 off when a robot leaves that rectangle, never closer again), and writes the frame to an
 `.mp4` (H.264 through imageio-ffmpeg's ffmpeg, the optional extra `video`) or an animated
@@ -32,7 +32,7 @@ import numpy as np
 
 from snod_mujoco.core.errors import InputError, install_hint
 from snod_mujoco.io.outputs import output_path_problem
-from snod_mujoco.sim.framing import Region, planned_region, widened
+from snod_mujoco.recording.framing import Region, planned_region, widened
 
 if TYPE_CHECKING:
     from snod_mujoco.sim.episode import Episode, StepInfo

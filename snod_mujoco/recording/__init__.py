@@ -48,7 +48,7 @@ model's collision-only geoms (group 3) do not hide its visual ones; a body with 
 visible is drawn from its other geoms. Height-field and SDF geoms are not drawn.
 
 The default blueprint, written at `close()`, puts a 3D scene view (a steep view framed on the
-robots' paths and goals and the humans near them, `sim.framing.run_region`; paths and event
+robots' paths and goals and the humans near them, `recording.framing.run_region`; paths and event
 markers accumulating up to the time cursor) above the event log, beside time-series panels of
 z, u_s, u and the gain, and of the clearance (0 to 3 m), v, omega and h; legends on the z and
 clearance panels only, in a corner free of curves (`styling`).
@@ -57,8 +57,9 @@ Modules: `layout` (timeline, series, colours, MuJoCo geoms as Rerun archetypes, 
 `styling` (plot ranges and legend corners), `static` (bodies to entities, static geometry),
 `columns` (many entities in one record batch), `writer` (the `Recording` a run logs into),
 `events` (spike and collision markers and log lines), `observer`
-(`RecordingObserver`, which feeds a `Recording` from an `sim.Episode`), `properties` (the
-recording's properties), `reader` (reading a recording back, for tests and analysis).
+(`RecordingObserver`, which feeds a `Recording` from an `sim.Episode`), `record` (a run with its
+recording written to a file: `record(episode, path)`), `properties` (the recording's
+properties), `reader` (reading a recording back, for tests and analysis).
 """
 
 from snod_mujoco.recording.layout import SERIES, TIMELINE, robot_color
@@ -71,6 +72,7 @@ from snod_mujoco.recording.reader import (
     read_properties,
     read_scalars,
 )
+from snod_mujoco.recording.record import record
 from snod_mujoco.recording.writer import Recording
 
 __all__ = [
@@ -84,5 +86,6 @@ __all__ = [
     "read_events",
     "read_properties",
     "read_scalars",
+    "record",
     "robot_color",
 ]

@@ -33,9 +33,9 @@ import rerun as rr
 import rerun.blueprint as rrb
 from rerun.chunk import Chunk
 
+from snod_mujoco.recording.framing import Region
 from snod_mujoco.recording.layout import SERIES, blueprint_views, eye_position
 from snod_mujoco.recording.styling import CORNERS, PlotStyle
-from snod_mujoco.sim.framing import Region
 
 
 class _Capture:

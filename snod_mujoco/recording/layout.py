@@ -11,8 +11,8 @@ import numpy as np
 import rerun as rr
 import rerun.blueprint as rrb
 
+from snod_mujoco.recording.framing import Region
 from snod_mujoco.recording.styling import PlotStyle
-from snod_mujoco.sim.framing import Region
 
 TIMELINE = "sim_time"
 # The per-robot time series (one entity each, one series per robot), in the writer's row order.
@@ -181,7 +181,7 @@ def blueprint(
     styles: Mapping[str, PlotStyle] | None = None,
 ) -> rrb.Blueprint:
     """The default layout: the 3D scene framed on `region` (the floor rectangle [m] the robots
-    use, `sim.framing`) above the event log; beside it the opinion plots (z, u_s, u, gain) and
+    use, `recording.framing`) above the event log; beside it the opinion plots (z, u_s, u, gain) and
     the plots of what the robot does (clearance to the nearest human, v, omega, the proxy h),
     each drawn as `styles[entity]` says (y range, legend corner; `styling.plot_style`; default:
     the viewer's range, legend at the right top). The time panel plays at `playback_speed`

@@ -11,7 +11,7 @@ from snod_mujoco.recording.properties import run_properties
 from snod_mujoco.recording.writer import Recording
 
 if TYPE_CHECKING:
-    from snod_mujoco.sim.episode import Episode, StepInfo
+    from snod_mujoco.sim.observers import EpisodeView, StepInfo
 
 
 class RecordingObserver:
@@ -34,7 +34,7 @@ class RecordingObserver:
         self.playback_speed = playback_speed
         self.recording: Recording | None = None
 
-    def start(self, episode: Episode) -> None:
+    def start(self, episode: EpisodeView) -> None:
         self.recording = Recording(
             self.path,
             episode.scene,
@@ -48,7 +48,7 @@ class RecordingObserver:
         self._log, self._data = self.recording.log_step, episode.scene.data
         self._clearance = episode.proximity.clearance
 
-    def step(self, episode: Episode, info: StepInfo) -> None:
+    def step(self, episode: EpisodeView, info: StepInfo) -> None:
         out = info.output
         # The clearance the metrics use (MuJoCo geometry at the end of the period); h where the
         # controller reports it (`ControlOutput.h`), else a gap in its plot.
@@ -78,6 +78,6 @@ class RecordingObserver:
             for ev in info.events:
                 rec.log_collision(ev.time, names.index(ev.robot), ev.kind, ev.other, ev.position)
 
-    def close(self, episode: Episode) -> None:
+    def close(self, episode: EpisodeView) -> None:
         if self.recording is not None:
             self.recording.close()

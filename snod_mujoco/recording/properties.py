@@ -33,16 +33,23 @@ from snod_mujoco.core.provenance import provenance
 from snod_mujoco.scenario.write import scenario_toml
 
 if TYPE_CHECKING:
-    from snod_mujoco.sim.episode import Episode
+    from snod_mujoco.sim.observers import EpisodeView
 
 
 def _fields(obj: Any) -> dict[str, Any]:
     return {f.name: getattr(obj, f.name) for f in dataclasses.fields(obj) if f.init}
 
 
-def run_properties(episode: Episode) -> dict[str, dict[str, Any]]:
-    """The properties of a run of `episode` (after its reset: seed and duration are set)."""
+def run_properties(
+    episode: EpisodeView, controller_params: dict[str, Any] | None = None
+) -> dict[str, dict[str, Any]]:
+    """The properties of a run of `episode` (after its reset: seed and duration are set).
+
+    controller_params: the parameters the run's controller read (default: the registered
+    controller's table, `ControllerParams.table`; a peer planner passes its own)."""
     s = episode.scenario
+    if controller_params is None:
+        controller_params = s.controller_params.table(controller_class(episode.controller_name))
     noise = s.controller_params.opinion.noise
     run = {
         "scenario": s.name,
@@ -61,7 +68,7 @@ def run_properties(episode: Episode) -> dict[str, dict[str, Any]]:
     made = {k: str(v) for k, v in provenance().items()}  # properties hold no None
     return {
         "run": run,
-        "controller_params": s.controller_params.table(controller_class(episode.controller_name)),
+        "controller_params": controller_params,
         "network": _fields(s.network),
         "physics": _fields(s.physics),
         "scenario": {"toml": scenario_toml(s)},

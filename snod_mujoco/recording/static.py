@@ -13,6 +13,7 @@ import numpy as np
 import rerun as rr
 
 from snod_mujoco.recording.columns import StaticColumns
+from snod_mujoco.recording.framing import Region
 from snod_mujoco.recording.layout import (
     HUMAN_PATH_COLOR,
     PATH_HEIGHT,
@@ -24,7 +25,6 @@ from snod_mujoco.recording.layout import (
     path_part,
     robot_color,
 )
-from snod_mujoco.sim.framing import Region
 
 
 class Bodies(NamedTuple):

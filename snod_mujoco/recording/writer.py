@@ -16,6 +16,7 @@ from snod_mujoco.io.outputs import output_path_problem
 from snod_mujoco.recording.blueprint_batch import BlueprintBatch
 from snod_mujoco.recording.columns import Columns, StaticColumns
 from snod_mujoco.recording.events import Collision, Spike, send_events
+from snod_mujoco.recording.framing import Region, run_region
 from snod_mujoco.recording.layout import (
     LEGENDS,
     PATH_HEIGHT,
@@ -26,7 +27,6 @@ from snod_mujoco.recording.layout import (
 from snod_mujoco.recording.sink import RrdSink
 from snod_mujoco.recording.static import floor_half, initial_kinematics, log_static, plan_bodies
 from snod_mujoco.recording.styling import plot_style
-from snod_mujoco.sim.framing import Region, run_region
 
 
 def _copy(values: Any) -> Any:
@@ -50,8 +50,8 @@ class Recording:
         scenario, controller: shown as the recording's name and properties.
         properties: more recording properties, {name: {key: value}} (values: numbers,
             strings, booleans), e.g. `recording.properties.run_properties(episode)`.
-        region: the floor region the 3D view frames (`sim.framing.Region`, [m]); default:
-            the run's own (`sim.framing.run_region`: the robots' paths and goals, the humans
+        region: the floor region the 3D view frames (`recording.framing.Region`, [m]); default:
+            the run's own (`recording.framing.run_region`: the robots' paths and goals, the humans
             near them), known at `close()`, where the blueprint is written.
         playback_speed: the viewer's initial playback speed (1: real time).
         flush_every: control steps buffered before they are written to the file. Each write

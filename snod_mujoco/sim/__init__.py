@@ -3,8 +3,8 @@
 from snod_mujoco.sim import Episode, run
 """
 
-from snod_mujoco.sim.episode import Episode, RunResult, StepInfo, make_scene, run
-from snod_mujoco.sim.observers import HistoryObserver, MetricsObserver, Observer
+from snod_mujoco.sim.episode import Episode, RunResult, make_scene, run
+from snod_mujoco.sim.observers import HistoryObserver, MetricsObserver, Observer, StepInfo
 
 __all__ = [
     "Episode",

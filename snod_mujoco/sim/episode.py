@@ -20,23 +20,19 @@ freshly built one give bit-identical runs (tested).
 from __future__ import annotations
 
 import math
-import os
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import NamedTuple
 
 import numpy as np
 
 from snod_mujoco.control import ControlOutput, make_controller
-from snod_mujoco.core.contracts import Observations
-from snod_mujoco.core.errors import InputError, OutputError, SimulationError, SnodError
+from snod_mujoco.core.errors import InputError, SimulationError, SnodError
 from snod_mujoco.core.events import CollisionEvent
 from snod_mujoco.core.limits import check_rk4_steps, check_seed, run_periods
 from snod_mujoco.io import interrupt
-from snod_mujoco.io.outputs import OutputSet, output_path_problem, rrd_footer_problem, rrd_problem
 from snod_mujoco.scenario.load import Scenario
-from snod_mujoco.sim.observers import MetricsObserver, Observer
+from snod_mujoco.sim.observers import MetricsObserver, Observer, StepInfo
 from snod_mujoco.sim.placement import check_placements
 from snod_mujoco.sim.proximity import Proximity
 from snod_mujoco.world.actuation import Actuation
@@ -49,26 +45,6 @@ from snod_mujoco.world.sensing import Sensing
 from snod_mujoco.world.stepping import Stepper
 
 _new_tuple = tuple.__new__  # builds a NamedTuple from all its fields, skipping the checks
-
-
-class StepInfo(NamedTuple):
-    """What one control period produced, for observers.
-
-    Attributes:
-        k: index of the period (0 for the first).
-        t: time at the end of the period [s].
-        output: the controller's commands and opinion state for the period.
-        events: collision onsets during the period, in time order.
-        positions: robot positions at t (R, 2) [m], ground truth (MuJoCo body poses).
-        obs: the observations the controller decided from (at the start of the period).
-    """
-
-    k: int
-    t: float
-    output: ControlOutput
-    events: list[CollisionEvent]
-    positions: np.ndarray
-    obs: Observations
 
 
 @dataclass
@@ -108,32 +84,6 @@ def _check_commands(t: float, out: ControlOutput, robots: list[str]) -> None:
                 t, robots[i], f"controller blew up (opinions integrated to this time): z={z}, "
                 f"u_s={us}, v={v}, omega={w}",
             )  # fmt: skip
-
-
-class _WriteErrors:
-    """An observer that writes a file, its writer's own errors (Rerun raises RuntimeError for a
-    full disk) reported as `OutputError` naming the file."""
-
-    def __init__(self, observer: Observer, path: str) -> None:
-        self.observer, self.path = observer, path
-
-    def _call(self, method: str, *args: object) -> None:
-        try:
-            getattr(self.observer, method)(*args)
-        except (RuntimeError, OSError) as err:
-            if isinstance(err, SnodError):
-                raise
-            what = err.strerror if isinstance(err, OSError) and err.strerror else err
-            raise OutputError(self.path, "path", f"write failed: {what}") from None
-
-    def start(self, episode: Episode) -> None:
-        self._call("start", episode)
-
-    def step(self, episode: Episode, info: StepInfo) -> None:
-        self._call("step", episode, info)
-
-    def close(self, episode: Episode) -> None:
-        self._call("close", episode)
 
 
 def _rows_view(a: np.ndarray, rows: np.ndarray) -> np.ndarray | None:
@@ -271,97 +221,67 @@ class Episode:
         # Every field, in order, straight into the tuple (a third of the NamedTuple's __new__).
         return _new_tuple(StepInfo, (k, t_end, out, events, self.positions, obs))
 
+    def periods(self, duration: float) -> int:
+        """The control periods of a run of `duration` [s]: a whole number of them within
+        `core.limits` (InputError naming the scenario file and "duration" otherwise)."""
+        source = self.scenario.source or self.scenario.name
+        return run_periods(duration, self.dt, self.substeps, source, "duration")
+
     def run(
         self,
         *,
         seed: int | None = None,
         duration: float | None = None,
-        save: str | os.PathLike | None = None,
         observers: Sequence[Observer] = (),
         stop_at_goal: bool = False,
-        outputs: OutputSet | None = None,
-        verify_recording: bool = False,
     ) -> RunResult:
-        """Reset, then simulate headless.
+        """Reset, then simulate headless (`recording.record` runs it with a Rerun recording).
 
         Args:
             seed: opinion-noise seed (default: the scenario's).
             duration: simulated time limit [s] (default: the scenario's): a whole number of
                 control periods within `limits` (InputError, field "duration", otherwise).
-            save: write a Rerun recording of the run to this .rrd path (None: no recording).
-                It is written to a temporary file beside the path and renamed onto it once
-                closed and verified (`outputs.OutputSet`): a run that raises leaves an earlier
-                file at the path as it was, and keeps its own recording as
-                `<stem>.failed.rrd` (SimulationError) or `<stem>.interrupted.rrd` (SIGINT or
-                SIGTERM under `interrupt.install`), named in the error's `partial`.
             observers: more observers, called after the metrics and history of every period.
             stop_at_goal: end the run as soon as every robot has reached its goal (default: run
                 the whole duration, so that a human walking into a parked robot, or a robot that
                 leaves its goal, still counts).
-            outputs: the caller's `OutputSet` to put the recording in, renamed into place with
-                the caller's other outputs when the caller commits (default: the run's own,
-                committed before returning; an `OutputError` if the file cannot be completed).
-            verify_recording: check the recording with `rerun rrd verify` before it is renamed
-                into place (`snod run` does; about 35 ms), not only its footer (the default).
 
         Raises:
             errors.Interrupted: a signal noted by `snod_mujoco.io.interrupt`, raised at the start
                 of the next control period (`time`: the simulated time reached).
         """
         duration = self.scenario.duration if duration is None else duration
-        source = self.scenario.source or self.scenario.name
-        periods = run_periods(duration, self.dt, self.substeps, source, "duration")
+        periods = self.periods(duration)
         wall0 = time.perf_counter()
         self.reset(seed)
         self.duration = duration  # [s] of this run, for observers (the recording's properties)
         metrics = MetricsObserver()  # its rows are the history too: one observer call less
         watchers: list[Observer] = [metrics, *observers]
-        outs = outputs if outputs is not None or save is None else OutputSet()
-        temp = None
-        if save is not None:
-            from snod_mujoco.recording import RecordingObserver  # rerun only when recording
-
-            problem = output_path_problem(save, ".rrd")
-            if problem is not None:
-                raise InputError(str(save), "path", problem)
-            assert outs is not None
-            check = rrd_problem if verify_recording else rrd_footer_problem
-            temp = outs.reserve(save, "path", keep_partial=True, verify=check)
-            watchers.append(_WriteErrors(RecordingObserver(temp), str(save)))
         started: list[Observer] = []
-        try:
-            with interrupt.deferred():  # SIGINT / SIGTERM: stop at the next period
-                try:
-                    for w in watchers:
-                        w.start(self)
-                        started.append(w)
-                    check, step = interrupt.check, self.step
-                    observe = [w.step for w in watchers]
-                    for _ in range(periods):
-                        check(self.t)
-                        info = step()
-                        for f in observe:
-                            f(self, info)
-                        if stop_at_goal and all(info.output.reached):
-                            break
-                    interrupt.check(self.t)
-                finally:
-                    for w in started:
-                        w.close(self)
-            history = metrics.history(self.scene.n_robots)
-            result = RunResult(
-                metrics=metrics.to_dict(self, wall_time=time.perf_counter() - wall0),
-                **history,
-                events=list(self.contacts.events),
-            )
-        except BaseException as err:
-            if outs is not None and outputs is None:
-                outs.abort(err)  # keeps a failed or interrupted run's recording
-            if isinstance(err, InputError) and temp is not None and err.file == str(temp):
-                raise InputError(str(save), err.field, err.what) from None
-            raise
-        if outs is not None and outputs is None:
-            outs.commit()
+        with interrupt.deferred():  # SIGINT / SIGTERM: stop at the next period
+            try:
+                for w in watchers:
+                    w.start(self)
+                    started.append(w)
+                check, step = interrupt.check, self.step
+                observe = [w.step for w in watchers]
+                for _ in range(periods):
+                    check(self.t)
+                    info = step()
+                    for f in observe:
+                        f(self, info)
+                    if stop_at_goal and all(info.output.reached):
+                        break
+                interrupt.check(self.t)
+            finally:
+                for w in started:
+                    w.close(self)
+        history = metrics.history(self.scene.n_robots)
+        result = RunResult(
+            metrics=metrics.to_dict(self, wall_time=time.perf_counter() - wall0),
+            **history,
+            events=list(self.contacts.events),
+        )
         return result
 
 
@@ -371,14 +291,9 @@ def run(
     controller: str | None = None,
     seed: int | None = None,
     duration: float | None = None,
-    save: str | os.PathLike | None = None,
     observers: Sequence[Observer] = (),
     stop_at_goal: bool = False,
-    outputs: OutputSet | None = None,
-    verify_recording: bool = False,
 ) -> RunResult:
     """Build an `Episode` of the scenario and run it once (see `Episode.run`)."""
-    return Episode(scenario, controller).run(
-        seed=seed, duration=duration, save=save, observers=observers,
-        stop_at_goal=stop_at_goal, outputs=outputs, verify_recording=verify_recording,
-    )  # fmt: skip
+    episode = Episode(scenario, controller)
+    return episode.run(seed=seed, duration=duration, observers=observers, stop_at_goal=stop_at_goal)

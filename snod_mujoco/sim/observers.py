@@ -1,5 +1,9 @@
 """Observers of an `Episode`: they see every control period and never change the run.
 
+What an observer is given: the episode as an `EpisodeView` (what it may read; `sim.Episode` is
+one) and each period's `StepInfo`. Both are declared here, so that observers (here, the
+recording's, the video's) depend on this module and not on the loop in `sim.episode`.
+
 An observer has `start(episode)` (before the first period, after the reset), `step(episode,
 info)` (after every period) and `close(episode)` (always, also when the run stops on an error).
 `Episode.run` always attaches a `MetricsObserver`, whose rows also give the run's history
@@ -10,25 +14,70 @@ recording is `recording.RecordingObserver`.
 from __future__ import annotations
 
 import itertools
-from typing import TYPE_CHECKING, Any, Protocol
+from typing import TYPE_CHECKING, Any, NamedTuple, Protocol
 
 import numpy as np
 
+from snod_mujoco.core.contracts import Observations
+from snod_mujoco.core.events import CollisionEvent
 from snod_mujoco.sim.metrics import SocialInputs, metrics_json, robot_metrics
 
 if TYPE_CHECKING:
     from snod_mujoco.control import ControlOutput
-    from snod_mujoco.sim.episode import Episode, StepInfo
+    from snod_mujoco.scenario.load import Scenario
+    from snod_mujoco.sim.proximity import Proximity
+    from snod_mujoco.world.contacts import ContactMonitor
+    from snod_mujoco.world.mocap import MoverDriver
+    from snod_mujoco.world.scene import Scene
+
+
+class StepInfo(NamedTuple):
+    """What one control period produced, for observers.
+
+    Attributes:
+        k: index of the period (0 for the first).
+        t: time at the end of the period [s].
+        output: the controller's commands and opinion state for the period.
+        events: collision onsets during the period, in time order.
+        positions: robot positions at t (R, 2) [m], ground truth (MuJoCo body poses).
+        obs: the observations the controller decided from (at the start of the period).
+    """
+
+    k: int
+    t: float
+    output: ControlOutput
+    events: list[CollisionEvent]
+    positions: np.ndarray
+    obs: Observations
+
+
+class EpisodeView(Protocol):
+    """What an observer may read of the episode it observes (`sim.Episode` is one)."""
+
+    scene: Scene
+    scenario: Scenario
+    controller_name: str
+    humans: MoverDriver
+    contacts: ContactMonitor
+    proximity: Proximity
+    seed: int
+    dt: float  # control period [s]
+    t: float  # simulated time [s]
+    steps: int  # physics steps taken
+    duration: float  # of the run [s]
+
+    @property
+    def positions(self) -> np.ndarray: ...
 
 
 class Observer(Protocol):
     """Sees a run; must not change it."""
 
-    def start(self, episode: Episode) -> None: ...
+    def start(self, episode: EpisodeView) -> None: ...
 
-    def step(self, episode: Episode, info: StepInfo) -> None: ...
+    def step(self, episode: EpisodeView, info: StepInfo) -> None: ...
 
-    def close(self, episode: Episode) -> None: ...
+    def close(self, episode: EpisodeView) -> None: ...
 
 
 class MetricsObserver:
@@ -39,7 +88,7 @@ class MetricsObserver:
     the end.
     """
 
-    def start(self, episode: Episode) -> None:
+    def start(self, episode: EpisodeView) -> None:
         scene = episode.scene
         self._t: list[float] = []
         self._positions = [episode.positions]
@@ -52,14 +101,14 @@ class MetricsObserver:
         # append per period instead of three).
         self._outputs: list[ControlOutput] = []
 
-    def step(self, episode: Episode, info: StepInfo) -> None:
+    def step(self, episode: EpisodeView, info: StepInfo) -> None:
         self._t.append(info.t)
         self._positions.append(info.positions)
         self._humans.append(self._geoms())
         self._clearance.append(self._human_clearance())
         self._outputs.append(info.output)
 
-    def close(self, episode: Episode) -> None:
+    def close(self, episode: EpisodeView) -> None:
         pass
 
     def history(self, n_robots: int) -> dict[str, np.ndarray]:
@@ -74,7 +123,7 @@ class MetricsObserver:
             "u": np.array([o.u for o in outs]).reshape(-1, n_robots),
         }
 
-    def to_dict(self, episode: Episode, wall_time: float) -> dict[str, Any]:
+    def to_dict(self, episode: EpisodeView, wall_time: float) -> dict[str, Any]:
         """The metrics JSON object of the run so far."""
         scene, params = episode.scene, episode.scenario.controller_params
         n, prox = scene.n_robots, episode.proximity.summary()
@@ -121,11 +170,11 @@ class HistoryObserver:
 
     _FIELDS = ("t", "positions", "z", "us", "u")
 
-    def start(self, episode: Episode) -> None:
+    def start(self, episode: EpisodeView) -> None:
         self._n = episode.scene.n_robots
         self._rows: dict[str, list] = {f: [] for f in self._FIELDS}
 
-    def step(self, episode: Episode, info: StepInfo) -> None:
+    def step(self, episode: EpisodeView, info: StepInfo) -> None:
         rows, out = self._rows, info.output
         rows["t"].append(info.t)
         rows["positions"].append(info.positions)
@@ -133,7 +182,7 @@ class HistoryObserver:
         rows["us"].append(out.us)
         rows["u"].append(out.u)
 
-    def close(self, episode: Episode) -> None:
+    def close(self, episode: EpisodeView) -> None:
         pass
 
     def array(self, name: str) -> np.ndarray:
