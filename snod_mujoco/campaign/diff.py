@@ -137,9 +137,11 @@ def diff_markdown(title: str, diffs: Sequence[VariantDiff]) -> str:
             a, b = 100 * d.rates_a[key], 100 * d.rates_b[key]
             return f"{a:.1f}" if a == b else f"{a:.1f} -> {b:.1f}"
 
-        flipped = f"{len(d.flipped)}" + (f" ({', '.join(map(str, d.flipped[:8]))}"
-                                         f"{', ...' if len(d.flipped) > 8 else ''})"
-                                         if d.flipped else "")  # fmt: skip
+        flipped = f"{len(d.flipped)}" + (
+            f" ({', '.join(map(str, d.flipped[:8]))}{', ...' if len(d.flipped) > 8 else ''})"
+            if d.flipped
+            else ""
+        )
         lines.append(
             f"| {d.variant} | {d.pairs} | {d.identical} | {len(d.changed)} | {flipped} | "
             f"{rate('success')} | {rate('collisions_human')} | {rate('collisions_robot')} |"

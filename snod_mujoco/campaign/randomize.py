@@ -4,7 +4,7 @@
     "robots[0].heading" = { uniform = [-0.2, 0.2] }
     "physics.timestep" = { choice = [0.002, 0.004] }
 
-Each entry names one scenario field by its dotted path (`distributions.scenario_field`: names,
+Each entry names one scenario field by its dotted path (`field_paths.scenario_field`: names,
 indexes into fixed-size arrays, the field's range, including the ranges `__post_init__`
 checks: positions within +-10 km, headings within +-1000 rad) and its distribution's support
 must stay in that range (`Domain.problem`). Then `check_randomized` refuses what would fail
@@ -42,9 +42,9 @@ from snod_mujoco.campaign.distributions import (
     Normal,
     Uniform,
     parse_distribution,
-    scenario_field,
 )
 from snod_mujoco.campaign.families import Draws, Family
+from snod_mujoco.campaign.field_paths import scenario_field
 from snod_mujoco.campaign.timestep import CAMPAIGN_TIMESTEP
 from snod_mujoco.campaign.variants import Variant
 from snod_mujoco.control import ControllerParams
@@ -114,9 +114,12 @@ def family_fixed(family: Family, dists: Mapping[str, Distribution]) -> dict[str,
 
 
 def check_randomized(
-    randomize: Sequence[Randomized], base: Mapping[str, Any], variants: Sequence[Variant],
-    family: Mapping[str, Any], file: str,
-) -> None:  # fmt: skip
+    randomize: Sequence[Randomized],
+    base: Mapping[str, Any],
+    variants: Sequence[Variant],
+    family: Mapping[str, Any],
+    file: str,
+) -> None:
     """Refuse what no sample could pass (module docstring); `family`: `family_fixed`.
     InputError naming the field."""
     _timing(randomize, {**family, **base}, variants, file)
@@ -141,16 +144,19 @@ _CONTINUOUS = {
 }
 
 
-def _timing(randomize: Sequence[Randomized], base: Mapping[str, Any],
-            variants: Sequence[Variant], file: str) -> None:  # fmt: skip
+def _timing(
+    randomize: Sequence[Randomized], base: Mapping[str, Any], variants: Sequence[Variant], file: str
+) -> None:
     """Every combination of timestep, control period, duration and ode_dt a sample or a variant
     may have is one a scenario accepts."""
     physics = base.get("physics", {})
     opinion = read_tables(base, base.get("controller", DEFAULT_CONTROLLER), file).opinion
-    fixed = {"physics.timestep": physics.get("timestep", CAMPAIGN_TIMESTEP),
-             "physics.control_period": physics.get("control_period", Physics().control_period),
-             "duration": base.get("duration"),  # None: the family's draw failed
-             "controller_params.ode_dt": opinion.ode_dt}  # fmt: skip
+    fixed = {
+        "physics.timestep": physics.get("timestep", CAMPAIGN_TIMESTEP),
+        "physics.control_period": physics.get("control_period", Physics().control_period),
+        "duration": base.get("duration"),  # None: the family's draw failed
+        "controller_params.ode_dt": opinion.ode_dt,
+    }
     options: dict[str, list[tuple[Any, str | None]]] = {k: [(v, None)] for k, v in fixed.items()}
     for r in randomize:
         if r.path in _TIMING:
@@ -158,8 +164,11 @@ def _timing(randomize: Sequence[Randomized], base: Mapping[str, Any],
                 kind = type(r.dist).__name__.lower()
                 raise InputError(file, r.where, f"a {kind} {_CONTINUOUS[r.path]}: use choice")
             options[r.path] = [(v, r.where) for v in sorted(set(r.dist.support()))]
-    own = [(v.params["ode_dt"], f"{v.where}.{'sweep' if 'ode_dt' in v.swept else 'params'}"
-            ".ode_dt") for v in variants if "ode_dt" in v.params]  # fmt: skip
+    own = [
+        (v.params["ode_dt"], f"{v.where}.{'sweep' if 'ode_dt' in v.swept else 'params'}.ode_dt")
+        for v in variants
+        if "ode_dt" in v.params
+    ]
     if own:  # the base's ode_dt only for the variants that do not set their own
         keep = len(own) < len(variants)
         options["controller_params.ode_dt"] = own + options["controller_params.ode_dt"] * keep
@@ -212,5 +221,9 @@ def _floor(randomize: Sequence[Randomized], base: Mapping[str, Any], file: str) 
             a, b = _span(r.dist)
             if a < lo or b > hi:
                 c, drawn = "xy"[axis], f"{a:g}" if a == b else f"[{a:g}, {b:g}]"
-                raise InputError(file, r.where, f"draws {c} = {drawn} m, off the floor of world "
-                                 f"{world!r}: {c} in [{lo:g}, {hi:g}] m")  # fmt: skip
+                raise InputError(
+                    file,
+                    r.where,
+                    f"draws {c} = {drawn} m, off the floor of world "
+                    f"{world!r}: {c} in [{lo:g}, {hi:g}] m",
+                )

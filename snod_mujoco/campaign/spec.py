@@ -71,10 +71,27 @@ from snod_mujoco.io.resources import scenarios_dir
 from snod_mujoco.scenario.load import parse_scenario, read_toml
 from snod_mujoco.scenario.write import key
 
-_TOP = ("description", "family", "samples", "seed", "family_params", "base", "randomize",
-        "variants")  # fmt: skip
-_BASE = ("description", "world", "duration", "seed", "controller", "physics",
-         "controller_params", "controllers", "network")  # fmt: skip
+_TOP = (
+    "description",
+    "family",
+    "samples",
+    "seed",
+    "family_params",
+    "base",
+    "randomize",
+    "variants",
+)
+_BASE = (
+    "description",
+    "world",
+    "duration",
+    "seed",
+    "controller",
+    "physics",
+    "controller_params",
+    "controllers",
+    "network",
+)
 
 
 @dataclass(frozen=True)
@@ -122,8 +139,11 @@ class Campaign:
                 tables = sorted({v.table for v in self.variants if v.table not in own})
                 valid = ", ".join(v.name for v in self.variants)
                 sweeps = f"; or a sweep's table: {', '.join(tables)}" if tables else ""
-                raise InputError(self.source, field, f"no variant {name!r} in {self.name} "
-                                 f"(valid: {valid}{sweeps})")  # fmt: skip
+                raise InputError(
+                    self.source,
+                    field,
+                    f"no variant {name!r} in {self.name} (valid: {valid}{sweeps})",
+                )
             chosen |= members
         return tuple(v for v in self.variants if v.name in chosen)
 
@@ -173,8 +193,9 @@ def _base(raw: Mapping[str, Any], file: str) -> dict[str, Any]:
             hint = " (the family sets robots and humans: use [randomize])" * (
                 name in ("robots", "humans")
             )
-            raise InputError(file, f"base.{key(name)}", f"not allowed{hint} (valid: "
-                             f"{', '.join(_BASE)})")  # fmt: skip
+            raise InputError(
+                file, f"base.{key(name)}", f"not allowed{hint} (valid: {', '.join(_BASE)})"
+            )
     probe = {"world": "open", "duration": 1.0, **raw}
     probe["robots"] = [{"start": [0.0, 0.0], "heading": 0.0, "goal": [1.0, 0.0]}]
     try:
@@ -205,14 +226,21 @@ def parse_campaign(data: Mapping[str, Any], file: str, name: str) -> Campaign:
     fparams = _family_params(_table(data, "family_params", file), family, file)
     for r in randomize:
         if r.path in fparams:
-            raise InputError(file, f"randomize.{key(r.path)}", f"clashes with the {family} "
-                             "parameter of that name")  # fmt: skip
+            raise InputError(
+                file,
+                f"randomize.{key(r.path)}",
+                f"clashes with the {family} parameter of that name",
+            )
     samples = _int(data, "samples", 200, 1, MAX_SAMPLES, file)
     variants = parse_variants(data.get("variants"), base, file)
     if samples * len(variants) > MAX_EPISODES:
-        raise InputError(file, "samples", f"{samples} samples x {len(variants)} variants = "
-                         f"{samples * len(variants)} episodes: a campaign has at most "
-                         f"{MAX_EPISODES}")  # fmt: skip
+        raise InputError(
+            file,
+            "samples",
+            f"{samples} samples x {len(variants)} variants = "
+            f"{samples * len(variants)} episodes: a campaign has at most "
+            f"{MAX_EPISODES}",
+        )
     check_randomized(randomize, base, variants, family_fixed(FAMILIES[family], fparams), file)
     return Campaign(
         name=name,
@@ -247,9 +275,17 @@ def load_campaign(campaign: str | Path) -> Campaign:
         shipped = campaigns_dir() / f"{campaign}.toml"
         path = shipped if shipped.is_file() else path
     if not path.is_file():
-        what = ("is a directory" if path.is_dir() else "is not a regular file" if path.exists()
-                else "no such file")  # fmt: skip
+        what = (
+            "is a directory"
+            if path.is_dir()
+            else "is not a regular file"
+            if path.exists()
+            else "no such file"
+        )
         valid = ", ".join(campaign_names())
-        raise InputError(str(campaign), "campaign", f"{what}, and no shipped campaign of that "
-                         f"name (shipped: {valid})")  # fmt: skip
+        raise InputError(
+            str(campaign),
+            "campaign",
+            f"{what}, and no shipped campaign of that name (shipped: {valid})",
+        )
     return parse_campaign(read_toml(path), str(path), path.stem)

@@ -68,9 +68,12 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
         "--address", default=None, metavar="ADDR", help="Ray cluster address (with --backend ray)"
     )
     p.add_argument(
-        "--connect-timeout", type=float, default=None, metavar="S",
+        "--connect-timeout",
+        type=float,
+        default=None,
+        metavar="S",
         help=f"seconds --address may take to answer (default {CONNECT_TIMEOUT:g})",
-    )  # fmt: skip
+    )
     p.add_argument(
         "--out", default=RUNS_DIR, metavar="DIR", help=f"results folder (default {RUNS_DIR})"
     )
@@ -78,19 +81,28 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
         "--samples", type=int, default=None, metavar="N", help="run only the first N samples"
     )
     p.add_argument(
-        "--variants", default=None, metavar="NAME,...",
+        "--variants",
+        default=None,
+        metavar="NAME,...",
         help="run only these variants (names, or a sweep's table name; default: all)",
-    )  # fmt: skip
+    )
     p.add_argument("--fresh", action="store_true", help="delete existing results first")
     p.add_argument("--no-progress", action="store_true", help="no progress line on stderr")
     return p
 
 
 def _run_options_given(args: argparse.Namespace) -> list[str]:
-    defaults = {"workers": 1, "backend": "local", "address": None, "connect_timeout": None,
-                "out": RUNS_DIR,
-                "samples": None, "variants": None, "fresh": False,
-                "no_progress": False}  # fmt: skip
+    defaults = {
+        "workers": 1,
+        "backend": "local",
+        "address": None,
+        "connect_timeout": None,
+        "out": RUNS_DIR,
+        "samples": None,
+        "variants": None,
+        "fresh": False,
+        "no_progress": False,
+    }
     given = [k for k, v in defaults.items() if getattr(args, k) != v]
     return ["--" + k.replace("_", "-") for k in given]
 
@@ -235,15 +247,20 @@ def _run(args: argparse.Namespace, path: str) -> int:
     timeout = connect_timeout(args, PROG)
     campaign = load_campaign(path)
     if args.samples is not None and args.samples > campaign.samples:
-        print(f"note: --samples {args.samples}: {campaign.name} has {campaign.samples} samples; "
-              "running all of them", file=sys.stderr)  # fmt: skip
+        print(
+            f"note: --samples {args.samples}: {campaign.name} has {campaign.samples} samples; "
+            "running all of them",
+            file=sys.stderr,
+        )
     names = None if args.variants is None else _names(args.variants)
     chosen, skipped = campaign.runnable(campaign.select(names, "--variants"))
     if skipped and chosen:  # none left: run_campaign says so (InputError)
         from snod_mujoco.baselines import missing_extra_message
 
-        print(f"note: skipping variants {', '.join(skipped)}: {missing_extra_message()}",
-              file=sys.stderr)  # fmt: skip
+        print(
+            f"note: skipping variants {', '.join(skipped)}: {missing_extra_message()}",
+            file=sys.stderr,
+        )
     try:
         folder = run_campaign(
             campaign,
@@ -261,16 +278,23 @@ def _run(args: argparse.Namespace, path: str) -> int:
         folder = Path(args.out) / campaign.name
         name = getattr(err, "signal_name", "SIGINT")
         if folder.is_dir():
-            print(f"interrupted: the finished episodes are kept in {folder}; the same command "
-                  f"resumes ({name})", file=sys.stderr)  # fmt: skip
+            print(
+                f"interrupted: the finished episodes are kept in {folder}; the same command "
+                f"resumes ({name})",
+                file=sys.stderr,
+            )
         else:  # before the first write (reaching the Ray cluster)
             print(f"interrupted: {name}: nothing written", file=sys.stderr)
         return getattr(err, "exit_status", 130)
     except CampaignChanged as err:
         raise InputError(err.file, err.field, f"{err.what}; --fresh deletes them") from None
     except InputError as err:
-        flags = {"workers": "--workers", "samples": "--samples", "backend": "--backend",
-                 "variants": "--variants" if names is not None else "variants"}  # fmt: skip
+        flags = {
+            "workers": "--workers",
+            "samples": "--samples",
+            "backend": "--backend",
+            "variants": "--variants" if names is not None else "variants",
+        }
         if err.field in flags:
             raise InputError(err.file, flags[err.field], err.what) from None
         raise
@@ -281,8 +305,11 @@ def _run(args: argparse.Namespace, path: str) -> int:
     _warn_versions(folder)
     print(f"results: {folder}")
     if rows and failed == len(rows):  # nothing ran: as a simulation that failed, status 1
-        print(f"error: {one_line(folder)}: results: every episode failed ({failed}): "
-              "summary.md lists them with their errors", file=sys.stderr)  # fmt: skip
+        print(
+            f"error: {one_line(folder)}: results: every episode failed ({failed}): "
+            "summary.md lists them with their errors",
+            file=sys.stderr,
+        )
         return 1
     if failed:
         print(f"warning: {failed} episode(s) failed: summary.md lists them", file=sys.stderr)

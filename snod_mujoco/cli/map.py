@@ -42,16 +42,38 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
     p.add_argument("--grid", type=int, default=500, metavar="N", help="N x N points (500)")
     p.add_argument("--t-end", type=float, default=600.0, metavar="S", help="time [s] (600)")
     p.add_argument("--dt", type=float, default=0.2, metavar="S", help="RK4 step [s] (0.2)")
-    p.add_argument("--u0", type=float, nargs=2, default=(0.7, 1.1), metavar=("LO", "HI"),
-                   help="basal attention range (0.7 1.1)")  # fmt: skip
-    p.add_argument("--b", type=float, nargs=2, default=(0.0, 0.1), metavar=("LO", "HI"),
-                   help="input range (0 0.1)")  # fmt: skip
-    p.add_argument("--workers", type=int, default=None, metavar="N",
-                   help="processes / Ray CPUs (default: all CPUs)")  # fmt: skip
+    p.add_argument(
+        "--u0",
+        type=float,
+        nargs=2,
+        default=(0.7, 1.1),
+        metavar=("LO", "HI"),
+        help="basal attention range (0.7 1.1)",
+    )
+    p.add_argument(
+        "--b",
+        type=float,
+        nargs=2,
+        default=(0.0, 0.1),
+        metavar=("LO", "HI"),
+        help="input range (0 0.1)",
+    )
+    p.add_argument(
+        "--workers",
+        type=int,
+        default=None,
+        metavar="N",
+        help="processes / Ray CPUs (default: all CPUs)",
+    )
     p.add_argument("--backend", choices=BACKENDS, default="local", help="default: local")
     p.add_argument("--address", default=None, metavar="ADDR", help="Ray cluster (--backend ray)")
-    p.add_argument("--connect-timeout", type=float, default=None, metavar="S",
-                   help=f"seconds --address may take to answer ({CONNECT_TIMEOUT:g})")  # fmt: skip
+    p.add_argument(
+        "--connect-timeout",
+        type=float,
+        default=None,
+        metavar="S",
+        help=f"seconds --address may take to answer ({CONNECT_TIMEOUT:g})",
+    )
     p.add_argument("--out", default=OUT_DIR, metavar="DIR", help=f"output folder ({OUT_DIR})")
     p.add_argument("--no-progress", action="store_true", help="no progress line on stderr")
     return p
@@ -82,23 +104,43 @@ def main(args: argparse.Namespace) -> int:
         if not (math.isfinite(value) and value > 0):
             raise InputError(PROG, flag, f"{value:g} must be a finite number > 0")
     if args.t_end / args.dt > MAX_MAP_STEPS:
-        raise InputError(PROG, "--t-end", f"{args.t_end:g} s is {args.t_end / args.dt:.3g} "
-                         f"steps of --dt (at most {MAX_MAP_STEPS})")  # fmt: skip
+        raise InputError(
+            PROG,
+            "--t-end",
+            f"{args.t_end:g} s is {args.t_end / args.dt:.3g} "
+            f"steps of --dt (at most {MAX_MAP_STEPS})",
+        )
     out = check_folder(args.out, "--out")  # before the work
     try:
-        spec = MapSpec(u0_range=tuple(args.u0), b_range=tuple(args.b), n_u0=args.grid,
-                       n_b=args.grid, t_end=args.t_end, dt=args.dt)  # fmt: skip
+        spec = MapSpec(
+            u0_range=tuple(args.u0),
+            b_range=tuple(args.b),
+            n_u0=args.grid,
+            n_b=args.grid,
+            t_end=args.t_end,
+            dt=args.dt,
+        )
     except ValueError as err:
-        raise InputError(PROG, "--t-end", f"{args.t_end:g} must be a multiple of --dt "
-                         f"{args.dt:g} ({err})") from None  # fmt: skip
+        raise InputError(
+            PROG, "--t-end", f"{args.t_end:g} must be a multiple of --dt {args.dt:g} ({err})"
+        ) from None
     for flag, axis in zip(("--u0", "--b"), spec.axes(), strict=True):
         if not (axis[1:] > axis[:-1]).all():  # a range a few ulps wide: points that coincide
-            raise InputError(PROG, flag, f"[{axis[0]:g}, {axis[-1]:g}] is too narrow for "
-                             f"{len(axis)} distinct points (--grid)")  # fmt: skip
+            raise InputError(
+                PROG,
+                flag,
+                f"[{axis[0]:g}, {axis[-1]:g}] is too narrow for "
+                f"{len(axis)} distinct points (--grid)",
+            )
     try:
-        fmap = frequency_map(spec, workers=workers, backend=args.backend,
-                             address=args.address, progress=not args.no_progress,
-                             connect_timeout=timeout)  # fmt: skip
+        fmap = frequency_map(
+            spec,
+            workers=workers,
+            backend=args.backend,
+            address=args.address,
+            progress=not args.no_progress,
+            connect_timeout=timeout,
+        )
     except KeyboardInterrupt as err:  # SIGINT, or SIGTERM (errors.Interrupted)
         name = getattr(err, "signal_name", "SIGINT")
         print(f"interrupted: {name}: nothing written", file=sys.stderr)
@@ -110,9 +152,11 @@ def main(args: argparse.Namespace) -> int:
         raise
     path = write_map(fmap, out / "freqmap.parquet")
     n = spec.size
-    print(f"map: {spec.n_u0} x {spec.n_b} points, t in [0, {spec.t_end:g}] s, dt {spec.dt:g} s: "
-          f"{fmap.wall_time:.1f} s wall ({n / fmap.wall_time:.0f} points/s, "
-          f"{workers} {args.backend} worker(s))")  # fmt: skip
+    print(
+        f"map: {spec.n_u0} x {spec.n_b} points, t in [0, {spec.t_end:g}] s, dt {spec.dt:g} s: "
+        f"{fmap.wall_time:.1f} s wall ({n / fmap.wall_time:.0f} points/s, "
+        f"{workers} {args.backend} worker(s))"
+    )
     print(_agreement(fmap))
     print(f"results: {path}")
     try:

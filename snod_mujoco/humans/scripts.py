@@ -299,8 +299,9 @@ class ConstantVelocityWalker(_Script):
         if any(t < 0 for t in times) or any(b <= a for a, b in itertools.pairwise(times)):
             raise FieldError("turns", f"times must be >= 0 and increasing, got {times[:10]}")
         if any(t > MAX_TIME for t in times) or any(abs(tr[1]) > MAX_ANGLE for tr in turns):
-            raise FieldError("turns", f"times must be <= {MAX_TIME:g} s and headings within "
-                             f"+-{MAX_ANGLE:g} rad")  # fmt: skip
+            raise FieldError(
+                "turns", f"times must be <= {MAX_TIME:g} s and headings within +-{MAX_ANGLE:g} rad"
+            )
         for name, value in (
             ("start", start),
             ("heading", heading),

@@ -199,8 +199,14 @@ def _clock(runs: Sequence[EncounterRun], every: float, plt: Any) -> _Clock:
     return _Clock(idx, times, every, plt.Normalize(0.0, max(float(times.max(initial=0)), every)))
 
 
-def _finish(plt: Any, fig: Any, path: pathlib.Path, runs: Sequence[EncounterRun], clock: _Clock,
-            axes: dict[str, Any]) -> EncounterFigure:  # fmt: skip
+def _finish(
+    plt: Any,
+    fig: Any,
+    path: pathlib.Path,
+    runs: Sequence[EncounterRun],
+    clock: _Clock,
+    axes: dict[str, Any],
+) -> EncounterFigure:
     """Colour bar, save, read the panels back."""
     mappable = plt.cm.ScalarMappable(norm=clock.norm, cmap=_CMAP)
     bar = fig.colorbar(mappable, ax=list(axes.values()), fraction=0.02, pad=0.01, aspect=40)

@@ -97,9 +97,13 @@ def _view_coordinates() -> list[Any]:
 
 
 def log_static(
-    model: mujoco.MjModel, d: mujoco.MjData, bodies: Bodies, goals: np.ndarray, half: float,
+    model: mujoco.MjModel,
+    d: mujoco.MjData,
+    bodies: Bodies,
+    goals: np.ndarray,
+    half: float,
     static: StaticColumns,
-) -> None:  # fmt: skip
+) -> None:
     """Add the static entities to `static` (sent by the caller, one batch): geoms at their poses
     in `d` (`initial_kinematics`), the goals (R, 2) [m], the path styles, spike markers and
     series lines; infinite planes are drawn `half` [m] (+5 m when fixed) each way."""
@@ -147,22 +151,30 @@ def log_static(
     colors = [robot_color(i) for i in range(n_r)]
     if len(goals):
         static.fields(
-            "world/goals", "Points3D",
+            "world/goals",
+            "Points3D",
             positions=np.column_stack([goals, np.full(len(goals), PATH_HEIGHT)]),
-            radii=0.12, colors=colors, labels=[f"goal {n}" for n in bodies.robot_names],
+            radii=0.12,
+            colors=colors,
+            labels=[f"goal {n}" for n in bodies.robot_names],
             show_labels=True,
-        )  # fmt: skip
+        )
     # All paths are one entity: row k holds every agent's segment of step k, robots first.
     static.fields(
-        "world/trajectories", "LineStrips3D",
-        colors=colors + [HUMAN_PATH_COLOR] * n_h, radii=[0.02] * n_r + [0.015] * n_h,
-    )  # fmt: skip
+        "world/trajectories",
+        "LineStrips3D",
+        colors=colors + [HUMAN_PATH_COLOR] * n_h,
+        radii=[0.02] * n_r + [0.015] * n_h,
+    )
     for i, n in enumerate(bodies.robot_names):
         # Named as the robot's z line: the legend shows one entry for both.
         static.fields(
-            f"opinion/spikes/{path_part(n)}", "SeriesPoints",
-            colors=[robot_color(i)], names=[n], marker_sizes=5.0,
-        )  # fmt: skip
+            f"opinion/spikes/{path_part(n)}",
+            "SeriesPoints",
+            colors=[robot_color(i)],
+            names=[n],
+            marker_sizes=5.0,
+        )
     # One entity per quantity holds every robot's series (a row has R scalars): a quarter
     # of the entities, and the file's fixed cost is mostly per entity.
     for root in SERIES:

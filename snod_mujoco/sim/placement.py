@@ -64,8 +64,11 @@ def check_placements(scene: Scene, scenario: Scenario) -> None:
         gap = math.dist(scenario.robots[i].start, scenario.robots[k].start)
         if gap < radius[i] + radius[k]:
             need = radius[i] + radius[k]
-            raise InputError(file, f"robots[{k}].start", f"overlaps robots[{i}] (centres "
-                             f"{gap:.3f} m apart, the chassis need {need:.3f} m)")  # fmt: skip
+            raise InputError(
+                file,
+                f"robots[{k}].start",
+                f"overlaps robots[{i}] (centres {gap:.3f} m apart, the chassis need {need:.3f} m)",
+            )
     walls = scene.wall_geom_ids
     tol = scenario.controller_params.task.goal_tolerance
     if len(walls):
@@ -75,8 +78,11 @@ def check_placements(scene: Scene, scenario: Scenario) -> None:
         for i in range(len(scenario.robots)):
             depth, w = _wall_overlap(m, d, chassis[i], walls)
             if depth < -_TOUCH:
-                raise InputError(file, f"robots[{i}].start", f"inside the wall "
-                                 f"{_wall_name(m, w)!r} ({-depth:.3f} m deep)")  # fmt: skip
+                raise InputError(
+                    file,
+                    f"robots[{i}].start",
+                    f"inside the wall {_wall_name(m, w)!r} ({-depth:.3f} m deep)",
+                )
         q0 = scene.robot_qpos[:, 0].tolist()
         for i, r in enumerate(scenario.robots):  # every chassis on its goal
             d.qpos[q0[i] : q0[i] + 2] = r.goal
@@ -84,9 +90,13 @@ def check_placements(scene: Scene, scenario: Scenario) -> None:
         for i in range(len(scenario.robots)):
             depth, w = _wall_overlap(m, d, chassis[i], walls)
             if depth < -tol:
-                raise InputError(file, f"robots[{i}].goal", f"inside the wall "
-                                 f"{_wall_name(m, w)!r}: a robot there is {-depth:.3f} m deep, "
-                                 f"more than goal_tolerance {tol:g} m")  # fmt: skip
+                raise InputError(
+                    file,
+                    f"robots[{i}].goal",
+                    f"inside the wall "
+                    f"{_wall_name(m, w)!r}: a robot there is {-depth:.3f} m deep, "
+                    f"more than goal_tolerance {tol:g} m",
+                )
     # After the walls: a goal inside a wall is named as such, not as outside the extent.
     extent = usable_extent(scene)
     where = f"{scenario.world} world's usable extent"
@@ -98,15 +108,23 @@ def check_placements(scene: Scene, scenario: Scenario) -> None:
             if extent is not None and not (
                 extent[0] <= x <= extent[1] and extent[2] <= y <= extent[3]
             ):
-                raise InputError(file, f"robots[{i}].{name}", f"({x:g}, {y:g}) is outside the "
-                                 f"{where}, x in [{extent[0]:g}, {extent[1]:g}] m, "
-                                 f"y in [{extent[2]:g}, {extent[3]:g}] m")  # fmt: skip
+                raise InputError(
+                    file,
+                    f"robots[{i}].{name}",
+                    f"({x:g}, {y:g}) is outside the "
+                    f"{where}, x in [{extent[0]:g}, {extent[1]:g}] m, "
+                    f"y in [{extent[2]:g}, {extent[3]:g}] m",
+                )
     for j, h in enumerate(scenario.humans):
         hx, hy, _ = h.start_pose()
         for i, r in enumerate(scenario.robots):
             gap = math.dist((hx, hy), r.start)
             need = radius[i] + float(scene.human_radius[j])
             if gap < need:
-                raise InputError(file, f"humans[{j}].start", f"on robots[{i}] at t = 0 (centres "
-                                 f"{gap:.3f} m apart, less than the {need:.3f} m of the two "
-                                 "radii)")  # fmt: skip
+                raise InputError(
+                    file,
+                    f"humans[{j}].start",
+                    f"on robots[{i}] at t = 0 (centres "
+                    f"{gap:.3f} m apart, less than the {need:.3f} m of the two "
+                    "radii)",
+                )
