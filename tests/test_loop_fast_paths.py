@@ -18,7 +18,7 @@ from snod_mujoco.world.actuation import Actuation
 
 def output(z: list[float], v: list[float]) -> ControlOutput:
     n = len(v)
-    return ControlOutput(v, [0.0] * n, z, [0.0] * n, [0.0] * n, [0.0] * n, [0] * n, [False] * n)
+    return ControlOutput(v, [0.0] * n, z, [0.0] * n, [0.0] * n, [0.0] * n, [0] * n)
 
 
 def test_the_commands_check_passes_finite_values_whose_sum_overflows():

@@ -10,7 +10,7 @@ import pytest
 from snod_mujoco.control.inputs import InputParams
 from snod_mujoco.control.risk import GAP_CAP, cpa, mover_risk
 from snod_mujoco.control.speed import SpeedParams, speed_factor
-from snod_mujoco.control.task_params import TaskParams
+from snod_mujoco.task.params import TaskParams
 
 P, LAW, TASK = InputParams(), SpeedParams(), TaskParams()  # the defaults of each component
 R = 0.45  # robot 0.2 m + human 0.25 m [m]

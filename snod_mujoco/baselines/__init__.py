@@ -33,12 +33,12 @@ from snod_mujoco.baselines.peers import (
     navground_available,
     peer_names,
 )
-from snod_mujoco.control.task_params import GoalParams
+from snod_mujoco.task.params import GoalParams
 
 if TYPE_CHECKING:
     from snod_mujoco.scenario.load import Scenario
 
-# The parameters a peer reads: the goal every robot is given (`control.task_params.GoalParams`),
+# The parameters a peer reads: the goal every robot is given (`task.GoalParams`),
 # navground's optimal speed and its task's tolerance. A peer variant sets or sweeps only these.
 PEER_PARAMS = tuple(f.name for f in dataclasses.fields(GoalParams) if f.init)
 

@@ -20,8 +20,9 @@ models (docs/baselines.md says what differs from a MuJoCo run):
   `World.update_dry(control_period)` (perception, task, control) then `substeps`
   `World.actuate(timestep)` per period; navground separates robots that overlap (its
   kinematic stand-in for rigid contact);
-- the run lasts `round(duration / control_period)` periods (the whole duration, as in a
-  campaign, unless `stop_at_goal`).
+- the run lasts `scenario.load.run_length` periods (the whole duration, as in a campaign,
+  unless `stop_at_goal`), checked as every run's length is; the goal flags are the task's
+  (`task.GoalTask`, from the state one physics step before each period, as our robots sense).
 
 Judging, in double precision from the recorded states (navground computes in float32):
 robot-human contact is geometric on the state before every physics step (centre distance <
@@ -46,9 +47,10 @@ from snod_mujoco.baselines.peers import PEERS, missing_extra_message
 from snod_mujoco.core.errors import InputError
 from snod_mujoco.core.events import CollisionEvent
 from snod_mujoco.humans.base import ScriptedMover, is_scripted
-from snod_mujoco.scenario.load import Scenario
+from snod_mujoco.scenario.load import Scenario, run_length
 from snod_mujoco.sim.metrics import SocialInputs, metrics_json, robot_metrics
 from snod_mujoco.sim.proximity import INTIMATE_ZONE, PERSONAL_ZONE
+from snod_mujoco.task.goal import GoalTask
 
 SAFETY_MARGIN = 0.05  # [m] the planners' safety margin around every neighbour
 PERCEPTION_RANGE = 50.0  # [m] neighbours within this centre distance are perceived exactly
@@ -199,7 +201,7 @@ def simulate(scenario: Scenario, peer: str, *, stop_at_goal: bool = False) -> Pe
     wall0 = time.perf_counter()
     physics = scenario.physics
     dt, n, period = physics.timestep, physics.substeps, physics.control_period
-    periods = round(scenario.duration / period)
+    periods = run_length(scenario)  # checked as every run's length is
     n_r, n_h = len(scenario.robots), len(scenario.humans)
     t = np.arange(periods * n + 1) * dt  # multiplied, not accumulated
     script = np.zeros((len(t), n_h, 3))
@@ -214,15 +216,14 @@ def simulate(scenario: Scenario, peer: str, *, stop_at_goal: bool = False) -> Pe
     for agent in humans:
         agent.ignore_collisions = True
 
-    goals = np.array([r.goal for r in scenario.robots], dtype=float).reshape(n_r, 2)
-    tolerance = scenario.controller_params.task.goal_tolerance
+    # The goal flags are the task's, decided as for our controllers (`task.GoalTask`).
+    task = GoalTask(scenario.controller_params.task, [r.goal for r in scenario.robots])
     states = np.zeros((len(t), n_r, 2))
     perceived = np.zeros((periods, n_h, 2))
     perceived_v = np.zeros((periods, n_h, 2))
     reached = np.zeros((periods, n_r), dtype=bool)
     headings = np.zeros((periods + 1, n_r))
     commands = np.zeros((periods, n_r, 2))
-    latched = np.zeros(n_r, dtype=bool)
     pairs = [(a, b) for a in range(n_r) for b in range(a + 1, n_r)]
     touching: set[tuple[int, int]] = set()
     events: list[CollisionEvent] = []
@@ -232,9 +233,7 @@ def simulate(scenario: Scenario, peer: str, *, stop_at_goal: bool = False) -> Pe
     for k in range(periods):
         s0 = k * n
         # Goal flags as our controllers see them: the state one step before the period.
-        seen = states[max(s0 - 1, 0)]
-        latched |= np.hypot(*(seen - goals).T) < tolerance
-        reached[k] = latched
+        reached[k] = task.update(states[max(s0 - 1, 0)].tolist()).reached
         for j, agent in enumerate(humans):
             agent.pose = core.Pose2(script[s0, j, :2], script[s0, j, 2])
             agent.velocity = (script[s0 + 1, j, :2] - script[s0, j, :2]) / dt
@@ -256,7 +255,7 @@ def simulate(scenario: Scenario, peer: str, *, stop_at_goal: bool = False) -> Pe
             if pairs:
                 touching = _robot_onsets(world, robots, pairs, touching, (s + 1) * dt, events)
         done = k + 1
-        if stop_at_goal and latched.all():
+        if stop_at_goal and task.succeeded:
             break
     wall_time = time.perf_counter() - wall0
     steps = done * n

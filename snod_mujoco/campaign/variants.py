@@ -31,13 +31,13 @@ from typing import Any
 
 from snod_mujoco.baselines import PEER_PARAMS, is_peer, peer_names
 from snod_mujoco.control import ControllerParams, controller_names
-from snod_mujoco.control.task_params import GoalParams
 from snod_mujoco.core.errors import FieldError, InputError
 from snod_mujoco.core.fields import range_problem
 from snod_mujoco.core.limits import MAX_VARIANTS
 from snod_mujoco.scenario.controller_tables import field_of, read_tables, set_fields, unknown_field
-from snod_mujoco.scenario.load import DEFAULT_CONTROLLER, Scenario
+from snod_mujoco.scenario.load import DEFAULT_CONTROLLER, Scenario, run_length
 from snod_mujoco.scenario.write import key
+from snod_mujoco.task.params import GoalParams
 
 _VARIANT = ("name", "controller", "params", "sweep")
 _NAME = re.compile(r"[A-Za-z0-9_.+-]+")
@@ -68,13 +68,23 @@ class Variant:
     swept: tuple[str, ...] = ()
 
     def apply(self, scenario: Scenario) -> Scenario:
-        """A copy of `scenario` run by this variant (controller, controller_params updated)."""
+        """A copy of `scenario` run by this variant (controller, controller_params updated),
+        its run length and RK4 steps checked where every run's are (`scenario.load.run_length`:
+        an `ode_dt` of the variant's is named in its table)."""
         try:
             cp = with_params(scenario.controller_params, self.controller, self.params)
         except FieldError as err:
             what = f"{err.what} (variant {self.name} on {scenario.name})"
             raise InputError(self.source, f"{self.where}.params.{err.field}", what) from None
-        return dataclasses.replace(scenario, controller=self.controller, controller_params=cp)
+        out = dataclasses.replace(scenario, controller=self.controller, controller_params=cp)
+        section = "sweep" if "ode_dt" in self.swept else "params"
+        own = "ode_dt" in self.params
+        run_length(
+            out,
+            rk4_file=self.source if own else None,
+            rk4_field=f"{self.where}.{section}.ode_dt" if own else "controller_params.ode_dt",
+        )
+        return out
 
 
 def with_params(

@@ -21,10 +21,10 @@ from typing import Any
 
 from snod_mujoco.baselines import is_peer, missing_extra_message, navground_available
 from snod_mujoco.core.errors import InputError, OutputError
-from snod_mujoco.core.limits import check_seed, run_periods
+from snod_mujoco.core.limits import check_seed
 from snod_mujoco.io.outputs import OutputSet, output_path_problem, rrd_problem
 from snod_mujoco.scenario.expect import check
-from snod_mujoco.scenario.load import Scenario, load_scenario, scenario_notes
+from snod_mujoco.scenario.load import Scenario, load_scenario, run_length, scenario_notes
 from snod_mujoco.sim import Episode
 from snod_mujoco.sim.metrics import TABLE_LEGEND, summary_table
 
@@ -80,8 +80,7 @@ def run_from_cli(args: argparse.Namespace) -> int:
                          "draw; watch its recording in Rerun (--save)")  # fmt: skip
     seed = scenario.seed if args.seed is None else check_seed(args.seed, "snod run", "--seed")
     if args.duration is not None:  # a whole number of control periods, within limits
-        ph = scenario.physics
-        run_periods(args.duration, ph.control_period, ph.substeps, "snod run", "--duration")
+        run_length(scenario, args.duration, file="snod run", field="--duration")
     metrics_path = None
     if args.metrics is not None:
         metrics_path = _output_path("--metrics", args.metrics, ".json")

@@ -10,7 +10,7 @@ and the shared components it uses (`Params`, `uses`: `control.params`).
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import ClassVar, NamedTuple, Protocol
 
@@ -19,10 +19,12 @@ import numpy as np
 from snod_mujoco.control.opinion_model import OpinionParams
 from snod_mujoco.core.contracts import Observations
 from snod_mujoco.model import SpikeDetector
+from snod_mujoco.task.goal import GoalTask
 
 
 class ControlOutput(NamedTuple):
-    """One control step for all R robots: commands, opinion state and spike onsets.
+    """One control step for all R robots: commands, opinion state and spike onsets (whether a
+    robot has reached its goal is the task's, `task.GoalTask`).
 
     Each field holds R values in robot order: a list (what the shipped controllers return:
     converting a few floats to arrays every period costs more than everything downstream does
@@ -37,7 +39,6 @@ class ControlOutput(NamedTuple):
     u: Sequence[float]  # attention used over the step
     gain: Sequence[float]  # effective gain u - u_s + Ku z^2
     spikes: Sequence[int]  # +1 / -1 at a spike onset this step, else 0
-    reached: Sequence[bool]  # goal reached
     h: Sequence[float] = ()  # human opinion proxy used over the step (empty: none)
 
 
@@ -50,17 +51,15 @@ class OpinionState:
 
     z: list[float]  # opinions (R,)
     us: list[float]  # slow regulators (R,)
-    reached: list[bool]  # goal reached, latched (R,)
     detector: SpikeDetector  # decision-spike hysteresis
     rng: np.random.Generator  # opinion noise (drawn only when params.noise > 0)
 
     @classmethod
     def initial(cls, n: int, params: OpinionParams, seed: int) -> OpinionState:
-        """Neutral opinions, u_s = 0, nobody at the goal, a fresh detector and noise stream."""
+        """Neutral opinions, u_s = 0, a fresh detector and noise stream."""
         return cls(
             z=[0.0] * n,
             us=[0.0] * n,
-            reached=[False] * n,
             detector=SpikeDetector(n, z_on=params.z_on, z_off=params.z_off),
             rng=np.random.default_rng(seed),
         )
@@ -79,11 +78,16 @@ class Controller(Protocol):
     rank: ClassVar[int]  # position in listings (snod compare, --help); ties by name
     Params: ClassVar[type | None]  # its own parameters, a frozen dataclass (None: none)
     uses: ClassVar[tuple[str, ...]]  # the shared components it reads (`control.params.COMPONENTS`)
+    # The attention it gives a mover of risk r in [0, 1] (the task's alert level is the
+    # attention at its alert_risk); None: it has no attention, no robot is ever on alert.
+    attention: Callable[[float], float] | None
 
     def reset(self, seed: int) -> None:
         """Start a new run: neutral state; `seed` seeds the opinion noise."""
         ...
 
-    def step(self, t: float, obs: Observations) -> ControlOutput:
-        """Commands for the control period that starts at t [s], from observations at t."""
+    def step(self, t: float, obs: Observations, task: GoalTask) -> ControlOutput:
+        """Commands for the control period that starts at t [s], from observations at t and
+        the task's decisions of this period (`task.status`; `task.alert(u)` decides who is on
+        alert from the controller's attention)."""
         ...

@@ -36,9 +36,10 @@ from typing import NamedTuple
 
 from snod_mujoco.control.risk import mover_risk
 from snod_mujoco.control.speed import SpeedParams, speed_factor
-from snod_mujoco.control.task_params import TaskParams
 from snod_mujoco.core.contracts import Observations
 from snod_mujoco.core.fields import check_ranges, param
+from snod_mujoco.task.goal import TaskStatus
+from snod_mujoco.task.params import TaskParams
 
 
 @dataclass(frozen=True)
@@ -117,34 +118,33 @@ def opinion_inputs(
     p: InputParams,
     law: SpeedParams,
     task: TaskParams,
-    parked: list[bool] | None = None,
+    status: TaskStatus,
 ) -> OpinionInputs:
     """Attention, proxy, evidence and speed factor of every robot from its observations, with
-    the speed law `law` and the task's cruise speed and goal tolerance. A `parked` robot (at its
-    goal) is judged standing still where it is, its lanes to either side of its heading: what
-    threatens it is a mover that will walk into it."""
+    the speed law `law`, the task's cruise speed and the task's decisions of this period
+    (`status`: distance to the goal, parked). A parked robot (`task.GoalTask`: at its goal since
+    an earlier period) is judged standing still where it is, its lanes to either side of its
+    heading: what threatens it is a mover that will walk into it."""
     n = len(obs.heading)
     u, h, b, speed_f = [0.0] * n, [0.0] * n, [0.0] * n, [1.0] * n  # u: set for every robot
     pos, heading, speed, radius = obs.position, obs.heading, obs.speed, obs.radius
-    goals = obs.goal
+    goals, distance, parked = obs.goal, status.distance, status.parked
     humans, h_vel, eta_h = obs.human_position, obs.human_velocity, obs.eta_h
     # Named once (no *args tuple per call: mover_risk runs ~10 times a period for a team).
-    att_time, att_power, att_gap, robot_gap, shift = (
-        p.att_time, p.att_power, p.att_gap, p.robot_gap, p.side_shift
-    )  # fmt: skip
+    att_time, att_power, att_gap = p.att_time, p.att_power, p.att_gap
+    robot_gap, shift = p.robot_gap, p.side_shift
     robots_move = p.robot_weight > 0.0 and n > 1
     if robots_move:
         v = [(sp * math.cos(th), sp * math.sin(th)) for sp, th in zip(speed, heading, strict=True)]
     for i in range(n):
         xi, yi = pos[i]
         th, cruise = heading[i], task.cruise_speed
-        gx, gy = goals[i][0] - xi, goals[i][1] - yi
-        dist = math.hypot(gx, gy)
-        standing = parked is not None and parked[i] and dist < task.goal_tolerance
+        dist = distance[i]
+        standing = parked[i]
         if standing:
             tg, t_goal = th, 0.0  # it stands: its "goal line" is its heading
         else:
-            tg = math.atan2(gy, gx)
+            tg = math.atan2(goals[i][1] - yi, goals[i][0] - xi)
             t_goal = dist / cruise  # [s] to the goal, where the robot will stop
         worst, worst_j, evidence = 0.0, -1, 0.0
         movers = []
@@ -154,8 +154,21 @@ def opinion_inputs(
         for j, (x, y) in enumerate(humans):
             vx, vy = h_vel[j]
             rx, ry = x - xi, y - yi
-            m = mover_risk(rx, ry, vx, vy, r_sum[j], th, tg, cruise, att_time, att_power,
-                           att_gap, shift, t_goal)  # fmt: skip
+            m = mover_risk(
+                rx,
+                ry,
+                vx,
+                vy,
+                r_sum[j],
+                th,
+                tg,
+                cruise,
+                att_time,
+                att_power,
+                att_gap,
+                shift,
+                t_goal,
+            )
             evidence += m.risk * m.risk * m.side
             movers.append((rx, ry, vx, vy, r_sum[j]))
             if m.risk > worst:
@@ -170,8 +183,21 @@ def opinion_inputs(
                 x, y = pos[k]
                 vx, vy = v[k]
                 r_ik = radius[i] + radius[k]
-                m = mover_risk(x - xi, y - yi, vx, vy, r_ik, th, tg, cruise, att_time,
-                               att_power, robot_gap, shift, t_goal)  # fmt: skip
+                m = mover_risk(
+                    x - xi,
+                    y - yi,
+                    vx,
+                    vy,
+                    r_ik,
+                    th,
+                    tg,
+                    cruise,
+                    att_time,
+                    att_power,
+                    robot_gap,
+                    shift,
+                    t_goal,
+                )
                 w = p.robot_weight * m.risk
                 evidence += w * w * m.side
                 movers.append((x - xi, y - yi, vx, vy, r_ik))
@@ -179,9 +205,15 @@ def opinion_inputs(
                     worst = w
         if law.speed_horizon > 0.0:
             speed_f[i] = speed_factor(
-                movers, th, cruise, law.top_speed, law.speed_horizon, len(humans),
-                law.reverse_factor, law.reverse_gap,
-            )  # fmt: skip
+                movers,
+                th,
+                cruise,
+                law.top_speed,
+                law.speed_horizon,
+                len(humans),
+                law.reverse_factor,
+                law.reverse_gap,
+            )
         u[i] = p.attention(worst)
         b[i] = p.side_gain * min(max(evidence, -1.0), 1.0)
         # The heading of a human not yet seen moving is unknown (NaN): no proxy then.

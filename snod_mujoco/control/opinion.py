@@ -7,8 +7,12 @@ Each control period, for R robots:
    `model.rk4_step`, inputs held (zero-order hold, as on a real robot), in steps of at most
    `ode_dt`; with `noise > 0` an Euler-Maruyama increment is added after the RK4 steps;
 3. spike onsets from the hysteresis detector;
-4. (v, omega) from the shared steering and speed law (`control.steering`); a robot whose risk
-   is above `alert_risk` drives at the speed law's speed, a parked one too (it dodges).
+4. (v, omega) from the shared steering and speed law (`control.steering`); a robot on alert
+   (the task's decision from this period's attention, `task.GoalTask.alert`) drives at the speed
+   law's speed, a parked one too (it dodges).
+
+Whether a robot has arrived, is parked or on alert is the task's to decide (`task.GoalTask`);
+the controller reads it (`step(t, obs, task)`).
 
 A subclass says only which opinion model it runs (`opinion_model`): S-NOD, NOD (Kus = 0), or
 none (goal-only: z stays 0), from its own parameters (`Params`, `self.own`). The shared
@@ -29,6 +33,7 @@ from snod_mujoco.control.params import ControllerParams
 from snod_mujoco.control.steering import steer
 from snod_mujoco.core.contracts import Observations
 from snod_mujoco.model import SnodParams, rk4_step
+from snod_mujoco.task.goal import GoalTask
 
 
 class OpinionController:
@@ -63,9 +68,8 @@ class OpinionController:
         self._ode_steps = self.opinion.ode_steps(self.dt)
         self._ode_dt = self.dt / self._ode_steps
         self._kick = self.opinion.noise_kick(self.dt)
-        # A robot that a mover threatens (its attention above that of the task's alert risk)
-        # drives at the speed law's speed, even at its goal.
-        self._alert = self.inputs.attention(self.task.alert_risk)
+        # The attention a mover of a given risk draws: the task's alert level comes from it.
+        self.attention = self.inputs.attention
         self.state = OpinionState.initial(self.n, self.opinion, seed=0)
 
     def opinion_model(self) -> SnodParams | None:
@@ -76,15 +80,17 @@ class OpinionController:
         """Neutral opinions and a fresh noise stream seeded with `seed`."""
         self.state = OpinionState.initial(self.n, self.opinion, seed)
 
-    def step(self, t: float, obs: Observations) -> ControlOutput:
+    def step(self, t: float, obs: Observations, task: GoalTask) -> ControlOutput:
         """Integrate the opinions over one control period and return the commands.
 
         Args:
             t: time at the start of the period [s].
             obs: observations of all robots at time t.
+            task: the task, its decisions of this period made (`task.status`); it decides who
+                is on alert from the attention computed here.
         """
-        s, model = self.state, self.model
-        u, h, b, speed = opinion_inputs(obs, self.inputs, self.speed, self.task, s.reached)
+        s, model, status = self.state, self.model, task.status
+        u, h, b, speed = opinion_inputs(obs, self.inputs, self.speed, self.task, status)
         if model is not None:
             A = adjacency(obs.robot_dist, self.network, self.opinion.a_self)
             for _ in range(self._ode_steps):
@@ -94,20 +100,20 @@ class OpinionController:
                 xi = s.rng.standard_normal(self.n).tolist()
                 s.z = [z + kick * x for z, x in zip(s.z, xi, strict=True)]
         spikes = s.detector.update(s.z)
-        level = self._alert
-        alert = [ui > level for ui in u]
+        alert = task.alert(u)
         v, omega = steer(
             s.z,
             speed,
             obs.position,
             obs.heading,
             self._goals,
-            s.reached,
+            status.distance,
+            status.arrived,
             self.steering,
             self.task,
             alert,
         )
         Ku = model.Ku if model is not None else 0.0
         gain = [u[i] - s.us[i] + Ku * s.z[i] * s.z[i] for i in range(self.n)]
-        # s.z and s.us are new lists every period (never changed in place); reached is.
-        return ControlOutput(v, omega, s.z, s.us, u, gain, spikes, list(s.reached), h)
+        # s.z and s.us are new lists every period (never changed in place).
+        return ControlOutput(v, omega, s.z, s.us, u, gain, spikes, h)

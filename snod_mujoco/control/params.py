@@ -8,7 +8,7 @@ next to its law, and each controller's own.
                                                       proxy_max, side_*
     steering   control/steering       SteeringParams  k_theta, k_z
     speed      control/speed          SpeedParams     speed_horizon, top_speed, reverse_*
-    task       control/task_params    TaskParams      cruise_speed, goal_tolerance,
+    task       task/params            TaskParams      cruise_speed, goal_tolerance,
                                                       approach_radius, alert_risk
     (network   control/network        NetworkParams   its own table, `[network]`)
 
@@ -38,8 +38,8 @@ from snod_mujoco.control.network import NetworkParams
 from snod_mujoco.control.opinion_model import OpinionParams
 from snod_mujoco.control.speed import SpeedParams
 from snod_mujoco.control.steering import SteeringParams
-from snod_mujoco.control.task_params import TaskParams
 from snod_mujoco.core.errors import FieldError
+from snod_mujoco.task.params import TaskParams
 
 __all__ = [
     "COMPONENTS",

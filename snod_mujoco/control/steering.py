@@ -1,6 +1,7 @@
 """The steering and speed law every controller shares: the opinion steers, the speed law and
 the goal approach set the speed. Its gains are `SteeringParams`; the speeds and radii are the
-task's (`control.task_params.TaskParams`).
+task's (`task.TaskParams`), and so are the decisions it acts on (`task.GoalTask`: arrived,
+on alert).
 
     omega_i = -k_theta wrap(theta_i - theta_goal,i) + k_z z_i
     v_i     = cruise_speed s_i g_i
@@ -12,10 +13,10 @@ behind, back off from one walking into the robot). Within `approach_radius` of t
 g_i = max(dist / approach_radius, 1/4) max(cos(heading error), 0): the robot slows down and turns
 on the spot toward a goal beside or behind it, where a constant speed would circle it (0.8 m/s at
 a yaw rate of k_theta pi / 2 orbits 0.36 m from the goal, outside the 0.3 m tolerance); else 1.
-A robot within `goal_tolerance` of its goal stops there (`reached` latches for the metrics).
-A robot on alert (its risk above `alert_risk`) is not slowed by the approach, which would make
-it a sitting target; a parked one on alert is steered by its opinion alone (k_z z_i, at the
-speed law's speed): it leaves its goal to let a human by, then comes back to it.
+A robot that has arrived (within `goal_tolerance` of its goal now, `task.GoalTask`) stops there.
+A robot on alert (its attention above that of `alert_risk`) is not slowed by the approach,
+which would make it a sitting target; a parked one on alert is steered by its opinion alone
+(k_z z_i, at the speed law's speed): it leaves its goal to let a human by, then comes back.
 """
 
 from __future__ import annotations
@@ -23,9 +24,9 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from snod_mujoco.control.task_params import TaskParams
 from snod_mujoco.core.fields import check_ranges, param
 from snod_mujoco.core.geometry import wrap_angle
+from snod_mujoco.task.params import TaskParams
 
 APPROACH_FLOOR = 0.25  # least speed factor of the goal approach, so a robot still arrives
 
@@ -56,30 +57,31 @@ def steer(
     position: list[list[float]],
     heading: list[float],
     goals: list[list[float]],
-    reached: list[bool],
+    distance: list[float],
+    arrived: list[bool],
     p: SteeringParams,
     task: TaskParams,
     alert: list[bool] | None = None,
 ) -> tuple[list[float], list[float]]:
-    """Forward speeds v [m/s] and yaw rates omega [rad/s] of R robots; updates `reached`.
+    """Forward speeds v [m/s] and yaw rates omega [rad/s] of R robots.
 
     Args:
         z: opinions (R,); speed_factor: the speed law's factor s_i (R,), x cruise_speed;
         position: (R, 2) [m];
         heading: (R,) [rad]; goals: (R, 2) [m].
-        reached: goal-reached flags (R,), set here once a robot is within goal_tolerance.
-        p: the steering gains; task: the cruise speed, goal tolerance and approach radius.
-        alert: robots whose risk is above alert_risk (R,); None: none.
+        distance: (R,) to the goal [m]; arrived: (R,) within the goal tolerance now (the
+            task's decisions, `task.TaskStatus`).
+        p: the steering gains; task: the cruise speed and approach radius.
+        alert: robots on alert (R,, `task.GoalTask.alert`); None: none.
     """
     n = len(z)
     v, omega = [0.0] * n, [0.0] * n
-    tolerance, cruise, radius = task.goal_tolerance, task.cruise_speed, task.approach_radius
+    cruise, radius = task.cruise_speed, task.approach_radius
     for i in range(n):
         dx, dy = goals[i][0] - position[i][0], goals[i][1] - position[i][1]
-        dist = math.hypot(dx, dy)
-        reached[i] = reached[i] or dist < tolerance
+        dist = distance[i]
         threat = alert is not None and alert[i]
-        if reached[i] and dist < tolerance:
+        if arrived[i]:
             if threat:  # threatened where it stands: the opinion steers it aside
                 omega[i] = p.k_z * z[i]
                 v[i] = cruise * speed_factor[i]

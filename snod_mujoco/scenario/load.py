@@ -193,19 +193,37 @@ def parse_scenario(data: Mapping[str, Any], file: str, name: str) -> Scenario:
         source=file,
         expect=_expectations(data.get("expect", {}), len(robots), file),
     )
-    check_scenario(scenario)
+    run_length(scenario)
     return scenario
 
 
-def check_scenario(s: Scenario) -> None:
-    """The checks of a scenario as a whole that need no MuJoCo (`limits`): its duration is a
-    whole number of control periods within the caps, its opinions take at most
-    `limits.MAX_RK4_STEPS` RK4 steps per period. (Placements against the world's geometry are
-    checked when the scene is built: `sim.placement`.) InputError naming the field."""
+def run_length(
+    s: Scenario,
+    duration: object = None,
+    *,
+    file: str | None = None,
+    field: str = "duration",
+    rk4_file: str | None = None,
+    rk4_field: str = "controller_params.ode_dt",
+) -> int:
+    """The control periods of a run of `s` lasting `duration` [s] (None: the scenario's), and
+    the one place where a run's length and its opinion RK4 steps are checked against
+    `core.limits`: a whole number of control periods within the caps, and at most
+    `limits.MAX_RK4_STEPS` RK4 steps of `ode_dt` per period. The loader, `sim.Episode`, `snod
+    run --duration`, campaign variants and the navground runner all ask here. (Placements
+    against the world's geometry are checked when the scene is built: `sim.placement`.)
+
+    Raises:
+        InputError: naming `file` and `field` (default: the scenario's source, "duration") for
+            the length, `rk4_file` and `rk4_field` for the RK4 steps.
+    """
     ph = s.physics
-    run_periods(s.duration, ph.control_period, ph.substeps, s.source, "duration")
-    check_rk4_steps(ph.control_period, s.controller_params.opinion.ode_dt, s.source,
-                    "controller_params.ode_dt")  # fmt: skip
+    source = s.source or s.name
+    length = s.duration if duration is None else duration
+    periods = run_periods(length, ph.control_period, ph.substeps, file or source, field)
+    ode_dt = s.controller_params.opinion.ode_dt
+    check_rk4_steps(ph.control_period, ode_dt, rk4_file or source, rk4_field)
+    return periods
 
 
 def scenario_notes(s: Scenario) -> list[str]:

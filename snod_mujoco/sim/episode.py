@@ -1,8 +1,9 @@
 """`Episode`: one scenario wired once (scene, movers, stepping, sensing, controller, actuation,
 contacts, proximity) and run many times.
 
-One control period (`Episode.step`): sense (MuJoCo sensors only), decide (the controller, no
-MuJoCo), write wheel commands, then advance `substeps` physics steps during which the humans move
+One control period (`Episode.step`): sense (MuJoCo sensors only), the task's decisions
+(`task.GoalTask`: arrived, parked), decide (the controller, no MuJoCo; it asks the task who is on
+alert), write wheel commands, then advance `substeps` physics steps during which the humans move
 and contacts are watched (`world.stepping`). Observers (`sim.observers`: metrics, history, the
 recording) see every period and never feed back.
 
@@ -29,12 +30,13 @@ import numpy as np
 from snod_mujoco.control import ControlOutput, make_controller
 from snod_mujoco.core.errors import InputError, SimulationError, SnodError
 from snod_mujoco.core.events import CollisionEvent
-from snod_mujoco.core.limits import check_rk4_steps, check_seed, run_periods
+from snod_mujoco.core.limits import check_seed
 from snod_mujoco.io import interrupt
-from snod_mujoco.scenario.load import Scenario
+from snod_mujoco.scenario.load import Scenario, run_length
 from snod_mujoco.sim.observers import MetricsObserver, Observer, StepInfo
 from snod_mujoco.sim.placement import check_placements
 from snod_mujoco.sim.proximity import Proximity
+from snod_mujoco.task.goal import GoalTask
 from snod_mujoco.world.actuation import Actuation
 from snod_mujoco.world.contacts import ContactMonitor
 from snod_mujoco.world.gaps import Gaps
@@ -81,9 +83,11 @@ def _check_commands(t: float, out: ControlOutput, robots: list[str]) -> None:
         if not all(isfinite(x) for x in row):
             z, us, v, w = (float(x) for x in row)
             raise SimulationError(
-                t, robots[i], f"controller blew up (opinions integrated to this time): z={z}, "
+                t,
+                robots[i],
+                f"controller blew up (opinions integrated to this time): z={z}, "
                 f"u_s={us}, v={v}, omega={w}",
-            )  # fmt: skip
+            )
 
 
 def _rows_view(a: np.ndarray, rows: np.ndarray) -> np.ndarray | None:
@@ -150,8 +154,7 @@ class Episode:
     def _use(self, scenario: Scenario, controller: str | None) -> None:
         """Take the scenario's controller, parameters and network (the world is built)."""
         check_placements(self.scene, scenario)  # InputError: a robot in a wall, on another...
-        check_rk4_steps(self.dt, scenario.controller_params.opinion.ode_dt, scenario.source,
-                        "controller_params.ode_dt")  # fmt: skip
+        run_length(scenario)  # InputError: too many periods or RK4 steps (a replaced scenario)
         self.scenario = scenario
         self.duration = scenario.duration  # [s]; Episode.run sets the duration of its run
         self.controller_name = controller or scenario.controller
@@ -162,6 +165,9 @@ class Episode:
             self.scene.goals,
             self.dt,
         )
+        # The task's decisions, from the controller's attention (None: no robot on alert).
+        attention = getattr(self.controller, "attention", None)
+        self.task = GoalTask(scenario.controller_params.task, self.scene.goals, attention)
         self.reset()
 
     def load(self, scenario: Scenario, controller: str | None = None) -> Episode:
@@ -190,6 +196,7 @@ class Episode:
         self.proximity.reset()
         self.stepper.reset()
         self.controller.reset(self.seed)
+        self.task.reset()
         self.k = 0
         self.steps = 0
         self.t = 0.0
@@ -206,7 +213,9 @@ class Episode:
         k, dt = self.k, self.dt
         t = k * dt  # multiply, not accumulate: no round-off drift
         obs = self.sensing.observe()
-        out = self.controller.step(t, obs)
+        task = self.task
+        status = task.update(obs.position)  # arrived, parked: before the controller decides
+        out = self.controller.step(t, obs, task)
         t_end = (k + 1) * dt  # where the controller's opinions now are
         _check_commands(t_end, out, self.scene.robot_names)
         try:
@@ -219,13 +228,13 @@ class Episode:
         self.t = t_end
         self.stepper.check_finite(t_end)
         # Every field, in order, straight into the tuple (a third of the NamedTuple's __new__).
-        return _new_tuple(StepInfo, (k, t_end, out, events, self.positions, obs))
+        return _new_tuple(StepInfo, (k, t_end, out, events, self.positions, obs, status))
 
     def periods(self, duration: float) -> int:
         """The control periods of a run of `duration` [s]: a whole number of them within
-        `core.limits` (InputError naming the scenario file and "duration" otherwise)."""
-        source = self.scenario.source or self.scenario.name
-        return run_periods(duration, self.dt, self.substeps, source, "duration")
+        `core.limits` (`scenario.load.run_length`: InputError naming the scenario file and
+        "duration" otherwise)."""
+        return run_length(self.scenario, duration)
 
     def run(
         self,
@@ -254,6 +263,7 @@ class Episode:
         periods = self.periods(duration)
         wall0 = time.perf_counter()
         self.reset(seed)
+        self.task.periods = periods  # timed out once they are spent
         self.duration = duration  # [s] of this run, for observers (the recording's properties)
         metrics = MetricsObserver()  # its rows are the history too: one observer call less
         watchers: list[Observer] = [metrics, *observers]
@@ -270,7 +280,7 @@ class Episode:
                     info = step()
                     for f in observe:
                         f(self, info)
-                    if stop_at_goal and all(info.output.reached):
+                    if stop_at_goal and self.task.succeeded:
                         break
                 interrupt.check(self.t)
             finally:

@@ -21,6 +21,7 @@ import numpy as np
 from snod_mujoco.core.contracts import Observations
 from snod_mujoco.core.events import CollisionEvent
 from snod_mujoco.sim.metrics import SocialInputs, metrics_json, robot_metrics
+from snod_mujoco.task.goal import TaskStatus
 
 if TYPE_CHECKING:
     from snod_mujoco.control import ControlOutput
@@ -41,6 +42,8 @@ class StepInfo(NamedTuple):
         events: collision onsets during the period, in time order.
         positions: robot positions at t (R, 2) [m], ground truth (MuJoCo body poses).
         obs: the observations the controller decided from (at the start of the period).
+        task: the task's decisions for the period (`task.TaskStatus`: arrived, parked,
+            reached, on alert), from those observations.
     """
 
     k: int
@@ -49,6 +52,7 @@ class StepInfo(NamedTuple):
     events: list[CollisionEvent]
     positions: np.ndarray
     obs: Observations
+    task: TaskStatus
 
 
 class EpisodeView(Protocol):
@@ -83,7 +87,8 @@ class Observer(Protocol):
 class MetricsObserver:
     """Keeps what the run's metrics are computed from (`sim.metrics`), one row per period:
     robot and human positions, clearance to the nearest human (MuJoCo geometry, at the end of
-    each period, `sim.proximity`), attention, spike onsets and goal flags; the per-step
+    each period, `sim.proximity`), attention, spike onsets and the task's goal flags (never the
+    controller's own word on its success); the per-step
     proximity is kept by the episode's `Proximity`. The metrics themselves are computed once, at
     the end.
     """
@@ -97,9 +102,10 @@ class MetricsObserver:
         self._humans = [self._geoms()]
         self._clearance: list[np.ndarray] = []
         self._human_clearance = episode.proximity.clearance
-        # The controller's outputs, whole: u, spikes and reached are taken out at the end (one
-        # append per period instead of three).
+        # The controller's outputs, whole: u and spikes are taken out at the end (one append per
+        # period instead of two).
         self._outputs: list[ControlOutput] = []
+        self._reached: list[list[bool]] = []  # the task's flags (new lists every period)
 
     def step(self, episode: EpisodeView, info: StepInfo) -> None:
         self._t.append(info.t)
@@ -107,6 +113,7 @@ class MetricsObserver:
         self._humans.append(self._geoms())
         self._clearance.append(self._human_clearance())
         self._outputs.append(info.output)
+        self._reached.append(info.task.reached)
 
     def close(self, episode: EpisodeView) -> None:
         pass
@@ -150,7 +157,7 @@ class MetricsObserver:
             np.array(self._positions),
             np.array(self._clearance),
             np.array([o.spikes for o in outs]),
-            np.array([o.reached for o in outs]),
+            np.array(self._reached, dtype=bool),
             episode.contacts.events,
             social,
         )

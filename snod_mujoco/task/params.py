@@ -1,9 +1,5 @@
 """The task's parameters: what each robot is asked to do (component `task`, set in a scenario's
-`[controller_params]`).
-
-The task's logic (a robot has arrived, is parked, is on alert) is still the controllers' today
-(`control.steering`, `control.inputs`, `control.opinion`); a task module will own it, and these
-dataclasses go with it.
+`[controller_params]`); the decisions made from them are `task.goal.GoalTask`'s.
 
 `GoalParams` is what every robot is given, whoever plans its way: the navground peers read it too
 (`baselines.PEER_PARAMS` is its fields). `TaskParams` adds how our controllers treat their goal.
@@ -35,7 +31,7 @@ class TaskParams(GoalParams):
     """The goal, and how our controllers approach and guard it."""
 
     # Within approach_radius the robot slows down and turns on the spot toward a goal beside or
-    # behind it, where a constant speed would orbit it (control/steering.py).
+    # behind it, where a constant speed would orbit it (control/steering.py reads it).
     approach_radius: float = param(
         1.5, ge=0, unit="m", doc="slow down within this distance of the goal (0: off)"
     )
