@@ -159,7 +159,8 @@ def test_an_unknown_controller_is_an_input_error_listing_the_valid_ones() -> Non
 def test_registering_before_first_use_keeps_the_shipped_controllers() -> None:
     code = (
         "from snod_mujoco import control\n"
-        "class Mine:\n    name, rank = 'mine', 100\n"
+        "from snod_mujoco.core.contracts import TelemetrySpec\n"
+        "class Mine:\n    name, rank, telemetry = 'mine', 100, TelemetrySpec()\n"
         "control.register(Mine)\n"
         "print(','.join(control.controller_names()))\n"
     )

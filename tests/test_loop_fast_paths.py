@@ -8,40 +8,53 @@ import math
 import numpy as np
 import pytest
 
-from snod_mujoco.control import ControlOutput
+from snod_mujoco.control.opinion import OPINION_TELEMETRY
+from snod_mujoco.core.contracts import Command, ControlOutput
 from snod_mujoco.core.errors import SimulationError
 from snod_mujoco.scenario.load import load_scenario
 from snod_mujoco.sim import Episode
 from snod_mujoco.sim.episode import _check_commands
 from snod_mujoco.world.actuation import Actuation
 
+REPORT = OPINION_TELEMETRY.Report
+STATE = ((0, "z", 1), (1, "u_s", 1))  # the opinion controllers' state series, as Episode has it
+
 
 def output(z: list[float], v: list[float]) -> ControlOutput:
     n = len(v)
-    return ControlOutput(v, [0.0] * n, z, [0.0] * n, [0.0] * n, [0.0] * n, [0] * n)
+    zeros = [0.0] * n
+    return ControlOutput(Command(v, zeros), REPORT(z, zeros, zeros, zeros, zeros, [0] * n))
+
+
+def check(t: float, out: ControlOutput, robots: list[str]) -> None:
+    _check_commands(t, out, robots, STATE)
 
 
 def test_the_commands_check_passes_finite_values_whose_sum_overflows():
-    _check_commands(1.0, output([1e308, 1e308], [1e308, 1e308]), ["a", "b"])
+    check(1.0, output([1e308, 1e308], [1e308, 1e308]), ["a", "b"])
 
 
 @pytest.mark.parametrize("bad", [math.nan, math.inf, -math.inf])
 def test_the_commands_check_names_the_robot_that_blew_up(bad):
     with pytest.raises(SimulationError, match="b: controller blew up"):
-        _check_commands(1.0, output([0.0, bad], [0.5, 0.5]), ["a", "b"])
+        check(1.0, output([0.0, bad], [0.5, 0.5]), ["a", "b"])
 
 
 def test_the_commands_check_takes_arrays_too():
     ok = output([0.1, 0.2], [0.5, 0.5])
-    _check_commands(1.0, ok._replace(z=np.array(ok.z), v=np.array(ok.v)), ["a", "b"])
-    bad = ok._replace(omega=np.array([0.0, math.nan]))
-    with pytest.raises(SimulationError, match="b: controller blew up"):
-        _check_commands(1.0, bad, ["a", "b"])
+    report, command = ok.report, ok.command
+    arrays = ControlOutput(
+        command._replace(v=np.array(command.v)), report._replace(z=np.array(report.z))
+    )
+    check(1.0, arrays, ["a", "b"])
+    bad = ok._replace(command=command._replace(omega=np.array([0.0, math.nan])))
+    with pytest.raises(SimulationError, match=r"b: controller blew up.*z=0.2, u_s=0.0"):
+        check(1.0, bad, ["a", "b"])
 
 
 def test_the_commands_check_still_rejects_fields_of_unequal_lengths():
     with pytest.raises(ValueError):
-        _check_commands(1.0, output([0.0], [0.5, 0.5]), ["a", "b"])
+        check(1.0, output([0.0], [0.5, 0.5]), ["a", "b"])
 
 
 def test_write_puts_the_wheel_speeds_into_ctrl():

@@ -19,12 +19,13 @@ import pytest
 from conftest import assert_rrd_verifies
 from rerun.chunk import RrdReader
 
+from snod_mujoco.control.opinion import OPINION_TELEMETRY
 from snod_mujoco.core.errors import InputError
 from snod_mujoco.recording import (
-    SERIES,
     Recording,
     RecordingObserver,
     entity_paths,
+    panels,
     read_column,
     read_events,
     read_scalars,
@@ -40,6 +41,9 @@ FLUSH_EVERY = 32  # control steps per chunk: the run's step count is not a multi
 FAIL_AT = 75  # control step at which the faulty run raises (not a multiple of FLUSH_EVERY)
 F32 = float(np.finfo(np.float32).eps)  # rerun stores poses and positions as float32
 
+# The opinion controllers' series (snod, nod, goal: the shipped ones), their entity layout.
+SERIES = panels(OPINION_TELEMETRY).entities
+
 
 CAPTURED = ("t", "z", "us", "u", "gain", "v", "omega", "clearance", "xpos", "xquat", "positions")
 
@@ -53,15 +57,16 @@ class Capture:
         self.events: list = []
 
     def step(self, episode: Episode, info) -> None:
-        out, data = info.output, episode.scene.data
+        out, data = info.output.report, episode.scene.data
+        command = info.output.command
         for key, val in (
             ("t", info.t),
             ("z", out.z),
             ("us", out.us),
             ("u", out.u),
             ("gain", out.gain),
-            ("v", out.v),
-            ("omega", out.omega),
+            ("v", command.v),
+            ("omega", command.omega),
             ("clearance", episode.proximity.clearance()),
             ("xpos", data.xpos),
             ("xquat", data.xquat),
@@ -537,16 +542,18 @@ def test_bad_input_leaves_no_file(tmp_path: Path) -> None:
 def test_close_is_idempotent(tmp_path: Path) -> None:
     episode = Episode(load_scenario("head_on"))
     path = tmp_path / "one.rrd"
-    rec = Recording(path, episode.scene, scenario="head_on", controller="snod")
+    rec = Recording(
+        path, episode.scene, scenario="head_on", controller="snod", telemetry=OPINION_TELEMETRY
+    )
     info = episode.step()
-    out = info.output
-    rec.log_step(info.t, episode.scene.data, out.z, out.us, out.u, out.gain)
+    out = info.output.report
+    rec.log_step(info.t, episode.scene.data, (out.z, out.us, out.u, out.gain))
     rec.close()
     rec.close()
     with pytest.raises(RuntimeError):
-        rec.log_step(info.t, episode.scene.data, out.z, out.us, out.u, out.gain)
+        rec.log_step(info.t, episode.scene.data, (out.z, out.us, out.u, out.gain))
     with pytest.raises(RuntimeError):
-        rec.log_spike(info.t, 0, 1, info.positions[0])
+        rec.log_event("spikes", info.t, 0, 1, info.positions[0])
     with pytest.raises(RuntimeError):
         rec.log_collision(info.t, 0, "human", "human0", [0.0, 0.0])
     t, z = read_scalars(path, "opinion/z")

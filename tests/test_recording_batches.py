@@ -21,11 +21,14 @@ import pytest
 import rerun as rr
 from rerun.chunk import RrdReader
 
+from snod_mujoco.control.opinion import OPINION_TELEMETRY
+from snod_mujoco.core.contracts import Series, TelemetrySpec
 from snod_mujoco.recording import Recording, RecordingObserver, read_events
 from snod_mujoco.recording.blueprint_batch import BlueprintBatch
 from snod_mujoco.recording.columns import StaticColumns
 from snod_mujoco.recording.framing import Region
-from snod_mujoco.recording.layout import SERIES, blueprint
+from snod_mujoco.recording.layout import blueprint
+from snod_mujoco.recording.panels import panels
 from snod_mujoco.recording.properties import run_properties
 from snod_mujoco.recording.static import initial_kinematics, log_static, plan_bodies
 from snod_mujoco.recording.styling import PlotStyle
@@ -145,7 +148,7 @@ def test_static_geometry_is_what_rerun_archetypes_log(tmp_path: Path) -> None:
     properties = {"run": {"scenario": "x", "seed": 3, "noise": 0.5, "seed_matters": True}}
     for name, values in properties.items():
         static.properties(name, values)
-    log_static(model, kin, bodies, scene.goals, 40.0, static)
+    log_static(model, kin, bodies, scene.goals, 40.0, static, PANELS["opinion"])
     kinds = {archetype for _, archetype, _ in static.calls}
     assert {"Boxes3D", "Ellipsoids3D", "Cylinders3D", "Capsules3D", "Mesh3D"} <= kinds
 
@@ -208,6 +211,18 @@ def _canonical(store: dict[str, dict[str, Any]]) -> dict[str, str]:
     return {named(entity): named(repr(components)) for entity, components in store.items()}
 
 
+SERIES = panels(OPINION_TELEMETRY).entities
+# The plots of the opinion controllers, of a controller with no series of its own, and of one
+# with a vector opinion (three options) beside a scalar of column 1.
+PANELS = {
+    "opinion": panels(OPINION_TELEMETRY),
+    "bare": panels(TelemetrySpec()),
+    "options": panels(
+        TelemetrySpec(
+            (Series("z", "choice/z", "z", options=3), Series("r", "choice/r", "r", column=1))
+        )
+    ),
+}
 STYLES = {
     "none": None,
     "all": {e: PlotStyle((-1.0 - i, 2.0 + i), "LeftBottom") for i, e in enumerate(SERIES)},
@@ -220,6 +235,7 @@ STYLES = {
 }
 
 
+@pytest.mark.parametrize("layout", PANELS.keys())
 @pytest.mark.parametrize("styles", STYLES.keys())
 @pytest.mark.parametrize(
     "region, speed",
@@ -230,15 +246,19 @@ STYLES = {
     ids=["square", "tall"],
 )
 def test_blueprint_batch_is_the_blueprint_rerun_logs(
-    tmp_path: Path, styles: str, region: Region, speed: float
+    tmp_path: Path, layout: str, styles: str, region: Region, speed: float
 ) -> None:
-    style = STYLES[styles]
+    style, plots = STYLES[styles], PANELS[layout]
 
     def send(bp: Any) -> Any:
         return lambda rec: rec.send_blueprint(bp, make_active=False, make_default=True)
 
-    ours = _store(_write(tmp_path / "ours.rrd", send(BlueprintBatch(region, speed, style))), True)
-    theirs = _store(_write(tmp_path / "theirs.rrd", send(blueprint(region, speed, style))), True)
+    ours = _store(
+        _write(tmp_path / "ours.rrd", send(BlueprintBatch(region, plots, speed, style))), True
+    )
+    theirs = _store(
+        _write(tmp_path / "theirs.rrd", send(blueprint(region, plots, speed, style))), True
+    )
     a, b = _canonical(ours), _canonical(theirs)
     assert not [e for e in [*a, *b] if re.search("[0-9a-f]{8}-", e)]  # every id named
     assert a == b

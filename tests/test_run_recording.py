@@ -16,7 +16,7 @@ from conftest import assert_rrd_verifies
 
 import snod_mujoco
 from snod_mujoco import cli
-from snod_mujoco.control import ControlOutput, controller_class
+from snod_mujoco.control import controller_class
 from snod_mujoco.recording import (
     entity_paths,
     read_blueprint,
@@ -167,10 +167,8 @@ def test_clearance_and_commands_are_plotted_per_robot(team_run) -> None:
     assert v.min() >= slowest - 1e-12 and v.max() <= law.top_speed + 1e-12 and v.max() > 0.5
     assert np.abs(omega).max() > 0.5  # the robots steer around the humans
     _, h = read_scalars(path, "opinion/h")
-    if "h" in ControlOutput._fields:  # the controller reports its proxy h: plotted as it is
-        assert np.all(np.isfinite(h))
-    else:  # not reported (control/base.py ControlOutput has no h): a gap, never a made-up 0
-        assert h.shape == clear.shape and np.all(np.isnan(h))
+    assert "h" in controller_class("snod").telemetry.keys  # reported: plotted as it is
+    assert h.shape == clear.shape and np.all(np.isfinite(h))
 
 
 def test_spike_events_match_the_metrics(team_run) -> None:

@@ -101,6 +101,7 @@ def record_peer(
         playback_speed: the viewer's initial playback speed (1: real time).
     """
     from snod_mujoco.baselines.navground import scripted_movers
+    from snod_mujoco.control.opinion import OPINION_TELEMETRY
     from snod_mujoco.recording import Recording
     from snod_mujoco.sim.episode import make_scene
 
@@ -118,12 +119,14 @@ def record_peer(
     )
     mocap = scene.human_mocap_ids
     clearance = _clearance(scenario, run)
-    nan = np.full(scene.n_robots, np.nan)
+    # A peer's recording keeps the opinion controllers' plots, left empty (gaps, never zeros),
+    # so that it reads side by side with theirs (EMPTY_PANELS says so in its properties).
     rec = Recording(
         path,
         scene,
         scenario=scenario.name,
         controller=peer,
+        telemetry=OPINION_TELEMETRY,
         properties=peer_properties(scenario, peer, run),
         playback_speed=playback_speed,
     )
@@ -137,9 +140,7 @@ def record_peer(
             data.mocap_quat[mocap] = _yaw_quats(human_pose[k + 1, :, 2])
             mujoco.mj_kinematics(model, data)
             v, omega = run.commands[k].T
-            rec.log_step(
-                (k + 1) * period, data, nan, nan, nan, nan, clearance=clearance[k], v=v, omega=omega
-            )
+            rec.log_step((k + 1) * period, data, (), clearance=clearance[k], v=v, omega=omega)
         names = scene.robot_names
         for ev in run.events:
             rec.log_collision(ev.time, names.index(ev.robot), ev.kind, ev.other, ev.position)

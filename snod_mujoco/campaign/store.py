@@ -40,6 +40,14 @@ ROWS = "rows"
 QUARANTINE = "quarantine"  # rows/quarantine/: damaged parts moved aside, never deleted
 MANIFEST = "manifest.json"
 
+# The decision columns: from the metrics' decision fields, which a controller has only when it
+# declares decision events (`core.contracts.TelemetrySpec.decisions`); None in the rows of one
+# that makes no decisions (a table's rows share one schema, whatever their variant).
+DECISION_COLUMNS: dict[str, pa.DataType] = {
+    "spikes_up": pa.int64(),
+    "spikes_down": pa.int64(),
+    "first_spike_time": pa.float64(),
+}
 # Fixed columns and their Arrow types; `param.<name>` columns follow, typed by their values.
 COLUMNS: dict[str, pa.DataType] = {
     "campaign": pa.string(),
@@ -63,9 +71,7 @@ COLUMNS: dict[str, pa.DataType] = {
     "path_length": pa.float64(),
     "min_clearance_human": pa.float64(),
     **{f"collisions_{kind}": pa.int64() for kind in COLLISION_KINDS},
-    "spikes_up": pa.int64(),
-    "spikes_down": pa.int64(),
-    "first_spike_time": pa.float64(),
+    **DECISION_COLUMNS,
     "metrics_json": pa.string(),
     "provenance": pa.string(),
 }
@@ -81,7 +87,6 @@ def metrics_columns(metrics: dict[str, Any]) -> dict[str, Any]:
     robots = metrics["robots"]
     times = [r["time_to_goal"] for r in robots]
     clear = [r["min_clearance_human"] for r in robots if r["min_clearance_human"] is not None]
-    spikes = [t for r in robots for t in r["spikes"]["times"]]
     return {
         "seed": int(metrics["seed"]),
         "success": bool(metrics["success"]),
@@ -97,10 +102,21 @@ def metrics_columns(metrics: dict[str, Any]) -> dict[str, Any]:
             f"collisions_{kind}": sum(r["collisions"][kind] for r in robots)
             for kind in COLLISION_KINDS
         },
+        **decision_columns(robots),
+        "metrics_json": json.dumps(metrics),
+    }
+
+
+def decision_columns(robots: list[dict[str, Any]]) -> dict[str, Any]:
+    """`DECISION_COLUMNS` of a run: spikes up and down over all robots, the first spike's time;
+    all None for a controller without decision events (its robots have no `spikes`)."""
+    if not robots or "spikes" not in robots[0]:
+        return dict.fromkeys(DECISION_COLUMNS)
+    spikes = [t for r in robots for t in r["spikes"]["times"]]
+    return {
         "spikes_up": sum(r["spikes"]["up"] for r in robots),
         "spikes_down": sum(r["spikes"]["down"] for r in robots),
         "first_spike_time": min(spikes) if spikes else None,
-        "metrics_json": json.dumps(metrics),
     }
 
 

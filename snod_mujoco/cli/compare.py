@@ -27,8 +27,9 @@ def summarize(m: dict[str, Any]) -> tuple[str, ...]:
     times = [r["time_to_goal"] for r in robots]
     t_goal = "-" if any(t is None for t in times) else f"{max(times):.1f}"
     clear = [r["min_clearance_human"] for r in robots if r["min_clearance_human"] is not None]
-    up = sum(r["spikes"]["up"] for r in robots)
-    down = sum(r["spikes"]["down"] for r in robots)
+    decided = "spikes" in robots[0] if robots else False  # a controller with decision events
+    up = sum(r["spikes"]["up"] for r in robots) if decided else "-"
+    down = sum(r["spikes"]["down"] for r in robots) if decided else "-"
     return (
         m["scenario"],
         m["controller"],

@@ -257,7 +257,10 @@ class VideoObserver:
 
     def step(self, episode: Episode, info: StepInfo) -> None:
         if (info.k + 1) % self.every == 0:
-            self._frame(episode, info.t, info.output.z)
+            # The chassis is coloured by the opinion z where the controller reports one.
+            report = info.output.report
+            z = getattr(report, "z", None)
+            self._frame(episode, info.t, [0.0] * episode.scene.n_robots if z is None else z)
 
     def _frame(self, episode: Episode, t: float, z: Any) -> None:
         scene, scn, con = episode.scene, self._scn, self._con

@@ -27,6 +27,7 @@ from snod_mujoco.control.params import (
     check_declaration,
     controller_fields,
 )
+from snod_mujoco.core.contracts import TelemetrySpec
 from snod_mujoco.core.errors import InputError
 
 __all__ = [
@@ -50,10 +51,13 @@ _C = TypeVar("_C", bound=type)
 
 def register(cls: _C) -> _C:
     """Class decorator: make a controller available under `cls.name` (ValueError: no name, a
-    name taken, or a bad parameter declaration, `params.check_declaration`)."""
+    name taken, no telemetry declared, or a bad parameter declaration,
+    `params.check_declaration`)."""
     name = getattr(cls, "name", "")
     if not name:
         raise ValueError(f"{cls.__name__}: a controller needs a non-empty `name`")
+    if not isinstance(getattr(cls, "telemetry", None), TelemetrySpec):
+        raise ValueError(f"{cls.__name__}.telemetry: declare what it reports (a TelemetrySpec)")
     check_declaration(cls)
     if name in _REGISTRY and _REGISTRY[name] is not cls:
         raise ValueError(f"controller {name!r} registered twice")

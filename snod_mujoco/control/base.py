@@ -1,4 +1,5 @@
-"""What a controller is: the `Controller` protocol, its output, and the opinion state.
+"""What a controller is: the `Controller` protocol and the opinion state (its output, the
+command and the telemetry it declared, are `core.contracts`': `ControlOutput`, `TelemetrySpec`).
 
 A controller turns the robots' observations (`core.contracts.Observations`, never MuJoCo) into
 body commands (v, omega) once per control period. Its state lives in an `OpinionState`, apart
@@ -10,36 +11,16 @@ and the shared components it uses (`Params`, `uses`: `control.params`).
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import ClassVar, NamedTuple, Protocol
+from typing import ClassVar, Protocol
 
 import numpy as np
 
 from snod_mujoco.control.opinion_model import OpinionParams
-from snod_mujoco.core.contracts import Observations
+from snod_mujoco.core.contracts import ControlOutput, Observations, TelemetrySpec
 from snod_mujoco.model import SpikeDetector
 from snod_mujoco.task.goal import GoalTask
-
-
-class ControlOutput(NamedTuple):
-    """One control step for all R robots: commands, opinion state and spike onsets (whether a
-    robot has reached its goal is the task's, `task.GoalTask`).
-
-    Each field holds R values in robot order: a list (what the shipped controllers return:
-    converting a few floats to arrays every period costs more than everything downstream does
-    with them) or a 1-D array; consumers take either. Opinions are one number per robot;
-    multi-option opinions would add an option axis to z (and spikes) and leave the rest as is.
-    """
-
-    v: Sequence[float]  # forward speed command [m/s]
-    omega: Sequence[float]  # yaw rate command [rad/s]
-    z: Sequence[float]  # opinion after the step
-    us: Sequence[float]  # slow regulator after the step
-    u: Sequence[float]  # attention used over the step
-    gain: Sequence[float]  # effective gain u - u_s + Ku z^2
-    spikes: Sequence[int]  # +1 / -1 at a spike onset this step, else 0
-    h: Sequence[float] = ()  # human opinion proxy used over the step (empty: none)
 
 
 @dataclass
@@ -81,6 +62,9 @@ class Controller(Protocol):
     # The attention it gives a mover of risk r in [0, 1] (the task's alert level is the
     # attention at its alert_risk); None: it has no attention, no robot is ever on alert.
     attention: Callable[[float], float] | None
+    # What it reports each period (`core.contracts.TelemetrySpec`): declared on the class, an
+    # instance may complete it from its parameters (the risk threshold).
+    telemetry: TelemetrySpec
 
     def reset(self, seed: int) -> None:
         """Start a new run: neutral state; `seed` seeds the opinion noise."""

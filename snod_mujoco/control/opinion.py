@@ -22,18 +22,44 @@ perception-to-opinion map, the steering, the speed law and the task.
 
 from __future__ import annotations
 
+import dataclasses
 from typing import Any, ClassVar
 
 import numpy as np
 
-from snod_mujoco.control.base import ControlOutput, OpinionState
+from snod_mujoco.control.base import OpinionState
 from snod_mujoco.control.inputs import opinion_inputs
 from snod_mujoco.control.network import NetworkParams, adjacency
 from snod_mujoco.control.params import ControllerParams
 from snod_mujoco.control.steering import steer
-from snod_mujoco.core.contracts import Observations
+from snod_mujoco.core.contracts import (
+    Command,
+    ControlOutput,
+    Event,
+    Observations,
+    Series,
+    TelemetrySpec,
+)
 from snod_mujoco.model import SnodParams, rk4_step
 from snod_mujoco.task.goal import GoalTask
+
+# What every opinion controller reports (its recording's plots, its metrics' decision fields):
+# one opinion per robot, its slow regulator, the attention and gain, the proxy h (plotted beside
+# the commands), and the spike onsets, which are its decisions (dots on the z plot).
+OPINION_TELEMETRY = TelemetrySpec(
+    series=(
+        Series("z", "opinion/z", "Opinion z (left > 0, right < 0), dots: spikes", state=True),
+        Series("us", "opinion/u_s", "Slow regulator u_s", state=True, label="u_s"),
+        Series("u", "attention/u", "Attention u"),
+        Series("gain", "attention/gain", "Effective gain u - u_s + Ku z^2"),
+        Series("h", "opinion/h", "Human-opinion proxy h", column=1),
+    ),
+    events=(
+        Event("spikes", "spike", ((1, "up (left)"), (-1, "down (right)")), on="z", decision=True),
+    ),
+    risk="u",
+)
+_new_tuple = tuple.__new__  # a NamedTuple from all its fields, skipping the checks
 
 
 class OpinionController:
@@ -51,6 +77,7 @@ class OpinionController:
     rank: ClassVar[int] = 100
     Params: ClassVar[type | None] = None
     uses: ClassVar[tuple[str, ...]] = ("opinion", "inputs", "steering", "speed", "task")
+    telemetry: ClassVar[TelemetrySpec] = OPINION_TELEMETRY
 
     def __init__(
         self, params: ControllerParams, network: NetworkParams, goals: np.ndarray, dt: float
@@ -70,6 +97,11 @@ class OpinionController:
         self._kick = self.opinion.noise_kick(self.dt)
         # The attention a mover of a given risk draws: the task's alert level comes from it.
         self.attention = self.inputs.attention
+        # At risk (for the decision latency) from the attention of a mover at risk 1/17.
+        self.telemetry = dataclasses.replace(
+            type(self).telemetry, risk_threshold=self.inputs.risk_attention
+        )
+        self._report = self.telemetry.Report
         self.state = OpinionState.initial(self.n, self.opinion, seed=0)
 
     def opinion_model(self) -> SnodParams | None:
@@ -116,4 +148,5 @@ class OpinionController:
         Ku = model.Ku if model is not None else 0.0
         gain = [u[i] - s.us[i] + Ku * s.z[i] * s.z[i] for i in range(self.n)]
         # s.z and s.us are new lists every period (never changed in place).
-        return ControlOutput(v, omega, s.z, s.us, u, gain, spikes, h)
+        report = _new_tuple(self._report, (s.z, s.us, u, gain, h, spikes))
+        return _new_tuple(ControlOutput, (_new_tuple(Command, (v, omega)), report))

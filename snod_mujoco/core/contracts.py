@@ -3,11 +3,19 @@
 
 - `Observations`: what every robot senses at one control instant (`world.sensing` fills it,
   the controllers read it).
+- `Command`, `ControlOutput`: what a controller gives back each control period, the body
+  commands and the telemetry it declared.
+- `TelemetrySpec` (`Series`, `Event`): what a controller declares it reports. The recording's
+  series and plots, the metrics' decision fields, the campaign's decision columns and what
+  `[expect.<controller>]` may check all come from this one declaration.
 """
 
 from __future__ import annotations
 
-from typing import NamedTuple
+import functools
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Any, NamedTuple
 
 Pair = tuple[float, float]
 
@@ -59,3 +67,136 @@ class Observations(NamedTuple):
     robot_dist: list[list[float]]
     robot_bearing: list[list[float]]
     radius: list[float]
+
+
+class Command(NamedTuple):
+    """The body commands of R robots for one control period (lists or 1-D arrays of R)."""
+
+    v: Sequence[float]  # forward speed [m/s]
+    omega: Sequence[float]  # yaw rate [rad/s]
+
+
+class ControlOutput(NamedTuple):
+    """What a controller gives back for one control period.
+
+    Attributes:
+        command: the commands the world carries out.
+        report: the values of the controller's `TelemetrySpec`, one per key in its order
+            (`TelemetrySpec.Report`, a NamedTuple: `report.z`): each series (R,) per robot (a
+            list, what the shipped controllers return: a few floats into an array every period
+            cost more than everything downstream does with them; or an array), or (R, options)
+            for a vector series; each event (R,) ints, 0 where none began.
+    """
+
+    command: Command
+    report: tuple[Any, ...]
+
+
+@dataclass(frozen=True)
+class Series:
+    """One quantity a controller reports every period, per robot.
+
+    Attributes:
+        key: its name in the report (`report.<key>`), e.g. "z".
+        entity: where the recording plots it, e.g. "opinion/z" (one entity, every robot's line).
+        title: the plot's title.
+        options: values per robot: 1, a scalar; n > 1, a vector (an opinion over n options:
+            one line per robot and option).
+        column: 0, the controller's own column of plots; 1, beside the commands.
+        state: part of the controller's state, which must stay finite (checked every period:
+            `SimulationError` naming the robot otherwise).
+        label: how an error names it (default: the key), e.g. "u_s".
+    """
+
+    key: str
+    entity: str
+    title: str
+    options: int = 1
+    column: int = 0
+    state: bool = False
+    label: str = ""
+
+    def __post_init__(self) -> None:
+        if self.options < 1 or self.column not in (0, 1):
+            raise ValueError(f"series {self.key!r}: options >= 1, column 0 or 1")
+
+
+@dataclass(frozen=True)
+class Event:
+    """Onsets a controller reports, per robot: an int code each period, 0 where none began.
+
+    Attributes:
+        key: its name in the report, e.g. "spikes".
+        name: the word for one onset in the event log, e.g. "spike".
+        words: what each code means, ((code, words), ...), e.g. ((1, "up (left)"), ...).
+        on: the series on whose plot the onsets are drawn as dots (at its value then); None:
+            markers in the scene and the event log only.
+        decision: decision events: the metrics' decision fields (`spikes` per robot: counts
+            per code, times and codes; the decision latency), the campaign's decision columns
+            and `[expect]`'s turns come from them. At most one event of a spec is one.
+    """
+
+    key: str
+    name: str
+    words: tuple[tuple[int, str], ...]
+    on: str | None = None
+    decision: bool = False
+
+    def word(self, code: int) -> str:
+        """What an onset of `code` is called ("up (left)"); the code itself if undeclared."""
+        return dict(self.words).get(code, str(code))
+
+
+@dataclass(frozen=True)
+class TelemetrySpec:
+    """What a controller reports: its series, then its events, in the report's order.
+
+    Attributes:
+        series: the per-period quantities.
+        events: the onsets.
+        risk: the series whose value says how much risk a robot sees (the opinion controllers'
+            attention u); None: none.
+        risk_threshold: the value of `risk` from which a robot counts as at risk (the decision
+            latency runs from there); None: never.
+    """
+
+    series: tuple[Series, ...] = ()
+    events: tuple[Event, ...] = ()
+    risk: str | None = None
+    risk_threshold: float | None = None
+
+    def __post_init__(self) -> None:
+        keys = self.keys
+        if len(set(keys)) != len(keys):
+            raise ValueError(f"telemetry keys repeat: {keys}")
+        if sum(e.decision for e in self.events) > 1:
+            raise ValueError("at most one event of a telemetry spec is its decision events")
+        named = {s.key for s in self.series}
+        for e in self.events:
+            if e.on is not None and e.on not in named:
+                raise ValueError(f"event {e.key!r} is drawn on {e.on!r}, which is no series")
+        if self.risk is not None and self.risk not in named:
+            raise ValueError(f"risk {self.risk!r} is no series")
+
+    @property
+    def keys(self) -> tuple[str, ...]:
+        """The report's fields: every series' key, then every event's."""
+        return (*(s.key for s in self.series), *(e.key for e in self.events))
+
+    @functools.cached_property
+    def Report(self) -> type:
+        """The report's NamedTuple class, fields `keys` (built once per spec)."""
+        return NamedTuple("Report", [(k, Any) for k in self.keys])  # type: ignore[misc]
+
+    @property
+    def decisions(self) -> Event | None:
+        """The decision events (None: the controller makes no decisions to count)."""
+        return next((e for e in self.events if e.decision), None)
+
+    def index(self, key: str) -> int:
+        """Where `key` is in the report."""
+        return self.keys.index(key)
+
+    def series_of(self, key: str) -> Series | None:
+        """The series called `key` (None: no such series)."""
+        return next((s for s in self.series if s.key == key), None)

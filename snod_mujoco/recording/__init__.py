@@ -6,7 +6,11 @@ buffers every `flush_every` steps and on `close()` as one Arrow record batch for
 (`columns`), because one `rec.log` call costs 25-50 us and one `send_columns` 0.15-0.3 ms
 (docs/design.md), far more than a physics step. Replay with `rerun FILE.rrd`.
 
-Entity layout (the world is Z-up, lengths in [m], timeline `sim_time` in [s]):
+Entity layout (the world is Z-up, lengths in [m], timeline `sim_time` in [s]). The series and
+their plots come from what the controller declares it reports (`core.contracts.TelemetrySpec`,
+`panels.panels`): below, the opinion controllers' (snod, nod, goal); a controller with no
+opinion has none of the opinion/ and attention/ entities, one whose opinion has several options
+one line per robot and option.
 
     world/env/<geom>                      floor, walls, obstacles: static geoms, world frame
     world/robots/<robot>/<body>           pose over time (Transform3D from xpos / xquat)
@@ -16,7 +20,8 @@ Entity layout (the world is Z-up, lengths in [m], timeline `sim_time` in [s]):
     world/goals                           one labelled marker per robot goal, static
     world/trajectories                    paths: per control step one segment per agent,
                                           robots then humans (in their scene order)
-    world/events/spikes/<robot>           marker where the robot's opinion spiked (decided)
+    world/events/spikes/<robot>           marker where the robot's opinion spiked (decided);
+                                          any controller event: world/events/<key>/<robot>
     world/events/collisions               marker where a contact began (red, larger)
     opinion/z                             opinion z (left > 0, right < 0): one series per robot
     opinion/spikes/<robot>                spike onsets as points on the z plot
@@ -26,6 +31,7 @@ Entity layout (the world is Z-up, lengths in [m], timeline `sim_time` in [s]):
     opinion/h                             human-opinion proxy h (where the controller reports it)
     clearance/human                       surface gap to the nearest human [m], per robot
     command/v, command/omega              forward speed [m/s] and yaw rate [rad/s] commands
+                                          (these three for every controller)
     events/log                            text: "robot1: spike down (right) at 6.20 s", collisions
 
 Properties (`properties.run_properties`, read back with `read_properties`): `run` (scenario,
@@ -50,10 +56,12 @@ visible is drawn from its other geoms. Height-field and SDF geoms are not drawn.
 The default blueprint, written at `close()`, puts a 3D scene view (a steep view framed on the
 robots' paths and goals and the humans near them, `recording.framing.run_region`; paths and event
 markers accumulating up to the time cursor) above the event log, beside time-series panels of
-z, u_s, u and the gain, and of the clearance (0 to 3 m), v, omega and h; legends on the z and
-clearance panels only, in a corner free of curves (`styling`).
+the controller's own series (z, u_s, u and the gain), and of the clearance (0 to 3 m), v, omega
+and the controller's series of that column (h); legends on the top panel of each column only,
+in a corner free of curves (`styling`).
 
-Modules: `layout` (timeline, series, colours, MuJoCo geoms as Rerun archetypes, the blueprint),
+Modules: `panels` (the series and plots, from the controller's declaration), `layout`
+(timeline, colours, MuJoCo geoms as Rerun archetypes, the blueprint),
 `styling` (plot ranges and legend corners), `static` (bodies to entities, static geometry),
 `columns` (many entities in one record batch), `writer` (the `Recording` a run logs into),
 `events` (spike and collision markers and log lines), `observer`
@@ -62,8 +70,9 @@ recording written to a file: `record(episode, path)`), `properties` (the recordi
 properties), `reader` (reading a recording back, for tests and analysis).
 """
 
-from snod_mujoco.recording.layout import SERIES, TIMELINE, robot_color
+from snod_mujoco.recording.layout import TIMELINE, robot_color
 from snod_mujoco.recording.observer import RecordingObserver
+from snod_mujoco.recording.panels import Panels, panels
 from snod_mujoco.recording.reader import (
     entity_paths,
     read_blueprint,
@@ -76,11 +85,12 @@ from snod_mujoco.recording.record import record
 from snod_mujoco.recording.writer import Recording
 
 __all__ = [
-    "SERIES",
     "TIMELINE",
+    "Panels",
     "Recording",
     "RecordingObserver",
     "entity_paths",
+    "panels",
     "read_blueprint",
     "read_column",
     "read_events",

@@ -4,10 +4,11 @@ once per process.
 `rec.send_blueprint(layout.blueprint(...))` builds about 50 archetypes (`ViewBlueprint`,
 `ContainerBlueprint`, `ViewContents`, the views' properties) and logs each into a blueprint
 stream with its own `log` call: 6-7 ms a recording, about 4 % of a 30 s one-robot run, for a
-layout that is the same in every run but for a few values. Here the layout is logged once per
-process into a stand-in stream (`_Capture`, which keeps each entity's component arrays exactly
-as `rr.log` converts them) and kept as record-batch columns; a recording's blueprint is that
-template with the values that depend on the run swapped in: the 3D eye and its target
+layout that is the same in every run but for a few values. Here the layout (one per set of
+plots, `panels.Panels`: one per controller declaration) is logged once per process into a
+stand-in stream (`_Capture`, which keeps each entity's component arrays exactly as `rr.log`
+converts them) and kept as record-batch columns; a recording's blueprint is that template with
+the values that depend on the run swapped in: the 3D eye and its target
 (`layout.eye_position` of the region), each time-series view's y range (`ScalarAxis`, logged
 only where the style has one) and legend (`PlotLegend`: corner and visible, or only
 visible=False; neither without a style), and the time panel's playback speed. It is written by
@@ -34,7 +35,8 @@ import rerun.blueprint as rrb
 from rerun.chunk import Chunk
 
 from snod_mujoco.recording.framing import Region
-from snod_mujoco.recording.layout import SERIES, blueprint_views, eye_position
+from snod_mujoco.recording.layout import blueprint_views, eye_position
+from snod_mujoco.recording.panels import Panels
 from snod_mujoco.recording.styling import CORNERS, PlotStyle
 
 
@@ -65,7 +67,7 @@ class _Template(NamedTuple):
     entities: list[str]  # each column's entity path ("" for the index columns)
     at: dict[tuple[str, str], int]  # (entity path, component) -> position in `columns`
     scene: str  # the 3D view's entity path
-    series: dict[str, str]  # SERIES entity -> its view's entity path
+    series: dict[str, str]  # plotted series' entity -> its view's entity path
 
     def varying(self) -> set[str]:
         """The entities with a value that depends on the run (`_run_columns`)."""
@@ -77,11 +79,12 @@ class _Template(NamedTuple):
 
 
 @cache
-def _template() -> _Template:
+def _template(panels: Panels) -> _Template:
     """The layout logged once, every optional property present (a range and a legend corner on
     every plot): per-run values are swapped in, properties a run lacks dropped."""
-    styles = {e: PlotStyle((0.0, 1.0), CORNERS[0]) for e in SERIES}
-    bp, views = blueprint_views(Region(np.zeros(2), np.ones(2)), 1.0, styles)
+    plotted = [p.entity for column in panels.columns for p in column]
+    styles = {e: PlotStyle((0.0, 1.0), CORNERS[0]) for e in plotted}
+    bp, views = blueprint_views(Region(np.zeros(2), np.ones(2)), panels, 1.0, styles)
     index = {b"rerun:kind": b"index"}
     fields = [
         pa.field(name, datatype, metadata={**index, b"rerun:index_name": name.encode()})
@@ -115,7 +118,7 @@ def _template() -> _Template:
         entities,
         at,
         views["scene"].blueprint_path(),
-        {e: views[e].blueprint_path() for e in SERIES},
+        {e: views[e].blueprint_path() for e in plotted},
     )
 
 
@@ -140,11 +143,10 @@ def _floats(template: pa.ListArray, values: list[float]) -> pa.ListArray:
 
 
 def _run_columns(
-    region: Region, playback_speed: float, styles: Mapping[str, PlotStyle]
+    t: _Template, region: Region, playback_speed: float, styles: Mapping[str, PlotStyle]
 ) -> dict[int, pa.Array | None]:
     """{template column: this run's column, or None: not logged} for every value that
     depends on the run; the other columns are the template's."""
-    t = _template()
     eye, target = eye_position(region)
     scene = f"{t.scene}/EyeControls3D"
     i_eye = t.at[(scene, "EyeControls3D:position")]
@@ -182,11 +184,11 @@ def _now() -> pa.Array:
 
 
 @cache
-def _fixed_chunks() -> list[Chunk]:
+def _fixed_chunks(panels: Panels) -> list[Chunk]:
     """The blueprint's entities that are the same in every run, as chunks, once per process:
     every recording sends these same chunks (and ids, and `log_time`, of when they were
     made), as re-sending one `rrb.Blueprint` would send the same layout."""
-    t = _template()
+    t = _template(panels)
     varying = t.varying()
     columns = [(t.fields[0], t.columns[0]), (t.fields[1], _now())]
     columns += [
@@ -199,15 +201,16 @@ def _fixed_chunks() -> list[Chunk]:
 
 def blueprint_batch(
     region: Region,
+    panels: Panels,
     playback_speed: float = 1.0,
     styles: Mapping[str, PlotStyle] | None = None,
 ) -> pa.RecordBatch:
-    """The entities of `layout.blueprint(region, playback_speed, styles)` whose values depend
-    on the run (the 3D eye, the plots' ranges and legends, the time panel), as the
+    """The entities of `layout.blueprint(region, panels, playback_speed, styles)` whose values
+    depend on the run (the 3D eye, the plots' ranges and legends, the time panel), as the
     one-row-per-entity record batch their archetypes make in a blueprint stream; the rest
-    is `_fixed_chunks()`."""
-    t = _template()
-    swap = _run_columns(region, playback_speed, styles or {})
+    is `_fixed_chunks(panels)`."""
+    t = _template(panels)
+    swap = _run_columns(t, region, playback_speed, styles or {})
     varying = t.varying()
     columns = [(t.fields[0], t.columns[0]), (t.fields[1], _now())]
     at = enumerate(zip(t.fields, t.columns, t.entities, strict=True))
@@ -223,11 +226,12 @@ class BlueprintBatch:
     def __init__(
         self,
         region: Region,
+        panels: Panels,
         playback_speed: float = 1.0,
         styles: Mapping[str, PlotStyle] | None = None,
     ) -> None:
-        self.fixed = _fixed_chunks()
-        self.batch = blueprint_batch(region, playback_speed, styles)
+        self.fixed = _fixed_chunks(panels)
+        self.batch = blueprint_batch(region, panels, playback_speed, styles)
 
     def to_blueprint(self) -> BlueprintBatch:
         return self

@@ -1,5 +1,5 @@
-"""How a run maps onto Rerun: timeline, series entities, colours, MuJoCo geoms as archetype
-fields, the blueprint."""
+"""How a run maps onto Rerun: timeline, colours, MuJoCo geoms as archetype fields, the blueprint
+(its plots are `panels.panels` of what the controller reports)."""
 
 from __future__ import annotations
 
@@ -12,23 +12,10 @@ import rerun as rr
 import rerun.blueprint as rrb
 
 from snod_mujoco.recording.framing import Region
+from snod_mujoco.recording.panels import Panels, Plot
 from snod_mujoco.recording.styling import PlotStyle
 
 TIMELINE = "sim_time"
-# The per-robot time series (one entity each, one series per robot), in the writer's row order.
-SERIES = (
-    "opinion/z",  # opinion z (left > 0, right < 0)
-    "opinion/u_s",  # slow regulator u_s
-    "attention/u",  # attention u
-    "attention/gain",  # effective gain u - u_s + Ku z^2
-    "opinion/h",  # human-opinion proxy h inside the coupling sum
-    "clearance/human",  # surface gap to the nearest human [m]
-    "command/v",  # forward speed command [m/s]
-    "command/omega",  # yaw rate command [rad/s]
-)
-# Height of each series' view in the default layout, in row shares of its column.
-ROW_SHARES = {e: 3 if e in ("opinion/z", "clearance/human") else 2 for e in SERIES}
-LEGENDS = ("opinion/z", "clearance/human")  # the views with a legend: the top of each column
 # Okabe-Ito colour-blind-safe palette: distinct for up to 7 robots, then it repeats.
 ROBOT_COLORS = np.array(
     [
@@ -177,25 +164,28 @@ def eye_position(region: Region) -> tuple[np.ndarray, np.ndarray]:
 
 def blueprint(
     region: Region,
+    panels: Panels,
     playback_speed: float = 1.0,
     styles: Mapping[str, PlotStyle] | None = None,
 ) -> rrb.Blueprint:
     """The default layout: the 3D scene framed on `region` (the floor rectangle [m] the robots
-    use, `recording.framing`) above the event log; beside it the opinion plots (z, u_s, u, gain) and
-    the plots of what the robot does (clearance to the nearest human, v, omega, the proxy h),
-    each drawn as `styles[entity]` says (y range, legend corner; `styling.plot_style`; default:
-    the viewer's range, legend at the right top). The time panel plays at `playback_speed`
-    times real time. (A recording writes it as `blueprint_batch.blueprint_batch` does.)"""
-    return blueprint_views(region, playback_speed, styles)[0]
+    use, `recording.framing`) above the event log; beside it the columns of plots of `panels`
+    (for the opinion controllers: z, u_s, u, gain; then the clearance to the nearest human, v,
+    omega, the proxy h), each drawn as `styles[entity]` says (y range, legend corner;
+    `styling.plot_style`; default: the viewer's range, legend at the right top). The time panel
+    plays at `playback_speed` times real time. (A recording writes it as
+    `blueprint_batch.blueprint_batch` does.)"""
+    return blueprint_views(region, panels, playback_speed, styles)[0]
 
 
 def blueprint_views(
     region: Region,
+    panels: Panels,
     playback_speed: float = 1.0,
     styles: Mapping[str, PlotStyle] | None = None,
 ) -> tuple[rrb.Blueprint, dict[str, rrb.View]]:
-    """`blueprint(...)` and its views by what they show: "scene" (the 3D view) and each of
-    `SERIES` (the time-series view whose style is `styles[entity]`)."""
+    """`blueprint(...)` and its views by what they show: "scene" (the 3D view) and each plotted
+    series' entity (the time-series view whose style is `styles[entity]`)."""
     history = rrb.VisibleTimeRange(
         TIMELINE,
         start=rrb.TimeRangeBoundary.infinite(),
@@ -212,10 +202,12 @@ def blueprint_views(
     styles = styles or {}
     views: dict[str, rrb.View] = {"scene": scene_view}
 
-    def plot(name: str, entity: str, **kwargs: Any) -> rrb.TimeSeriesView:
-        """The view of the series `entity` (origin: the entity unless given)."""
-        kwargs.setdefault("origin", entity)
-        style = styles.get(entity)
+    def plot(p: Plot) -> rrb.TimeSeriesView:
+        """The view of the series `p.entity`."""
+        kwargs: dict[str, Any] = {"origin": p.origin}
+        if p.contents is not None:
+            kwargs["contents"] = list(p.contents)
+        style = styles.get(p.entity)
         if style is not None:
             if style.y_range is not None:
                 kwargs["axis_y"] = rrb.ScalarAxis(range=style.y_range)
@@ -224,30 +216,18 @@ def blueprint_views(
                 if style.legend is None
                 else rrb.PlotLegend(style.legend, visible=True)
             )
-        views[entity] = rrb.TimeSeriesView(name=name, **kwargs)
-        return views[entity]
+        views[p.entity] = rrb.TimeSeriesView(name=p.title, **kwargs)
+        return views[p.entity]
 
-    shares = [ROW_SHARES[e] for e in ("opinion/z", "opinion/u_s", "attention/u", "attention/gain")]
-    opinion = rrb.Vertical(
-        plot("Opinion z (left > 0, right < 0), dots: spikes", "opinion/z", origin="opinion",
-             contents=["opinion/z", "opinion/spikes/**"]),
-        plot("Slow regulator u_s", "opinion/u_s"),
-        plot("Attention u", "attention/u"),
-        plot("Effective gain u - u_s + Ku z^2", "attention/gain"),
-        row_shares=shares,
-    )  # fmt: skip
-    shares = [ROW_SHARES[e] for e in ("clearance/human", "command/v", "command/omega", "opinion/h")]
-    acts = rrb.Vertical(
-        plot("Clearance to the nearest human [m]", "clearance/human"),
-        plot("Speed command v [m/s]", "command/v"),
-        plot("Yaw rate command omega [rad/s]", "command/omega"),
-        plot("Human-opinion proxy h", "opinion/h"),
-        row_shares=shares,
+    columns = [
+        rrb.Vertical(*(plot(p) for p in column), row_shares=[p.share for p in column])
+        for column in panels.columns
+    ]
+    left = rrb.Vertical(
+        scene_view, rrb.TextLogView(name="Events", origin="events"), row_shares=[4, 1]
     )
-    left = rrb.Vertical(scene_view, rrb.TextLogView(name="Events", origin="events"),
-                        row_shares=[4, 1])  # fmt: skip
     bp = rrb.Blueprint(
-        rrb.Horizontal(left, opinion, acts, column_shares=[5, 3, 3]),
+        rrb.Horizontal(left, *columns, column_shares=[5] + [3] * len(columns)),
         # Collapsed: the play controls and the time bar, not the streams tree under them.
         rrb.TimePanel(timeline=TIMELINE, playback_speed=playback_speed, state="collapsed"),
         collapse_panels=True,

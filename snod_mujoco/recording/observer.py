@@ -40,6 +40,7 @@ class RecordingObserver:
             episode.scene,
             scenario=episode.scenario.name,
             controller=episode.controller_name,
+            telemetry=episode.telemetry,
             flush_every=self.flush_every,
             properties=run_properties(episode),
             playback_speed=self.playback_speed,
@@ -47,31 +48,33 @@ class RecordingObserver:
         # Looked up once: `step` runs every control period.
         self._log, self._data = self.recording.log_step, episode.scene.data
         self._clearance = episode.proximity.clearance
+        spec = episode.telemetry
+        self._own = len(spec.series)  # the report's series come first, then its events
+        self._events = [(e.key, spec.index(e.key)) for e in spec.events]
 
     def step(self, episode: EpisodeView, info: StepInfo) -> None:
         out = info.output
-        # The clearance the metrics use (MuJoCo geometry at the end of the period); h where the
-        # controller reports it (`ControlOutput.h`), else a gap in its plot.
-        # Kept by reference (copy=False): the outputs are new every period, and the clearance
-        # array is replaced, never changed, when the state changes (`world.gaps`).
+        report, command = out.report, out.command
+        # The controller's series as it declared them, the clearance the metrics use (MuJoCo
+        # geometry at the end of the period) and the commands. Kept by reference
+        # (copy=False): the outputs are new every period, and the clearance array is
+        # replaced, never changed, when the state changes (`world.gaps`).
         self._log(
             info.t,
             self._data,
-            out.z,
-            out.us,
-            out.u,
-            out.gain,
-            h=out.h if len(out.h) else None,
+            report[: self._own],
             clearance=self._clearance(),
-            v=out.v,
-            omega=out.omega,
+            v=command.v,
+            omega=command.omega,
             copy=False,
         )
-        if any(out.spikes):
-            rec = self.recording
-            assert rec is not None
-            for i in np.flatnonzero(out.spikes):
-                rec.log_spike(info.t, int(i), int(out.spikes[i]), info.positions[i])
+        for key, q in self._events:
+            onsets = report[q]
+            if any(onsets):
+                rec = self.recording
+                assert rec is not None
+                for i in np.flatnonzero(onsets):
+                    rec.log_event(key, info.t, int(i), int(onsets[i]), info.positions[i])
         if info.events:
             rec, names = self.recording, episode.scene.robot_names
             assert rec is not None

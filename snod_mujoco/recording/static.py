@@ -17,7 +17,6 @@ from snod_mujoco.recording.framing import Region
 from snod_mujoco.recording.layout import (
     HUMAN_PATH_COLOR,
     PATH_HEIGHT,
-    SERIES,
     drawn_geoms,
     geom_fields,
     geom_rgba,
@@ -25,6 +24,7 @@ from snod_mujoco.recording.layout import (
     path_part,
     robot_color,
 )
+from snod_mujoco.recording.panels import Panels
 
 
 class Bodies(NamedTuple):
@@ -97,12 +97,18 @@ def _view_coordinates() -> list[Any]:
 
 
 def log_static(
-    model: mujoco.MjModel, d: mujoco.MjData, bodies: Bodies, goals: np.ndarray, half: float,
+    model: mujoco.MjModel,
+    d: mujoco.MjData,
+    bodies: Bodies,
+    goals: np.ndarray,
+    half: float,
     static: StaticColumns,
-) -> None:  # fmt: skip
+    panels: Panels,
+) -> None:
     """Add the static entities to `static` (sent by the caller, one batch): geoms at their poses
-    in `d` (`initial_kinematics`), the goals (R, 2) [m], the path styles, spike markers and
-    series lines; infinite planes are drawn `half` [m] (+5 m when fixed) each way."""
+    in `d` (`initial_kinematics`), the goals (R, 2) [m], the path styles, the styles of the
+    events' dots and of the series lines of `panels`; infinite planes are drawn `half` [m]
+    (+5 m when fixed) each way."""
     static.archetype("world", _view_coordinates())
     # Fixed geometry, already in the world frame.
     for b in range(model.nbody):
@@ -147,23 +153,42 @@ def log_static(
     colors = [robot_color(i) for i in range(n_r)]
     if len(goals):
         static.fields(
-            "world/goals", "Points3D",
+            "world/goals",
+            "Points3D",
             positions=np.column_stack([goals, np.full(len(goals), PATH_HEIGHT)]),
-            radii=0.12, colors=colors, labels=[f"goal {n}" for n in bodies.robot_names],
+            radii=0.12,
+            colors=colors,
+            labels=[f"goal {n}" for n in bodies.robot_names],
             show_labels=True,
-        )  # fmt: skip
+        )
     # All paths are one entity: row k holds every agent's segment of step k, robots first.
     static.fields(
-        "world/trajectories", "LineStrips3D",
-        colors=colors + [HUMAN_PATH_COLOR] * n_h, radii=[0.02] * n_r + [0.015] * n_h,
-    )  # fmt: skip
-    for i, n in enumerate(bodies.robot_names):
-        # Named as the robot's z line: the legend shows one entry for both.
-        static.fields(
-            f"opinion/spikes/{path_part(n)}", "SeriesPoints",
-            colors=[robot_color(i)], names=[n], marker_sizes=5.0,
-        )  # fmt: skip
-    # One entity per quantity holds every robot's series (a row has R scalars): a quarter
-    # of the entities, and the file's fixed cost is mostly per entity.
-    for root in SERIES:
-        static.fields(root, "SeriesLines", colors=colors, names=list(bodies.robot_names))
+        "world/trajectories",
+        "LineStrips3D",
+        colors=colors + [HUMAN_PATH_COLOR] * n_h,
+        radii=[0.02] * n_r + [0.015] * n_h,
+    )
+    for dots in panels.dots:
+        for i, n in enumerate(bodies.robot_names):
+            # Named as the robot's line of the series: the legend shows one entry for both.
+            static.fields(
+                f"{dots.root}/{path_part(n)}",
+                "SeriesPoints",
+                colors=[robot_color(i)],
+                names=[n],
+                marker_sizes=5.0,
+            )
+    # One entity per quantity holds every robot's series (a row has R scalars, R x options for
+    # a vector): fewer entities, and the file's fixed cost is mostly per entity.
+    names = list(bodies.robot_names)
+    for s in panels.series:
+        if s.options == 1:
+            static.fields(s.entity, "SeriesLines", colors=colors, names=names)
+        else:
+            k = range(s.options)
+            static.fields(
+                s.entity,
+                "SeriesLines",
+                colors=[c for c in colors for _ in k],
+                names=[f"{n} [{j}]" for n in names for j in k],
+            )

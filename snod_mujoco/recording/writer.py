@@ -2,8 +2,9 @@
 
 from __future__ import annotations
 
+import math
 import os
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from itertools import chain
 from pathlib import Path
 from typing import Any
@@ -11,19 +12,15 @@ from typing import Any
 import numpy as np
 import rerun as rr
 
+from snod_mujoco.core.contracts import TelemetrySpec
 from snod_mujoco.core.errors import InputError
 from snod_mujoco.io.outputs import output_path_problem
 from snod_mujoco.recording.blueprint_batch import BlueprintBatch
 from snod_mujoco.recording.columns import Columns, StaticColumns
-from snod_mujoco.recording.events import Collision, Spike, send_events
+from snod_mujoco.recording.events import Collision, Onset, send_events
 from snod_mujoco.recording.framing import Region, run_region
-from snod_mujoco.recording.layout import (
-    LEGENDS,
-    PATH_HEIGHT,
-    ROW_SHARES,
-    SERIES,
-    TIMELINE,
-)
+from snod_mujoco.recording.layout import PATH_HEIGHT, TIMELINE
+from snod_mujoco.recording.panels import panels
 from snod_mujoco.recording.sink import RrdSink
 from snod_mujoco.recording.static import floor_half, initial_kinematics, log_static, plan_bodies
 from snod_mujoco.recording.styling import plot_style
@@ -48,6 +45,9 @@ class Recording:
             to robot i, f"{human_names[j]}/..." to human j; fixed bodies are world geometry.
         app_id: Rerun application id.
         scenario, controller: shown as the recording's name and properties.
+        telemetry: what the controller reports (`core.contracts.TelemetrySpec`): its series
+            and events become the recording's entities and plots (`panels.panels`); default:
+            none, the clearance and commands only.
         properties: more recording properties, {name: {key: value}} (values: numbers,
             strings, booleans), e.g. `recording.properties.run_properties(episode)`.
         region: the floor region the 3D view frames (`recording.framing.Region`, [m]); default:
@@ -73,6 +73,7 @@ class Recording:
         app_id: str = "snod_mujoco",
         scenario: str = "",
         controller: str = "",
+        telemetry: TelemetrySpec = TelemetrySpec(),  # noqa: B008 (frozen, immutable)
         flush_every: int = 500,
         recording_id: str | None = None,
         properties: Mapping[str, Mapping[str, Any]] | None = None,
@@ -86,6 +87,8 @@ class Recording:
         if flush_every < 1:
             raise ValueError(f"flush_every must be >= 1, got {flush_every}")
         self._closed = True  # until the file is open, close() has nothing to do
+        self.panels = panels(telemetry)
+        self._own = len(telemetry.series)  # the controller's series, first in a row
         model = scene.model
         bodies = plan_bodies(model, scene)
         self.robot_names, self.human_names = bodies.robot_names, bodies.human_names
@@ -100,17 +103,18 @@ class Recording:
         self._t: list[float] = []
         self._xpos: list[bytes] = []  # data.xpos of every body, as bytes
         self._xquat: list[bytes] = []
-        self._rows: list[tuple] = []  # (z, us, u, gain, h, clearance, v, omega) per step
+        # Per step the values of `panels.series` (the controller's, clearance, v, omega).
+        self._rows: list[tuple] = []
         self._last_pos: np.ndarray | None = None  # last step's body positions, joins chunks
-        self._last_z = np.zeros(R)  # z of the last flushed step, for spike markers
-        self._spikes: list[Spike] = []
+        self._last_row: list[np.ndarray] | None = None  # the last flushed step, for the dots
+        self._onsets: list[Onset] = []
         self._collisions: list[Collision] = []
         # What the blueprint is made of at close(): the agents' paths (framing) and the series
         # (plot ranges, legend corners), one row per step.
         self._region = region
         self._playback_speed = playback_speed
         self._agent_xy: list[np.ndarray] = []  # (n, R + M, 2) per flush
-        self._series: list[np.ndarray] = []  # (n, len(SERIES), R) per flush
+        self._series: list[list[np.ndarray]] = []  # per flush, per series (n, R x options)
         self._times: list[np.ndarray] = []
         self.steps = 0
         kin = initial_kinematics(model, scene.data)
@@ -146,7 +150,7 @@ class Recording:
                 }
             for key, values in props.items():
                 static.properties(key, values)
-            log_static(model, kin, bodies, goals, half, static)
+            log_static(model, kin, bodies, goals, half, static, self.panels)
             static.send(self._rec)
         except Exception as err:
             self._closed = False
@@ -166,10 +170,16 @@ class Recording:
     # ---------------------------------------------------------------- per step
 
     def log_step(
-        self, t: float, data: Any, z: Any, us: Any, u: Any, gain: Any, *,
-        h: Any = None, clearance: Any = None, v: Any = None, omega: Any = None,
+        self,
+        t: float,
+        data: Any,
+        series: Sequence[Any] = (),
+        *,
+        clearance: Any = None,
+        v: Any = None,
+        omega: Any = None,
         copy: bool = True,
-    ) -> None:  # fmt: skip
+    ) -> None:
         """Buffer one control step (about 2 us: copies of the references and two bytes copies
         of the poses; numbers are converted and written in chunks, `flush_every`).
 
@@ -177,12 +187,12 @@ class Recording:
             t: simulated time [s].
             data: the run's mujoco.MjData; body poses are read from xpos [m] / xquat (wxyz),
                 as mj_step leaves them (computed at the start of its last physics step).
-            z, us, u, gain: (R,) the controller's opinion, slow regulator, attention and
-                effective gain u - u_s + Ku z^2 (dimensionless).
-            h: (R,) the human-opinion proxy inside the coupling sum (dimensionless).
+            series: the values of the controller's series, in its declaration's order (the
+                opinion controllers: z, u_s, u, gain, h), each (R,) or (R, options); None (or
+                left out) is a gap.
             clearance: (R,) surface gap to the nearest human [m] (inf: no human).
             v, omega: (R,) the commands, forward speed [m/s] and yaw rate [rad/s].
-            Any of the four left out (None) is a gap (NaN) in its plot.
+            Any of them left out (None) is a gap (NaN) in its plot.
             copy: copy each value (a list shallowly: its floats cannot change), so that the
                 caller may reuse its arrays; False keeps them as given, for a caller whose
                 values are new objects every step (`RecordingObserver`: an episode's controller
@@ -193,23 +203,35 @@ class Recording:
         self._t.append(t)
         self._xpos.append(data.xpos.tobytes())
         self._xquat.append(data.xquat.tobytes())
-        values = (z, us, u, gain, h, clearance, v, omega)
+        own = self._own
+        if len(series) != own:
+            series = (*series, *((None,) * (own - len(series))))[:own]
+        values = (*series, clearance, v, omega)
         self._rows.append(tuple(map(_copy, values)) if copy else values)
         self.steps += 1
         if len(self._t) == self._cap:
             self._flush()
 
-    def log_spike(self, t: float, robot: int, direction: int, position: Any) -> None:
-        """A decision spike onset of robot index `robot` at time t [s].
+    def log_event(self, key: str, t: float, robot: int, code: int, position: Any) -> None:
+        """An onset of the controller's event `key` (its `TelemetrySpec`) for robot index
+        `robot` at time t [s].
 
         Args:
-            direction: +1 up (left), -1 down (right).
+            code: what began (a spike: +1 up, left; -1 down, right).
             position: the robot's position (2,) or (3,) [m]; the marker sits on its path.
         """
         self._check_open()
+        q = next(i for i, e in enumerate(self.panels.events) if e.key == key)
         xy = np.array(position, dtype=float).reshape(-1)[:2]  # a copy: data.xpos moves on
-        z = float(self._rows[-1][0][robot]) if self._rows else float(self._last_z[robot])
-        self._spikes.append((float(t), int(robot), int(np.sign(direction)), xy, z))
+        value = math.nan
+        dots = next((d for d in self.panels.dots if d.event is self.panels.events[q]), None)
+        if dots is not None:  # the dot sits on its series' value at the onset
+            if self._rows:
+                row = self._rows[-1][dots.series]
+                value = math.nan if row is None else float(row[robot])
+            elif self._last_row is not None:
+                value = float(self._last_row[dots.series][robot])
+        self._onsets.append((float(t), int(robot), int(code), xy, value, q))
 
     def log_collision(self, t: float, robot: int, kind: str, other: str, position: Any) -> None:
         """A contact onset at time t [s] between robot index `robot` and body `other`.
@@ -230,20 +252,24 @@ class Recording:
 
     # ---------------------------------------------------------------- writing
 
-    def _scalars(self) -> np.ndarray:
-        """The buffered rows as (n, len(SERIES), R) floats; NaN for a value left out or inf."""
+    def _scalars(self) -> list[np.ndarray]:
+        """The buffered rows as floats, per series (n, R x options); NaN for a value left out
+        or, in the clearance, inf."""
         n, R = len(self._rows), self._R
-        out = np.empty((n, len(SERIES), R))
-        for q, column in enumerate(zip(*self._rows, strict=True)):
+        out = []
+        columns = zip(*self._rows, strict=True) if self._rows else ()
+        for s, column in zip(self.panels.series, columns, strict=True):
+            width = R * s.options
             if any(c is None for c in column):  # left out: a gap
-                column = tuple(np.full(R, np.nan) if c is None else c for c in column)
-            if type(column[0]) is list and set(map(len, column)) == {R}:
+                column = tuple(np.full(width, np.nan) if c is None else c for c in column)
+            if s.options == 1 and type(column[0]) is list and set(map(len, column)) == {R}:
                 # The controllers' lists of floats, read in one pass: converting the nested
                 # rows with np.array cost three times as much.
-                out[:, q] = np.fromiter(chain.from_iterable(column), float, n * R).reshape(n, R)
+                flat = np.fromiter(chain.from_iterable(column), float, n * R)
+                out.append(flat.reshape(n, R))
             else:
-                out[:, q] = column  # arrays (the clearance); checks every row's shape
-        clearance = out[:, SERIES.index("clearance/human")]
+                out.append(np.asarray(column, dtype=float).reshape(n, width))
+        clearance = out[self.panels.index("clearance/human")]
         clearance[np.isinf(clearance)] = np.nan  # no human: no clearance to plot
         return out
 
@@ -271,10 +297,10 @@ class Recording:
             columns.strips("world/trajectories", segs)
             self._last_pos = at[-1].copy()
             scalars = self._scalars()
-            for q, root in enumerate(SERIES):
-                columns.scalars(root, scalars[:, q])
+            for s, values in zip(self.panels.series, scalars, strict=True):
+                columns.scalars(s.entity, values)
             columns.send(rec)  # every entity above in one call
-            self._last_z[:] = scalars[n - 1, 0]
+            self._last_row = [values[n - 1] for values in scalars]
             self._agent_xy.append(pos[:, agents, :2].copy())
             self._series.append(scalars)
             self._times.append(t)
@@ -283,8 +309,8 @@ class Recording:
         self._flush_events()
 
     def _flush_events(self) -> None:
-        send_events(self._rec, self.robot_names, self._spikes, self._collisions)
-        self._spikes.clear()
+        send_events(self._rec, self.robot_names, self.panels, self._onsets, self._collisions)
+        self._onsets.clear()
         self._collisions.clear()
 
     def close(self) -> None:
@@ -308,13 +334,15 @@ class Recording:
         region = self._region or run_region(xy[:, :R], self._goals, xy[:, R:])
         styles = {}
         if self._series:
-            t, y = np.concatenate(self._times), np.concatenate(self._series)
-            for q, root in enumerate(SERIES):
-                styles[root] = plot_style(
-                    t, y[:, q], R, ROW_SHARES[root], clearance=root == "clearance/human",
-                    legend=root in LEGENDS,
-                )  # fmt: skip
-        bp = BlueprintBatch(region, self._playback_speed, styles)
+            t = np.concatenate(self._times)
+            for column in self.panels.columns:
+                for p in column:
+                    q = self.panels.index(p.entity)
+                    y = np.concatenate([flush[q] for flush in self._series])
+                    styles[p.entity] = plot_style(
+                        t, y, y.shape[1], p.share, clearance=p.clearance, legend=p.legend
+                    )
+        bp = BlueprintBatch(region, self.panels, self._playback_speed, styles)
         self._rec.send_blueprint(bp, make_active=False, make_default=True)
 
     def discard(self) -> None:

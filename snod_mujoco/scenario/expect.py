@@ -12,7 +12,10 @@ A shipped scenario states, per controller, the outcome its run must have, e.g.
 
 Every field is optional; `check(metrics, expectation)` lists what a run's metrics JSON
 (`sim.metrics.metrics_json`) fails of it, as sentences, and tests/test_expectations.py runs
-every shipped scenario against its tables. Times are in [s], distances in [m].
+every shipped scenario against its tables. Times are in [s], distances in [m]. The decision
+fields (`DECISION_FIELDS`: turns, first turns, spike counts) check a controller's decision
+events: a table may set them only for a controller that declares some
+(`core.contracts.TelemetrySpec.decisions`; the loader refuses them otherwise).
 """
 
 from __future__ import annotations
@@ -24,6 +27,8 @@ from snod_mujoco.core.errors import FieldError
 from snod_mujoco.core.fields import param
 
 _TURN = {1: "L", -1: "R"}  # spike direction -> letter (+1: up, left; -1: down, right)
+# The fields that check decision events (the metrics' `spikes`).
+DECISION_FIELDS = ("turns", "same_first_turn", "opposite_first_turn", "max_spikes")
 
 
 @dataclass(frozen=True)
@@ -68,6 +73,10 @@ class Expectation:
         if self.close_before is not None and self.max_clearance is None:
             raise FieldError("close_before", "needs max_clearance")
 
+    def decision_fields(self) -> tuple[str, ...]:
+        """The `DECISION_FIELDS` that are set."""
+        return tuple(f for f in DECISION_FIELDS if getattr(self, f) is not None)
+
     def robot_fields(self) -> dict[str, int]:
         """The per-robot fields that are set, with their lengths (checked against the robots)."""
         return {
@@ -78,8 +87,9 @@ class Expectation:
 
 
 def turns_of(robot: dict[str, Any]) -> str:
-    """A robot's spike directions as letters, e.g. "RLR" (its metrics JSON entry)."""
-    return "".join(_TURN[d] for d in robot["spikes"]["directions"])
+    """A robot's spike directions as letters, e.g. "RLR" (its metrics JSON entry; "" without
+    decision fields)."""
+    return "".join(_TURN[d] for d in robot.get("spikes", {}).get("directions", ()))
 
 
 def check(metrics: dict[str, Any], e: Expectation) -> list[str]:
@@ -131,7 +141,7 @@ def check(metrics: dict[str, Any], e: Expectation) -> list[str]:
                 )
     if e.max_spikes is not None:
         for r in robots:
-            n = len(r["spikes"]["directions"])
+            n = len(turns_of(r))
             if n > e.max_spikes:
                 problems.append(f"{r['name']}: {n} spikes, expected <= {e.max_spikes}")
     return problems

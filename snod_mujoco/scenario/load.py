@@ -23,7 +23,12 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from snod_mujoco.control import ControllerParams, NetworkParams, controller_names
+from snod_mujoco.control import (
+    ControllerParams,
+    NetworkParams,
+    controller_class,
+    controller_names,
+)
 from snod_mujoco.core.errors import FieldError, InputError
 from snod_mujoco.core.fields import check_ranges, param
 from snod_mujoco.core.limits import (
@@ -250,15 +255,19 @@ def _expectations(raw: Any, n_robots: int, file: str) -> dict[str, Expectation]:
             valid = ", ".join(controller_names())
             raise InputError(file, where, f"{name!r} is not a controller (valid: {valid})")
         e = coerce(table, Expectation, file, where)
+        decided = e.decision_fields()
+        if decided and controller_class(name).telemetry.decisions is None:
+            what = f"{name!r} reports no decision events (its telemetry declares none)"
+            raise InputError(file, f"{where}.{decided[0]}", what)
         for field, length in e.robot_fields().items():
             if length != n_robots:
-                raise InputError(file, f"{where}.{field}", f"expected {n_robots} entries "
-                                 f"(one per robot), got {length}")  # fmt: skip
+                what = f"expected {n_robots} entries (one per robot), got {length}"
+                raise InputError(file, f"{where}.{field}", what)
         for field in ("same_first_turn", "opposite_first_turn"):
             for pair in getattr(e, field) or ():
                 if not all(0 <= k < n_robots for k in pair):
-                    raise InputError(file, f"{where}.{field}", f"{list(pair)}: robots are "
-                                     f"numbered 0 to {n_robots - 1}")  # fmt: skip
+                    what = f"{list(pair)}: robots are numbered 0 to {n_robots - 1}"
+                    raise InputError(file, f"{where}.{field}", what)
         out[name] = e
     return out
 

@@ -27,7 +27,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from snod_mujoco.control import ControlOutput, make_controller
+from snod_mujoco.control import make_controller
+from snod_mujoco.core.contracts import ControlOutput
 from snod_mujoco.core.errors import InputError, SimulationError, SnodError
 from snod_mujoco.core.events import CollisionEvent
 from snod_mujoco.core.limits import check_seed
@@ -56,37 +57,52 @@ class RunResult:
     metrics: dict
     t: np.ndarray  # control step end times (K,) [s]
     positions: np.ndarray  # robot positions (K, R, 2) [m], ground truth
-    z: np.ndarray  # opinions (K, R)
-    us: np.ndarray  # slow regulators (K, R)
-    u: np.ndarray  # attention (K, R)
+    z: np.ndarray | None  # opinions (K, R); None: the controller reports none
+    us: np.ndarray | None  # slow regulators (K, R); None: none
+    u: np.ndarray | None  # attention (K, R); None: none
     events: list[CollisionEvent] = field(default_factory=list)  # collision onsets
 
 
-def _check_commands(t: float, out: ControlOutput, robots: list[str]) -> None:
-    """Raise SimulationError naming the robot whose opinion state or command is not finite.
+def _check_commands(
+    t: float,
+    out: ControlOutput,
+    robots: list[str],
+    state: tuple[tuple[int, str, int], ...] = (),
+) -> None:
+    """Raise SimulationError naming the robot whose state or command is not finite.
 
-    t: the end of the period [s]: the opinions were integrated up to it (the time reported)."""
+    t: the end of the period [s]: the controller's state was integrated up to it (the time
+    reported). state: (index in the report, label, options) of each series the controller
+    declared as its state (`core.contracts.Series.state`: the opinion controllers' z, u_s)."""
     # For lists of floats (what the shipped controllers return) the sum of everything is
     # finite only if every value is (NaN and inf propagate), which is the usual case; only
     # otherwise (or for fields of unequal lengths, which the strict zip rejects) does the
     # per-robot scan run, which a sum of finite values that overflows passes. Arrays go
     # straight to the scan (numpy scalars would warn on an overflowing sum).
-    a, b, c, d = out.z, out.us, out.v, out.omega
-    if (
-        type(a) is type(b) is type(c) is type(d) is list
-        and len(a) == len(b) == len(c) == len(d)
-        and math.isfinite(sum(a) + sum(b) + sum(c) + sum(d))
-    ):
-        return
+    v, omega = out.command
+    report = out.report
+    if type(v) is list and type(omega) is list and len(v) == len(omega):
+        n, total, fast = len(v), 0.0, True
+        for i, _, options in state:
+            r = report[i]
+            if type(r) is not list or len(r) != n:
+                fast = False
+                break
+            total += sum(r) if options == 1 else sum(map(sum, r))
+        if fast and math.isfinite(total + sum(v) + sum(omega)):
+            return
     isfinite = math.isfinite
-    for i, row in enumerate(zip(out.z, out.us, out.v, out.omega, strict=True)):
-        if not all(isfinite(x) for x in row):
-            z, us, v, w = (float(x) for x in row)
+    labels = [label for _, label, _ in state] + ["v", "omega"]
+    columns = [report[i] for i, _, _ in state] + [v, omega]
+    for k, row in enumerate(zip(*columns, strict=True)):
+        values = [np.asarray(x, dtype=float) for x in row]
+        if not all(isfinite(float(x)) for a in values for x in a.reshape(-1)):
+            shown = ", ".join(
+                f"{name}={a.tolist() if a.ndim else float(a)}"
+                for name, a in zip(labels, values, strict=True)
+            )
             raise SimulationError(
-                t,
-                robots[i],
-                f"controller blew up (opinions integrated to this time): z={z}, "
-                f"u_s={us}, v={v}, omega={w}",
+                t, robots[k], f"controller blew up (opinions integrated to this time): {shown}"
             )
 
 
@@ -168,6 +184,12 @@ class Episode:
         # The task's decisions, from the controller's attention (None: no robot on alert).
         attention = getattr(self.controller, "attention", None)
         self.task = GoalTask(scenario.controller_params.task, self.scene.goals, attention)
+        # What the controller reports (its declaration, completed from its parameters), and
+        # the series that hold its state, checked finite every period.
+        spec = self.telemetry = self.controller.telemetry
+        self._state = tuple(
+            (spec.index(s.key), s.label or s.key, s.options) for s in spec.series if s.state
+        )
         self.reset()
 
     def load(self, scenario: Scenario, controller: str | None = None) -> Episode:
@@ -217,9 +239,10 @@ class Episode:
         status = task.update(obs.position)  # arrived, parked: before the controller decides
         out = self.controller.step(t, obs, task)
         t_end = (k + 1) * dt  # where the controller's opinions now are
-        _check_commands(t_end, out, self.scene.robot_names)
+        _check_commands(t_end, out, self.scene.robot_names, self._state)
+        command = out.command
         try:
-            self.actuation.write(out.v, out.omega)
+            self.actuation.write(command.v, command.omega)
         except ValueError as err:  # finite commands whose wheel speeds overflow
             raise SimulationError(t, "", f"wheel commands overflow: {err}") from None
         events = self.stepper.step(self.substeps)

@@ -1,6 +1,11 @@
 """Per-run metrics: goals, path lengths, clearances, MuJoCo contact events and decision spikes,
 and the social-navigation metrics (proxemics, time to collision, SPL, jerk, decision latency).
 
+The goal flags are the task's (`task.GoalTask`), never a controller's own word on its success.
+The decision fields (`spikes` per robot, `first_risk_time`, `decision_latency`) are there only
+for a controller that declares decision events (`core.contracts.TelemetrySpec.decisions`): a
+controller that makes no decisions gets none, not zeros.
+
 Metrics judge a run, so unlike the controller they may use ground truth: robot positions from
 MuJoCo body poses, robot-human clearance from MuJoCo geometry (surface to surface), collisions from
 MuJoCo contact onsets. Everything is reduced once, at the end of a run, from per-period series
@@ -29,9 +34,11 @@ class SocialInputs(NamedTuple):
         humans: human centres at t = 0 and after every period (K + 1, M, 2) [m] (MuJoCo geom
             positions, like the robots' positions: one physics step before each period end).
         radius_sums: r_robot + r_human per pair (R, M) [m].
-        u: attention of every period (K, R); risk_attention: the attention at which a human
-            counts as a risk (`u0 + att_gain / (1 + 2^att_power)`: a mover at risk 1/17 by
-            default, where the robot starts to attend), None when attention carries no risk.
+        u: the controller's risk series every period (K, R) (its declared `risk`, the
+            opinion controllers' attention; None: it declares none); risk_attention: its value
+            from which a robot counts as at risk (the declared `risk_threshold`: for the
+            opinion controllers the attention of a mover at risk 1/17, where the robot starts
+            to attend), None: never.
         min_gap, min_contact, intimate_steps, personal_steps: per robot (R,), the per-step
             proximity (`sim.proximity.ProximityStats`).
     """
@@ -42,7 +49,7 @@ class SocialInputs(NamedTuple):
     timestep: float
     humans: np.ndarray
     radius_sums: np.ndarray
-    u: np.ndarray
+    u: np.ndarray | None
     risk_attention: float | None
     min_gap: np.ndarray
     min_contact: np.ndarray
@@ -117,10 +124,15 @@ def _finite(x: float) -> float | None:
 
 
 def _social(
-    s: SocialInputs, t: np.ndarray, positions: np.ndarray, closest: np.ndarray,
-    spikes: np.ndarray, base: list[dict[str, Any]],
-) -> list[dict[str, Any]]:  # fmt: skip
-    """The social-navigation fields of every robot (docs/design.md, metrics)."""
+    s: SocialInputs,
+    t: np.ndarray,
+    positions: np.ndarray,
+    closest: np.ndarray,
+    spikes: np.ndarray | None,
+    base: list[dict[str, Any]],
+) -> list[dict[str, Any]]:
+    """The social-navigation fields of every robot (docs/design.md, metrics); the decision
+    latency only with decision events (`spikes`)."""
     n, humans = len(base), np.asarray(s.humans, dtype=float)
     ttc = np.full(n, math.inf)
     if humans.size and len(t):
@@ -148,7 +160,12 @@ def _social(
         spl = success * shortest / max(p, shortest) if max(p, shortest) > 0 else float(success)
         t_end = t[-1] if r["time_to_goal"] is None else r["time_to_goal"]
         window = jerk[: int(np.count_nonzero(t[3:] <= t_end + 1e-9)), i]
-        t_risk, latency = decision_latency(t, s.u[:, i], spikes[:, i], s.risk_attention)
+        extra: dict[str, Any] = {}
+        if spikes is not None:
+            u = s.u[:, i] if s.u is not None else np.zeros(len(t))
+            threshold = s.risk_attention if s.u is not None else None
+            t_risk, latency = decision_latency(t, u, spikes[:, i], threshold)
+            extra = {"first_risk_time": t_risk, "decision_latency": latency}
         out.append(
             {
                 "min_clearance_human_step": _finite(clear),
@@ -162,8 +179,7 @@ def _social(
                 ),
                 "spl": float(spl),
                 "mean_jerk": float(window.mean()) if len(window) else None,
-                "first_risk_time": t_risk,
-                "decision_latency": latency,
+                **extra,
             }
         )
     return out
@@ -174,7 +190,7 @@ def robot_metrics(
     t: np.ndarray,
     positions: np.ndarray,
     clearance: np.ndarray,
-    spikes: np.ndarray,
+    spikes: np.ndarray | None,
     reached: np.ndarray,
     events: Iterable[CollisionEvent],
     social: SocialInputs | None = None,
@@ -187,8 +203,9 @@ def robot_metrics(
         positions: robot positions at t = 0 and after every step (K + 1, R, 2) [m].
         clearance: surface clearance to the nearest human after every step (K, R) [m] (inf
             when there is none).
-        spikes: spike onsets of every step (K, R), in {-1, 0, +1}.
-        reached: goal-reached flags after every step (K, R).
+        spikes: the decision events of every step (K, R), in {-1, 0, +1} (spike onsets); None:
+            the controller declares none, the robots get no decision fields.
+        reached: the task's goal-reached flags of every step (K, R).
         events: the run's collision onsets.
         social: the rest of what the social-navigation fields need (None: leave them out).
     """
@@ -202,7 +219,8 @@ def robot_metrics(
     clearance = np.asarray(clearance, dtype=float).reshape(-1, n)
     closest = clearance.min(axis=0) if len(clearance) else np.full(n, math.inf)
     closest_k = clearance.argmin(axis=0) if len(clearance) else np.zeros(n, dtype=int)
-    spikes = np.asarray(spikes).reshape(-1, n)
+    if spikes is not None:
+        spikes = np.asarray(spikes).reshape(-1, n)
     reached = np.asarray(reached, dtype=bool).reshape(-1, n)
     counts = [dict.fromkeys(COLLISION_KINDS, 0) for _ in range(n)]
     index = {name: i for i, name in enumerate(names)}
@@ -210,32 +228,30 @@ def robot_metrics(
         counts[index[ev.robot]][ev.kind] += 1
     robots = []
     for i, name in enumerate(names):
-        onsets = np.flatnonzero(spikes[:, i])
-        directions = spikes[onsets, i].astype(int).tolist()
         arrived = np.flatnonzero(reached[:, i])
-        robots.append(
-            {
-                "name": name,
-                "reached_goal": bool(len(arrived)),
-                "time_to_goal": float(t[arrived[0]]) if len(arrived) else None,
-                "path_length": float(path[i]),
-                "min_clearance_human": _finite(float(closest[i])),
-                # When the smallest clearance is first reached (None without humans) [s].
-                "min_clearance_time": (
-                    float(t[closest_k[i]]) if math.isfinite(closest[i]) else None
-                ),
-                "collisions": counts[i],
-                "spikes": {
-                    "up": directions.count(1),
-                    "down": directions.count(-1),
-                    "times": t[onsets].tolist(),
-                    "directions": directions,  # +1 up/left, -1 down/right
-                },
+        robot = {
+            "name": name,
+            "reached_goal": bool(len(arrived)),
+            "time_to_goal": float(t[arrived[0]]) if len(arrived) else None,
+            "path_length": float(path[i]),
+            "min_clearance_human": _finite(float(closest[i])),
+            # When the smallest clearance is first reached (None without humans) [s].
+            "min_clearance_time": (float(t[closest_k[i]]) if math.isfinite(closest[i]) else None),
+            "collisions": counts[i],
+        }
+        if spikes is not None:
+            onsets = np.flatnonzero(spikes[:, i])
+            directions = spikes[onsets, i].astype(int).tolist()
+            robot["spikes"] = {
+                "up": directions.count(1),
+                "down": directions.count(-1),
+                "times": t[onsets].tolist(),
+                "directions": directions,  # +1 up/left, -1 down/right
             }
-        )
+        robots.append(robot)
     if social is not None:
-        for r, extra in zip(robots, _social(social, t, positions, closest, spikes, robots),
-                            strict=True):  # fmt: skip
+        extras = _social(social, t, positions, closest, spikes, robots)
+        for r, extra in zip(robots, extras, strict=True):
             r.update(extra)
     return robots
 
@@ -252,7 +268,7 @@ def aggregate(robots: list[dict[str, Any]]) -> dict[str, Any]:
         return [r[key] for r in robots if r[key] is not None]
 
     clear, ttc = present("min_clearance_human_step"), present("min_time_to_collision")
-    return {
+    out = {
         "min_clearance_human_step": min(clear) if clear else None,
         "max_overlap_human": max((r["max_overlap_human"] for r in robots), default=0.0),
         "time_in_intimate_zone": float(sum(r["time_in_intimate_zone"] for r in robots)),
@@ -261,14 +277,22 @@ def aggregate(robots: list[dict[str, Any]]) -> dict[str, Any]:
         "path_length_ratio": _mean([r["path_length_ratio"] for r in robots]),
         "spl": _mean([r["spl"] for r in robots]),
         "mean_jerk": _mean([r["mean_jerk"] for r in robots]),
-        "decision_latency": _mean([r["decision_latency"] for r in robots]),
     }
+    if robots and "decision_latency" in robots[0]:  # a controller with decision events
+        out["decision_latency"] = _mean([r["decision_latency"] for r in robots])
+    return out
 
 
 def metrics_json(
-    robots: list[dict[str, Any]], *, scenario: str, controller: str, seed: int,
-    sim_time: float, steps: int, wall_time: float,
-) -> dict[str, Any]:  # fmt: skip
+    robots: list[dict[str, Any]],
+    *,
+    scenario: str,
+    controller: str,
+    seed: int,
+    sim_time: float,
+    steps: int,
+    wall_time: float,
+) -> dict[str, Any]:
     """The metrics JSON object (docs/design.md, metrics): success means every robot reached
     its goal with no collision of any kind; `aggregate` (when the robots carry the social
     fields) summarises those over the robots."""
@@ -313,11 +337,12 @@ def summary_table(metrics: dict[str, Any]) -> str:
     columns = f"{'robot':8s} {'goal':>6s} {'t_goal':>7s} {'path':>6s} {'clear':>6s} {'step':>6s} "
     rows = [head, columns + f"{'hum':>4s} {'rob':>4s} {'wall':>4s} {'up':>3s} {'down':>4s}"]
     for r in metrics["robots"]:
-        c, s = r["collisions"], r["spikes"]
+        c, s = r["collisions"], r.get("spikes")  # no decision events: "-"
+        up, down = ("-", "-") if s is None else (str(s["up"]), str(s["down"]))
         rows.append(
             f"{r['name']:8s} {'yes' if r['reached_goal'] else 'no':>6s} "
             f"{_num(r['time_to_goal']):>7s} {r['path_length']:6.2f} "
             f"{_num(r['min_clearance_human']):>6s} {_num(r.get('min_clearance_human_step')):>6s} "
-            f"{c['human']:4d} {c['robot']:4d} {c['wall']:4d} {s['up']:3d} {s['down']:4d}"
+            f"{c['human']:4d} {c['robot']:4d} {c['wall']:4d} {up:>3s} {down:>4s}"
         )
     return "\n".join(rows)

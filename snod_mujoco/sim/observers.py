@@ -18,18 +18,21 @@ from typing import TYPE_CHECKING, Any, NamedTuple, Protocol
 
 import numpy as np
 
-from snod_mujoco.core.contracts import Observations
+from snod_mujoco.core.contracts import ControlOutput, Observations, TelemetrySpec
 from snod_mujoco.core.events import CollisionEvent
 from snod_mujoco.sim.metrics import SocialInputs, metrics_json, robot_metrics
-from snod_mujoco.task.goal import TaskStatus
+from snod_mujoco.task.goal import GoalTask, TaskStatus
 
 if TYPE_CHECKING:
-    from snod_mujoco.control import ControlOutput
     from snod_mujoco.scenario.load import Scenario
     from snod_mujoco.sim.proximity import Proximity
     from snod_mujoco.world.contacts import ContactMonitor
     from snod_mujoco.world.mocap import MoverDriver
     from snod_mujoco.world.scene import Scene
+
+
+# The series a run's history keeps (`RunResult.z`, `.us`, `.u`), where the controller reports them.
+HISTORY = ("z", "us", "u")
 
 
 class StepInfo(NamedTuple):
@@ -38,7 +41,8 @@ class StepInfo(NamedTuple):
     Attributes:
         k: index of the period (0 for the first).
         t: time at the end of the period [s].
-        output: the controller's commands and opinion state for the period.
+        output: the controller's commands and its report for the period (`ControlOutput`:
+            `output.report` holds the values its `TelemetrySpec` declares).
         events: collision onsets during the period, in time order.
         positions: robot positions at t (R, 2) [m], ground truth (MuJoCo body poses).
         obs: the observations the controller decided from (at the start of the period).
@@ -61,6 +65,8 @@ class EpisodeView(Protocol):
     scene: Scene
     scenario: Scenario
     controller_name: str
+    telemetry: TelemetrySpec  # what the controller reports
+    task: GoalTask  # the task's decisions (`task.status`: this period's)
     humans: MoverDriver
     contacts: ContactMonitor
     proximity: Proximity
@@ -87,10 +93,10 @@ class Observer(Protocol):
 class MetricsObserver:
     """Keeps what the run's metrics are computed from (`sim.metrics`), one row per period:
     robot and human positions, clearance to the nearest human (MuJoCo geometry, at the end of
-    each period, `sim.proximity`), attention, spike onsets and the task's goal flags (never the
-    controller's own word on its success); the per-step
-    proximity is kept by the episode's `Proximity`. The metrics themselves are computed once, at
-    the end.
+    each period, `sim.proximity`), the controller's reports (its risk series and decision
+    events, as its `TelemetrySpec` names them) and the task's goal flags (never the
+    controller's own word on its success); the per-step proximity is kept by the episode's
+    `Proximity`. The metrics themselves are computed once, at the end.
     """
 
     def start(self, episode: EpisodeView) -> None:
@@ -102,9 +108,13 @@ class MetricsObserver:
         self._humans = [self._geoms()]
         self._clearance: list[np.ndarray] = []
         self._human_clearance = episode.proximity.clearance
-        # The controller's outputs, whole: u and spikes are taken out at the end (one append per
-        # period instead of two).
+        # The controller's reports, whole: what the metrics and the history need is taken out at
+        # the end (one append per period instead of one per quantity).
         self._outputs: list[ControlOutput] = []
+        self._spec = spec = episode.telemetry
+        decisions = spec.decisions
+        self._decisions = None if decisions is None else spec.index(decisions.key)
+        self._risk = None if spec.risk is None else spec.index(spec.risk)
         self._reached: list[list[bool]] = []  # the task's flags (new lists every period)
 
     def step(self, episode: EpisodeView, info: StepInfo) -> None:
@@ -118,34 +128,50 @@ class MetricsObserver:
     def close(self, episode: EpisodeView) -> None:
         pass
 
-    def history(self, n_robots: int) -> dict[str, np.ndarray]:
+    def _risk_series(self, n: int) -> np.ndarray | None:
+        """The controller's risk series (K, R) (None: it declares none)."""
+        if self._risk is None:
+            return None
+        i = self._risk
+        rows = itertools.chain.from_iterable(o.report[i] for o in self._outputs)
+        return np.fromiter(rows, float).reshape(-1, n)
+
+    def _events(self, i: int, n: int) -> np.ndarray:
+        """The onsets of the report's event `i`, every period (K, R)."""
+        return np.array([o.report[i] for o in self._outputs]).reshape(-1, n)
+
+    def history(self, n_robots: int) -> dict[str, np.ndarray | None]:
         """What `HistoryObserver` keeps, from the same rows (so `Episode.run` needs only this
-        observer): t (K,) [s], positions (K, R, 2) [m], z / us / u (K, R)."""
-        outs = self._outputs
-        return {
+        observer): t (K,) [s], positions (K, R, 2) [m], z / us / u (K, R) where the controller
+        reports them (None otherwise)."""
+        outs, spec = self._outputs, self._spec
+        out: dict[str, np.ndarray | None] = {
             "t": np.array(self._t),
             "positions": np.array(self._positions[1:]).reshape(-1, n_robots, 2),
-            "z": np.array([o.z for o in outs]).reshape(-1, n_robots),
-            "us": np.array([o.us for o in outs]).reshape(-1, n_robots),
-            "u": np.array([o.u for o in outs]).reshape(-1, n_robots),
         }
+        for key in HISTORY:
+            s = spec.series_of(key)
+            if s is None:
+                out[key] = None
+                continue
+            i, shape = spec.index(key), (-1, n_robots) + ((s.options,) if s.options > 1 else ())
+            out[key] = np.array([o.report[i] for o in outs]).reshape(shape)
+        return out
 
     def to_dict(self, episode: EpisodeView, wall_time: float) -> dict[str, Any]:
         """The metrics JSON object of the run so far."""
-        scene, params = episode.scene, episode.scenario.controller_params
-        n, prox = scene.n_robots, episode.proximity.summary()
-        outs = self._outputs
+        scene, n, prox = episode.scene, episode.scene.n_robots, episode.proximity.summary()
         social = SocialInputs(
             goals=np.asarray(scene.goals, dtype=float),
-            goal_tolerance=params.task.goal_tolerance,
+            goal_tolerance=episode.task.params.goal_tolerance,
             control_period=episode.dt,
             timestep=scene.timestep,
             humans=np.frombuffer(b"".join(self._humans)).reshape(
                 len(self._humans), scene.model.ngeom, 3
             )[:, scene.human_geom_ids, :2],
             radius_sums=episode.proximity.radius_sums,
-            u=np.fromiter(itertools.chain.from_iterable(o.u for o in outs), float).reshape(-1, n),
-            risk_attention=params.inputs.risk_attention,  # at risk from 1/17 of the risk
+            u=self._risk_series(n),
+            risk_attention=self._spec.risk_threshold,  # the controller's declared threshold
             min_gap=prox.min_gap,
             min_contact=prox.min_contact,
             intimate_steps=prox.intimate_steps,
@@ -156,7 +182,7 @@ class MetricsObserver:
             np.array(self._t),
             np.array(self._positions),
             np.array(self._clearance),
-            np.array([o.spikes for o in outs]),
+            None if self._decisions is None else self._events(self._decisions, n),
             np.array(self._reached, dtype=bool),
             episode.contacts.events,
             social,
@@ -173,21 +199,21 @@ class MetricsObserver:
 
 
 class HistoryObserver:
-    """Keeps t, robot positions, z, u_s and u of every control period."""
-
-    _FIELDS = ("t", "positions", "z", "us", "u")
+    """Keeps t, robot positions, and z, u_s and u of every control period (those the controller
+    reports)."""
 
     def start(self, episode: EpisodeView) -> None:
         self._n = episode.scene.n_robots
-        self._rows: dict[str, list] = {f: [] for f in self._FIELDS}
+        spec = episode.telemetry
+        self._keys = {k: spec.index(k) for k in HISTORY if spec.series_of(k) is not None}
+        self._rows: dict[str, list] = {f: [] for f in ("t", "positions", *self._keys)}
 
     def step(self, episode: EpisodeView, info: StepInfo) -> None:
-        rows, out = self._rows, info.output
+        rows, report = self._rows, info.output.report
         rows["t"].append(info.t)
         rows["positions"].append(info.positions)
-        rows["z"].append(out.z)
-        rows["us"].append(out.us)
-        rows["u"].append(out.u)
+        for key, i in self._keys.items():
+            rows[key].append(report[i])
 
     def close(self, episode: EpisodeView) -> None:
         pass
