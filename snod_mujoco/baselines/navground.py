@@ -37,38 +37,21 @@ means for our controllers.
 from __future__ import annotations
 
 import importlib.metadata
-import math
 import time
 from typing import Any, NamedTuple
 
 import numpy as np
 
+from snod_mujoco.baselines.judging import Geometry, judge
 from snod_mujoco.baselines.peers import PEERS, missing_extra_message
 from snod_mujoco.core.errors import InputError
 from snod_mujoco.core.events import CollisionEvent
 from snod_mujoco.humans.base import ScriptedMover, is_scripted
 from snod_mujoco.scenario.load import Scenario, run_length
-from snod_mujoco.sim.metrics import SocialInputs, metrics_json, robot_metrics
-from snod_mujoco.sim.proximity import INTIMATE_ZONE, PERSONAL_ZONE
 from snod_mujoco.task.goal import GoalTask
 
 SAFETY_MARGIN = 0.05  # [m] the planners' safety margin around every neighbour
 PERCEPTION_RANGE = 50.0  # [m] neighbours within this centre distance are perceived exactly
-
-
-class Geometry(NamedTuple):
-    """The sizes a peer run needs, from the compiled MuJoCo models (`world.scene.Scene`).
-
-    Attributes:
-        robot_radius, track_width: (R,) [m]; max_speed: (R,) [m/s] top speed (the smaller
-        wheel speed limit x wheel radius); human_radius: (M,) [m]; walls: wall geoms in the world.
-    """
-
-    robot_radius: np.ndarray
-    track_width: np.ndarray
-    max_speed: np.ndarray
-    human_radius: np.ndarray
-    walls: int
 
 
 class PeerRun(NamedTuple):
@@ -117,8 +100,9 @@ def geometry(scenario: Scenario) -> Geometry:
     if key not in _GEOMETRY:
         from snod_mujoco.world.scene import build_scene
 
-        scene = build_scene(scenario.world, scenario.robots, scenario.humans,
-                            scenario.physics.timestep)  # fmt: skip
+        scene = build_scene(
+            scenario.world, scenario.robots, scenario.humans, scenario.physics.timestep
+        )
         _GEOMETRY[key] = Geometry(
             robot_radius=scene.robot_radius.copy(),
             track_width=scene.track_width.copy(),
@@ -152,8 +136,9 @@ def _navground(peer: str, file: str) -> tuple[Any, Any, str]:
     return core, sim, importlib.metadata.version("navground")
 
 
-def _robot_agent(core: Any, sim: Any, scenario: Scenario, i: int, planner: str,
-                 geo: Geometry) -> Any:  # fmt: skip
+def _robot_agent(
+    core: Any, sim: Any, scenario: Scenario, i: int, planner: str, geo: Geometry
+) -> Any:
     """Robot `i` as a navground agent (module docstring)."""
     placement, params = scenario.robots[i], scenario.controller_params.task
     kinematics = core.kinematics.TwoWheelsDifferentialDriveKinematics(
@@ -164,12 +149,18 @@ def _robot_agent(core: Any, sim: Any, scenario: Scenario, i: int, planner: str,
     behavior.radius = float(geo.robot_radius[i])
     behavior.optimal_speed = params.cruise_speed
     behavior.safety_margin = SAFETY_MARGIN
-    task = sim.tasks.WaypointsTask(waypoints=[placement.goal], loop=False,
-                                   tolerance=params.goal_tolerance)  # fmt: skip
+    task = sim.tasks.WaypointsTask(
+        waypoints=[placement.goal], loop=False, tolerance=params.goal_tolerance
+    )
     perception = sim.state_estimations.BoundedStateEstimation(range=PERCEPTION_RANGE)
-    agent = sim.Agent(radius=float(geo.robot_radius[i]), behavior=behavior,
-                      kinematics=kinematics, task=task, state_estimations=[perception],
-                      control_period=scenario.physics.control_period)  # fmt: skip
+    agent = sim.Agent(
+        radius=float(geo.robot_radius[i]),
+        behavior=behavior,
+        kinematics=kinematics,
+        task=task,
+        state_estimations=[perception],
+        control_period=scenario.physics.control_period,
+    )
     agent.pose = core.Pose2(placement.start, placement.heading)
     return agent
 
@@ -196,8 +187,12 @@ def simulate(scenario: Scenario, peer: str, *, stop_at_goal: bool = False) -> Pe
     movers = scripted_movers(scenario)
     geo = geometry(scenario)
     if geo.walls:
-        raise InputError(file, "world", f"the navground peers support only worlds without walls "
-                         f"(e.g. open); {scenario.world!r} has {geo.walls} wall geoms")  # fmt: skip
+        raise InputError(
+            file,
+            "world",
+            f"the navground peers support only worlds without walls "
+            f"(e.g. open); {scenario.world!r} has {geo.walls} wall geoms",
+        )
     wall0 = time.perf_counter()
     physics = scenario.physics
     dt, n, period = physics.timestep, physics.substeps, physics.control_period
@@ -259,8 +254,16 @@ def simulate(scenario: Scenario, peer: str, *, stop_at_goal: bool = False) -> Pe
             break
     wall_time = time.perf_counter() - wall0
     steps = done * n
-    out = _metrics(scenario, peer, geo, states[: steps + 1], script[: steps + 1, :, :2],
-                   reached[:done], events, n)  # fmt: skip
+    out = judge(
+        scenario,
+        peer,
+        geo,
+        states[: steps + 1],
+        script[: steps + 1, :, :2],
+        reached[:done],
+        events,
+        n,
+    )
     out.update(steps=steps, wall_time=wall_time)
     head = {key: out.pop(key) for key in ("scenario", "controller")}
     simulator = {"simulator": f"navground {version} (kinematic)", "planner": PEERS[peer].planner}
@@ -277,9 +280,14 @@ def simulate(scenario: Scenario, peer: str, *, stop_at_goal: bool = False) -> Pe
     )
 
 
-def _robot_onsets(world: Any, robots: list[Any], pairs: list[tuple[int, int]],
-                  before: set[tuple[int, int]], time_s: float,
-                  events: list[CollisionEvent]) -> set[tuple[int, int]]:  # fmt: skip
+def _robot_onsets(
+    world: Any,
+    robots: list[Any],
+    pairs: list[tuple[int, int]],
+    before: set[tuple[int, int]],
+    time_s: float,
+    events: list[CollisionEvent],
+) -> set[tuple[int, int]]:
     """Robot pairs navground found overlapping in its last step; appends an event per robot
     for each pair that was not touching at the step before (an onset). time_s [s]."""
     if not world.collisions:  # humans ignore collisions: only robot pairs can be in it
@@ -289,67 +297,15 @@ def _robot_onsets(world: Any, robots: list[Any], pairs: list[tuple[int, int]],
         pa, pb = np.asarray(robots[a].position, float), np.asarray(robots[b].position, float)
         mid = np.append((pa + pb) / 2.0, 0.0)
         for i, j in ((a, b), (b, a)):
-            events.append(CollisionEvent(time_s, f"robot{i}", "robot", f"robot{j}",
-                                         f"robot{i}/disc", f"robot{j}/disc", mid))  # fmt: skip
+            events.append(
+                CollisionEvent(
+                    time_s,
+                    f"robot{i}",
+                    "robot",
+                    f"robot{j}",
+                    f"robot{i}/disc",
+                    f"robot{j}/disc",
+                    mid,
+                )
+            )
     return now
-
-
-def _metrics(scenario: Scenario, peer: str, geo: Geometry, states: np.ndarray,
-             humans: np.ndarray, reached: np.ndarray, events: list[CollisionEvent],
-             substeps: int) -> dict[str, Any]:  # fmt: skip
-    """The metrics JSON object of a run (without `steps` and `wall_time`, set by the caller).
-
-    states, humans: robot and human centres before every step and after the last
-    (N + 1, R, 2), (N + 1, M, 2) [m]; reached: goal flags of every period (K, R).
-    """
-    physics, params = scenario.physics, scenario.controller_params.task
-    dt, periods = physics.timestep, len(reached)
-    n_r, n_h = states.shape[1], humans.shape[1]
-    names = [f"robot{i}" for i in range(n_r)]
-    r_sum = geo.robot_radius[:, None] + geo.human_radius[None, :]  # (R, M)
-    pre, h_pre = states[:-1], humans[:-1]  # the state before each physics step, as MuJoCo's
-    if n_h:
-        d = pre[:, :, None, :] - h_pre[:, None, :, :]
-        gap = np.hypot(d[..., 0], d[..., 1]) - r_sum  # (N, R, M)
-        contact = gap < 0.0
-        onset = contact & ~np.concatenate([np.zeros_like(contact[:1]), contact[:-1]])
-        for s, i, j in zip(*np.nonzero(onset), strict=True):
-            # The point of the robot's disc facing the human.
-            u = d[s, i, j] / max(float(np.hypot(*d[s, i, j])), 1e-12)
-            at = np.append(pre[s, i] - geo.robot_radius[i] * u, 0.0)
-            events.append(CollisionEvent(float(s * dt), names[i], "human", f"human{j}",
-                                         f"robot{i}/disc", f"human{j}/disc", at))  # fmt: skip
-        nearest = gap.min(axis=2)  # (N, R)
-    else:
-        nearest = np.full(pre.shape[:2], math.inf)
-    # Period samples as a MuJoCo run takes them: t = 0, then one step before each period end.
-    index = np.concatenate([[0], np.arange(1, periods + 1) * substeps - 1]).astype(int)
-    social = SocialInputs(
-        goals=np.array([r.goal for r in scenario.robots], dtype=float).reshape(n_r, 2),
-        goal_tolerance=params.goal_tolerance,
-        control_period=physics.control_period,
-        timestep=dt,
-        humans=humans[index],
-        radius_sums=r_sum,
-        u=np.zeros((periods, n_r)),
-        risk_attention=None,  # a peer has no attention: no risk time, no decision latency
-        min_gap=nearest.min(axis=0) if len(nearest) else np.full(n_r, math.inf),
-        min_contact=np.full(n_r, math.inf),
-        intimate_steps=np.count_nonzero(nearest < INTIMATE_ZONE, axis=0),
-        personal_steps=np.count_nonzero(nearest < PERSONAL_ZONE, axis=0),
-    )
-    robots = robot_metrics(
-        names,
-        (np.arange(periods) + 1) * physics.control_period,
-        states[index],
-        nearest[index[1:]],
-        np.zeros((periods, n_r), dtype=int),
-        reached,
-        sorted(events, key=lambda e: e.time),
-        social,
-    )
-    metrics = metrics_json(robots, scenario=scenario.name, controller=peer, seed=scenario.seed,
-                           sim_time=periods * physics.control_period, steps=0,
-                           wall_time=0.0)  # fmt: skip
-    metrics["provenance"]["navground"] = importlib.metadata.version("navground")  # its numbers
-    return metrics

@@ -124,11 +124,18 @@ def _count(raw: list, file: str) -> None:
         total += n
         if n > MAX_VARIANTS:
             sizes = " x ".join(map(str, lengths))
-            raise InputError(file, f"variants[{i}].sweep", f"{sizes} = {n} variants: a "
-                             f"campaign has at most {MAX_VARIANTS}")  # fmt: skip
+            raise InputError(
+                file,
+                f"variants[{i}].sweep",
+                f"{sizes} = {n} variants: a campaign has at most {MAX_VARIANTS}",
+            )
         if total > MAX_VARIANTS:
-            raise InputError(file, "variants", f"{total} variants after sweep expansion by "
-                             f"variants[{i}]: a campaign has at most {MAX_VARIANTS}")  # fmt: skip
+            raise InputError(
+                file,
+                "variants",
+                f"{total} variants after sweep expansion by "
+                f"variants[{i}]: a campaign has at most {MAX_VARIANTS}",
+            )
 
 
 def parse_variants(raw: Any, base: Mapping[str, Any], file: str) -> tuple[Variant, ...]:
@@ -146,8 +153,9 @@ def parse_variants(raw: Any, base: Mapping[str, Any], file: str) -> tuple[Varian
             raise InputError(file, where, "expected a table [[variants]]")
         for k in entry:
             if k not in _VARIANT:
-                raise InputError(file, f"{where}.{key(k)}", f"unknown field (valid: "
-                                 f"{', '.join(_VARIANT)})")  # fmt: skip
+                raise InputError(
+                    file, f"{where}.{key(k)}", f"unknown field (valid: {', '.join(_VARIANT)})"
+                )
         for k in ("name", "controller"):
             if not isinstance(entry.get(k), str):
                 raise InputError(file, f"{where}.{k}", f"expected a string, got {entry.get(k)!r}")
@@ -159,13 +167,23 @@ def parse_variants(raw: Any, base: Mapping[str, Any], file: str) -> tuple[Varian
         sweep = _numbers(entry.get("sweep", {}), controller, file, f"{where}.sweep", False)
         for k in sweep:
             if k in params:
-                raise InputError(file, f"{where}.sweep.{key(k)}", "is also set in params: "
-                                 "set it or sweep it, not both")  # fmt: skip
+                raise InputError(
+                    file,
+                    f"{where}.sweep.{key(k)}",
+                    "is also set in params: set it or sweep it, not both",
+                )
         combos = itertools.product(*sweep.values()) if sweep else [()]
         for combo in combos:
             chosen = dict(zip(sweep, combo, strict=True))
-            variant = Variant(_swept_name(name, chosen), controller, {**params, **chosen},
-                              file, where, name, tuple(chosen))  # fmt: skip
+            variant = Variant(
+                _swept_name(name, chosen),
+                controller,
+                {**params, **chosen},
+                file,
+                where,
+                name,
+                tuple(chosen),
+            )
             try:
                 with_params(base_params, controller, variant.params)
             except FieldError as err:
@@ -228,8 +246,12 @@ def _numbers(raw: Any, controller: str, file: str, where: str, single: bool) -> 
                 raise InputError(file, at, problem)
             if x in numbers:  # == : also 0.0 and -0.0
                 first = numbers.index(x)
-                raise InputError(file, at, f"{v!r} repeats {here}[{first}] = {values[first]!r}: "
-                                 "each value of a sweep once")  # fmt: skip
+                raise InputError(
+                    file,
+                    at,
+                    f"{v!r} repeats {here}[{first}] = {values[first]!r}: "
+                    "each value of a sweep once",
+                )
             numbers.append(x)
         out[name] = numbers[0] if single else numbers
     return out

@@ -16,8 +16,15 @@ from snod_mujoco.control import controller_names
 from snod_mujoco.scenario.load import load_scenario, scenario_names
 from snod_mujoco.sim import Episode
 
-COLUMNS = ("scenario", "controller", "success", "collisions h/r/w", "time to goal [s]",
-           "min clearance [m]", "spikes up/down")  # fmt: skip
+COLUMNS = (
+    "scenario",
+    "controller",
+    "success",
+    "collisions h/r/w",
+    "time to goal [s]",
+    "min clearance [m]",
+    "spikes up/down",
+)
 
 
 def summarize(m: dict[str, Any]) -> tuple[str, ...]:

@@ -80,8 +80,9 @@ class RobotPlacement:
                 raise FieldError(name, f"{value} is out of range: |x|, |y| <= {MAX_COORDINATE:g} m")
             object.__setattr__(self, name, value)
         if not math.isfinite(float(self.heading)) or abs(float(self.heading)) > MAX_HEADING:
-            raise FieldError("heading", f"must be finite, |heading| <= {MAX_HEADING:g} rad, "
-                             f"got {self.heading}")  # fmt: skip
+            raise FieldError(
+                "heading", f"must be finite, |heading| <= {MAX_HEADING:g} rad, got {self.heading}"
+            )
         object.__setattr__(self, "heading", float(self.heading))
         try:
             robot_folder(self.model)
@@ -135,9 +136,19 @@ class Scenario:
 
 # Top-level keys of a scenario file (their types are checked where parse_scenario reads them).
 _TOP_LEVEL = (
-    "description", "world", "duration", "seed", "controller",
-    "physics", "controller_params", "controllers", "network", "robots", "humans", "expect",
-)  # fmt: skip
+    "description",
+    "world",
+    "duration",
+    "seed",
+    "controller",
+    "physics",
+    "controller_params",
+    "controllers",
+    "network",
+    "robots",
+    "humans",
+    "expect",
+)
 
 
 def _human(entry: Any, file: str, where: str) -> Any:
@@ -239,8 +250,10 @@ def scenario_notes(s: Scenario) -> list[str]:
     notes = []
     for i, r in enumerate(s.robots):
         if math.dist(r.start, r.goal) <= tol:
-            notes.append(f"{s.source}: robots[{i}].goal: within goal_tolerance ({tol:g} m) of "
-                         "its start: the robot is parked for the whole run")  # fmt: skip
+            notes.append(
+                f"{s.source}: robots[{i}].goal: within goal_tolerance ({tol:g} m) of "
+                "its start: the robot is parked for the whole run"
+            )
     return notes
 
 
