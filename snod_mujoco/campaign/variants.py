@@ -31,13 +31,13 @@ from typing import Any
 
 from snod_mujoco.baselines import PEER_PARAMS, is_peer, peer_names
 from snod_mujoco.control import ControllerParams, controller_names
-from snod_mujoco.control.task_params import GoalParams
 from snod_mujoco.core.errors import FieldError, InputError
 from snod_mujoco.core.fields import range_problem
 from snod_mujoco.core.limits import MAX_VARIANTS
 from snod_mujoco.scenario.controller_tables import field_of, read_tables, set_fields, unknown_field
-from snod_mujoco.scenario.load import DEFAULT_CONTROLLER, Scenario
+from snod_mujoco.scenario.load import DEFAULT_CONTROLLER, Scenario, run_length
 from snod_mujoco.scenario.write import key
+from snod_mujoco.task.params import GoalParams
 
 _VARIANT = ("name", "controller", "params", "sweep")
 _NAME = re.compile(r"[A-Za-z0-9_.+-]+")
@@ -68,13 +68,23 @@ class Variant:
     swept: tuple[str, ...] = ()
 
     def apply(self, scenario: Scenario) -> Scenario:
-        """A copy of `scenario` run by this variant (controller, controller_params updated)."""
+        """A copy of `scenario` run by this variant (controller, controller_params updated),
+        its run length and RK4 steps checked where every run's are (`scenario.load.run_length`:
+        an `ode_dt` of the variant's is named in its table)."""
         try:
             cp = with_params(scenario.controller_params, self.controller, self.params)
         except FieldError as err:
             what = f"{err.what} (variant {self.name} on {scenario.name})"
             raise InputError(self.source, f"{self.where}.params.{err.field}", what) from None
-        return dataclasses.replace(scenario, controller=self.controller, controller_params=cp)
+        out = dataclasses.replace(scenario, controller=self.controller, controller_params=cp)
+        section = "sweep" if "ode_dt" in self.swept else "params"
+        own = "ode_dt" in self.params
+        run_length(
+            out,
+            rk4_file=self.source if own else None,
+            rk4_field=f"{self.where}.{section}.ode_dt" if own else "controller_params.ode_dt",
+        )
+        return out
 
 
 def with_params(
@@ -114,11 +124,18 @@ def _count(raw: list, file: str) -> None:
         total += n
         if n > MAX_VARIANTS:
             sizes = " x ".join(map(str, lengths))
-            raise InputError(file, f"variants[{i}].sweep", f"{sizes} = {n} variants: a "
-                             f"campaign has at most {MAX_VARIANTS}")  # fmt: skip
+            raise InputError(
+                file,
+                f"variants[{i}].sweep",
+                f"{sizes} = {n} variants: a campaign has at most {MAX_VARIANTS}",
+            )
         if total > MAX_VARIANTS:
-            raise InputError(file, "variants", f"{total} variants after sweep expansion by "
-                             f"variants[{i}]: a campaign has at most {MAX_VARIANTS}")  # fmt: skip
+            raise InputError(
+                file,
+                "variants",
+                f"{total} variants after sweep expansion by "
+                f"variants[{i}]: a campaign has at most {MAX_VARIANTS}",
+            )
 
 
 def parse_variants(raw: Any, base: Mapping[str, Any], file: str) -> tuple[Variant, ...]:
@@ -136,8 +153,9 @@ def parse_variants(raw: Any, base: Mapping[str, Any], file: str) -> tuple[Varian
             raise InputError(file, where, "expected a table [[variants]]")
         for k in entry:
             if k not in _VARIANT:
-                raise InputError(file, f"{where}.{key(k)}", f"unknown field (valid: "
-                                 f"{', '.join(_VARIANT)})")  # fmt: skip
+                raise InputError(
+                    file, f"{where}.{key(k)}", f"unknown field (valid: {', '.join(_VARIANT)})"
+                )
         for k in ("name", "controller"):
             if not isinstance(entry.get(k), str):
                 raise InputError(file, f"{where}.{k}", f"expected a string, got {entry.get(k)!r}")
@@ -149,13 +167,23 @@ def parse_variants(raw: Any, base: Mapping[str, Any], file: str) -> tuple[Varian
         sweep = _numbers(entry.get("sweep", {}), controller, file, f"{where}.sweep", False)
         for k in sweep:
             if k in params:
-                raise InputError(file, f"{where}.sweep.{key(k)}", "is also set in params: "
-                                 "set it or sweep it, not both")  # fmt: skip
+                raise InputError(
+                    file,
+                    f"{where}.sweep.{key(k)}",
+                    "is also set in params: set it or sweep it, not both",
+                )
         combos = itertools.product(*sweep.values()) if sweep else [()]
         for combo in combos:
             chosen = dict(zip(sweep, combo, strict=True))
-            variant = Variant(_swept_name(name, chosen), controller, {**params, **chosen},
-                              file, where, name, tuple(chosen))  # fmt: skip
+            variant = Variant(
+                _swept_name(name, chosen),
+                controller,
+                {**params, **chosen},
+                file,
+                where,
+                name,
+                tuple(chosen),
+            )
             try:
                 with_params(base_params, controller, variant.params)
             except FieldError as err:
@@ -218,8 +246,12 @@ def _numbers(raw: Any, controller: str, file: str, where: str, single: bool) -> 
                 raise InputError(file, at, problem)
             if x in numbers:  # == : also 0.0 and -0.0
                 first = numbers.index(x)
-                raise InputError(file, at, f"{v!r} repeats {here}[{first}] = {values[first]!r}: "
-                                 "each value of a sweep once")  # fmt: skip
+                raise InputError(
+                    file,
+                    at,
+                    f"{v!r} repeats {here}[{first}] = {values[first]!r}: "
+                    "each value of a sweep once",
+                )
             numbers.append(x)
         out[name] = numbers[0] if single else numbers
     return out

@@ -7,8 +7,12 @@ Each control period, for R robots:
    `model.rk4_step`, inputs held (zero-order hold, as on a real robot), in steps of at most
    `ode_dt`; with `noise > 0` an Euler-Maruyama increment is added after the RK4 steps;
 3. spike onsets from the hysteresis detector;
-4. (v, omega) from the shared steering and speed law (`control.steering`); a robot whose risk
-   is above `alert_risk` drives at the speed law's speed, a parked one too (it dodges).
+4. (v, omega) from the shared steering and speed law (`control.steering`); a robot on alert
+   (the task's decision from this period's attention, `task.GoalTask.alert`) drives at the speed
+   law's speed, a parked one too (it dodges).
+
+Whether a robot has arrived, is parked or on alert is the task's to decide (`task.GoalTask`);
+the controller reads it (`step(t, obs, task)`).
 
 A subclass says only which opinion model it runs (`opinion_model`): S-NOD, NOD (Kus = 0), or
 none (goal-only: z stays 0), from its own parameters (`Params`, `self.own`). The shared
@@ -18,17 +22,44 @@ perception-to-opinion map, the steering, the speed law and the task.
 
 from __future__ import annotations
 
+import dataclasses
 from typing import Any, ClassVar
 
 import numpy as np
 
-from snod_mujoco.control.base import ControlOutput, OpinionState
+from snod_mujoco.control.base import OpinionState
 from snod_mujoco.control.inputs import opinion_inputs
 from snod_mujoco.control.network import NetworkParams, adjacency
 from snod_mujoco.control.params import ControllerParams
 from snod_mujoco.control.steering import steer
-from snod_mujoco.core.contracts import Observations
+from snod_mujoco.core.contracts import (
+    Command,
+    ControlOutput,
+    Event,
+    Observations,
+    Series,
+    TelemetrySpec,
+)
 from snod_mujoco.model import SnodParams, rk4_step
+from snod_mujoco.task.goal import GoalTask
+
+# What every opinion controller reports (its recording's plots, its metrics' decision fields):
+# one opinion per robot, its slow regulator, the attention and gain, the proxy h (plotted beside
+# the commands), and the spike onsets, which are its decisions (dots on the z plot).
+OPINION_TELEMETRY = TelemetrySpec(
+    series=(
+        Series("z", "opinion/z", "Opinion z (left > 0, right < 0), dots: spikes", state=True),
+        Series("us", "opinion/u_s", "Slow regulator u_s", state=True, label="u_s"),
+        Series("u", "attention/u", "Attention u"),
+        Series("gain", "attention/gain", "Effective gain u - u_s + Ku z^2"),
+        Series("h", "opinion/h", "Human-opinion proxy h", column=1),
+    ),
+    events=(
+        Event("spikes", "spike", ((1, "up (left)"), (-1, "down (right)")), on="z", decision=True),
+    ),
+    risk="u",
+)
+_new_tuple = tuple.__new__  # a NamedTuple from all its fields, skipping the checks
 
 
 class OpinionController:
@@ -46,6 +77,7 @@ class OpinionController:
     rank: ClassVar[int] = 100
     Params: ClassVar[type | None] = None
     uses: ClassVar[tuple[str, ...]] = ("opinion", "inputs", "steering", "speed", "task")
+    telemetry: ClassVar[TelemetrySpec] = OPINION_TELEMETRY
 
     def __init__(
         self, params: ControllerParams, network: NetworkParams, goals: np.ndarray, dt: float
@@ -63,9 +95,13 @@ class OpinionController:
         self._ode_steps = self.opinion.ode_steps(self.dt)
         self._ode_dt = self.dt / self._ode_steps
         self._kick = self.opinion.noise_kick(self.dt)
-        # A robot that a mover threatens (its attention above that of the task's alert risk)
-        # drives at the speed law's speed, even at its goal.
-        self._alert = self.inputs.attention(self.task.alert_risk)
+        # The attention a mover of a given risk draws: the task's alert level comes from it.
+        self.attention = self.inputs.attention
+        # At risk (for the decision latency) from the attention of a mover at risk 1/17.
+        self.telemetry = dataclasses.replace(
+            type(self).telemetry, risk_threshold=self.inputs.risk_attention
+        )
+        self._report = self.telemetry.Report
         self.state = OpinionState.initial(self.n, self.opinion, seed=0)
 
     def opinion_model(self) -> SnodParams | None:
@@ -76,15 +112,17 @@ class OpinionController:
         """Neutral opinions and a fresh noise stream seeded with `seed`."""
         self.state = OpinionState.initial(self.n, self.opinion, seed)
 
-    def step(self, t: float, obs: Observations) -> ControlOutput:
+    def step(self, t: float, obs: Observations, task: GoalTask) -> ControlOutput:
         """Integrate the opinions over one control period and return the commands.
 
         Args:
             t: time at the start of the period [s].
             obs: observations of all robots at time t.
+            task: the task, its decisions of this period made (`task.status`); it decides who
+                is on alert from the attention computed here.
         """
-        s, model = self.state, self.model
-        u, h, b, speed = opinion_inputs(obs, self.inputs, self.speed, self.task, s.reached)
+        s, model, status = self.state, self.model, task.status
+        u, h, b, speed = opinion_inputs(obs, self.inputs, self.speed, self.task, status)
         if model is not None:
             A = adjacency(obs.robot_dist, self.network, self.opinion.a_self)
             for _ in range(self._ode_steps):
@@ -94,20 +132,21 @@ class OpinionController:
                 xi = s.rng.standard_normal(self.n).tolist()
                 s.z = [z + kick * x for z, x in zip(s.z, xi, strict=True)]
         spikes = s.detector.update(s.z)
-        level = self._alert
-        alert = [ui > level for ui in u]
+        alert = task.alert(u)
         v, omega = steer(
             s.z,
             speed,
             obs.position,
             obs.heading,
             self._goals,
-            s.reached,
+            status.distance,
+            status.arrived,
             self.steering,
             self.task,
             alert,
         )
         Ku = model.Ku if model is not None else 0.0
         gain = [u[i] - s.us[i] + Ku * s.z[i] * s.z[i] for i in range(self.n)]
-        # s.z and s.us are new lists every period (never changed in place); reached is.
-        return ControlOutput(v, omega, s.z, s.us, u, gain, spikes, list(s.reached), h)
+        # s.z and s.us are new lists every period (never changed in place).
+        report = _new_tuple(self._report, (s.z, s.us, u, gain, h, spikes))
+        return _new_tuple(ControlOutput, (_new_tuple(Command, (v, omega)), report))

@@ -23,7 +23,12 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from snod_mujoco.control import ControllerParams, NetworkParams, controller_names
+from snod_mujoco.control import (
+    ControllerParams,
+    NetworkParams,
+    controller_class,
+    controller_names,
+)
 from snod_mujoco.core.errors import FieldError, InputError
 from snod_mujoco.core.fields import check_ranges, param
 from snod_mujoco.core.limits import (
@@ -75,8 +80,9 @@ class RobotPlacement:
                 raise FieldError(name, f"{value} is out of range: |x|, |y| <= {MAX_COORDINATE:g} m")
             object.__setattr__(self, name, value)
         if not math.isfinite(float(self.heading)) or abs(float(self.heading)) > MAX_HEADING:
-            raise FieldError("heading", f"must be finite, |heading| <= {MAX_HEADING:g} rad, "
-                             f"got {self.heading}")  # fmt: skip
+            raise FieldError(
+                "heading", f"must be finite, |heading| <= {MAX_HEADING:g} rad, got {self.heading}"
+            )
         object.__setattr__(self, "heading", float(self.heading))
         try:
             robot_folder(self.model)
@@ -130,9 +136,19 @@ class Scenario:
 
 # Top-level keys of a scenario file (their types are checked where parse_scenario reads them).
 _TOP_LEVEL = (
-    "description", "world", "duration", "seed", "controller",
-    "physics", "controller_params", "controllers", "network", "robots", "humans", "expect",
-)  # fmt: skip
+    "description",
+    "world",
+    "duration",
+    "seed",
+    "controller",
+    "physics",
+    "controller_params",
+    "controllers",
+    "network",
+    "robots",
+    "humans",
+    "expect",
+)
 
 
 def _human(entry: Any, file: str, where: str) -> Any:
@@ -193,19 +209,37 @@ def parse_scenario(data: Mapping[str, Any], file: str, name: str) -> Scenario:
         source=file,
         expect=_expectations(data.get("expect", {}), len(robots), file),
     )
-    check_scenario(scenario)
+    run_length(scenario)
     return scenario
 
 
-def check_scenario(s: Scenario) -> None:
-    """The checks of a scenario as a whole that need no MuJoCo (`limits`): its duration is a
-    whole number of control periods within the caps, its opinions take at most
-    `limits.MAX_RK4_STEPS` RK4 steps per period. (Placements against the world's geometry are
-    checked when the scene is built: `sim.placement`.) InputError naming the field."""
+def run_length(
+    s: Scenario,
+    duration: object = None,
+    *,
+    file: str | None = None,
+    field: str = "duration",
+    rk4_file: str | None = None,
+    rk4_field: str = "controller_params.ode_dt",
+) -> int:
+    """The control periods of a run of `s` lasting `duration` [s] (None: the scenario's), and
+    the one place where a run's length and its opinion RK4 steps are checked against
+    `core.limits`: a whole number of control periods within the caps, and at most
+    `limits.MAX_RK4_STEPS` RK4 steps of `ode_dt` per period. The loader, `sim.Episode`, `snod
+    run --duration`, campaign variants and the navground runner all ask here. (Placements
+    against the world's geometry are checked when the scene is built: `sim.placement`.)
+
+    Raises:
+        InputError: naming `file` and `field` (default: the scenario's source, "duration") for
+            the length, `rk4_file` and `rk4_field` for the RK4 steps.
+    """
     ph = s.physics
-    run_periods(s.duration, ph.control_period, ph.substeps, s.source, "duration")
-    check_rk4_steps(ph.control_period, s.controller_params.opinion.ode_dt, s.source,
-                    "controller_params.ode_dt")  # fmt: skip
+    source = s.source or s.name
+    length = s.duration if duration is None else duration
+    periods = run_periods(length, ph.control_period, ph.substeps, file or source, field)
+    ode_dt = s.controller_params.opinion.ode_dt
+    check_rk4_steps(ph.control_period, ode_dt, rk4_file or source, rk4_field)
+    return periods
 
 
 def scenario_notes(s: Scenario) -> list[str]:
@@ -216,8 +250,10 @@ def scenario_notes(s: Scenario) -> list[str]:
     notes = []
     for i, r in enumerate(s.robots):
         if math.dist(r.start, r.goal) <= tol:
-            notes.append(f"{s.source}: robots[{i}].goal: within goal_tolerance ({tol:g} m) of "
-                         "its start: the robot is parked for the whole run")  # fmt: skip
+            notes.append(
+                f"{s.source}: robots[{i}].goal: within goal_tolerance ({tol:g} m) of "
+                "its start: the robot is parked for the whole run"
+            )
     return notes
 
 
@@ -232,15 +268,19 @@ def _expectations(raw: Any, n_robots: int, file: str) -> dict[str, Expectation]:
             valid = ", ".join(controller_names())
             raise InputError(file, where, f"{name!r} is not a controller (valid: {valid})")
         e = coerce(table, Expectation, file, where)
+        decided = e.decision_fields()
+        if decided and controller_class(name).telemetry.decisions is None:
+            what = f"{name!r} reports no decision events (its telemetry declares none)"
+            raise InputError(file, f"{where}.{decided[0]}", what)
         for field, length in e.robot_fields().items():
             if length != n_robots:
-                raise InputError(file, f"{where}.{field}", f"expected {n_robots} entries "
-                                 f"(one per robot), got {length}")  # fmt: skip
+                what = f"expected {n_robots} entries (one per robot), got {length}"
+                raise InputError(file, f"{where}.{field}", what)
         for field in ("same_first_turn", "opposite_first_turn"):
             for pair in getattr(e, field) or ():
                 if not all(0 <= k < n_robots for k in pair):
-                    raise InputError(file, f"{where}.{field}", f"{list(pair)}: robots are "
-                                     f"numbered 0 to {n_robots - 1}")  # fmt: skip
+                    what = f"{list(pair)}: robots are numbered 0 to {n_robots - 1}"
+                    raise InputError(file, f"{where}.{field}", what)
         out[name] = e
     return out
 

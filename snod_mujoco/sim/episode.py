@@ -1,8 +1,9 @@
 """`Episode`: one scenario wired once (scene, movers, stepping, sensing, controller, actuation,
 contacts, proximity) and run many times.
 
-One control period (`Episode.step`): sense (MuJoCo sensors only), decide (the controller, no
-MuJoCo), write wheel commands, then advance `substeps` physics steps during which the humans move
+One control period (`Episode.step`): sense (MuJoCo sensors only), the task's decisions
+(`task.GoalTask`: arrived, parked), decide (the controller, no MuJoCo; it asks the task who is on
+alert), write wheel commands, then advance `substeps` physics steps during which the humans move
 and contacts are watched (`world.stepping`). Observers (`sim.observers`: metrics, history, the
 recording) see every period and never feed back.
 
@@ -26,15 +27,17 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from snod_mujoco.control import ControlOutput, make_controller
+from snod_mujoco.control import make_controller
+from snod_mujoco.core.contracts import ControlOutput
 from snod_mujoco.core.errors import InputError, SimulationError, SnodError
 from snod_mujoco.core.events import CollisionEvent
-from snod_mujoco.core.limits import check_rk4_steps, check_seed, run_periods
+from snod_mujoco.core.limits import check_seed
 from snod_mujoco.io import interrupt
-from snod_mujoco.scenario.load import Scenario
+from snod_mujoco.scenario.load import Scenario, run_length
 from snod_mujoco.sim.observers import MetricsObserver, Observer, StepInfo
 from snod_mujoco.sim.placement import check_placements
 from snod_mujoco.sim.proximity import Proximity
+from snod_mujoco.task.goal import GoalTask
 from snod_mujoco.world.actuation import Actuation
 from snod_mujoco.world.contacts import ContactMonitor
 from snod_mujoco.world.gaps import Gaps
@@ -54,36 +57,53 @@ class RunResult:
     metrics: dict
     t: np.ndarray  # control step end times (K,) [s]
     positions: np.ndarray  # robot positions (K, R, 2) [m], ground truth
-    z: np.ndarray  # opinions (K, R)
-    us: np.ndarray  # slow regulators (K, R)
-    u: np.ndarray  # attention (K, R)
+    z: np.ndarray | None  # opinions (K, R); None: the controller reports none
+    us: np.ndarray | None  # slow regulators (K, R); None: none
+    u: np.ndarray | None  # attention (K, R); None: none
     events: list[CollisionEvent] = field(default_factory=list)  # collision onsets
 
 
-def _check_commands(t: float, out: ControlOutput, robots: list[str]) -> None:
-    """Raise SimulationError naming the robot whose opinion state or command is not finite.
+def _check_commands(
+    t: float,
+    out: ControlOutput,
+    robots: list[str],
+    state: tuple[tuple[int, str, int], ...] = (),
+) -> None:
+    """Raise SimulationError naming the robot whose state or command is not finite.
 
-    t: the end of the period [s]: the opinions were integrated up to it (the time reported)."""
+    t: the end of the period [s]: the controller's state was integrated up to it (the time
+    reported). state: (index in the report, label, options) of each series the controller
+    declared as its state (`core.contracts.Series.state`: the opinion controllers' z, u_s)."""
     # For lists of floats (what the shipped controllers return) the sum of everything is
     # finite only if every value is (NaN and inf propagate), which is the usual case; only
     # otherwise (or for fields of unequal lengths, which the strict zip rejects) does the
     # per-robot scan run, which a sum of finite values that overflows passes. Arrays go
     # straight to the scan (numpy scalars would warn on an overflowing sum).
-    a, b, c, d = out.z, out.us, out.v, out.omega
-    if (
-        type(a) is type(b) is type(c) is type(d) is list
-        and len(a) == len(b) == len(c) == len(d)
-        and math.isfinite(sum(a) + sum(b) + sum(c) + sum(d))
-    ):
-        return
+    v, omega = out.command
+    report = out.report
+    if type(v) is list and type(omega) is list and len(v) == len(omega):
+        n, total, fast = len(v), 0.0, True
+        for i, _, options in state:
+            r = report[i]
+            if type(r) is not list or len(r) != n:
+                fast = False
+                break
+            total += sum(r) if options == 1 else sum(map(sum, r))
+        if fast and math.isfinite(total + sum(v) + sum(omega)):
+            return
     isfinite = math.isfinite
-    for i, row in enumerate(zip(out.z, out.us, out.v, out.omega, strict=True)):
-        if not all(isfinite(x) for x in row):
-            z, us, v, w = (float(x) for x in row)
+    labels = [label for _, label, _ in state] + ["v", "omega"]
+    columns = [report[i] for i, _, _ in state] + [v, omega]
+    for k, row in enumerate(zip(*columns, strict=True)):
+        values = [np.asarray(x, dtype=float) for x in row]
+        if not all(isfinite(float(x)) for a in values for x in a.reshape(-1)):
+            shown = ", ".join(
+                f"{name}={a.tolist() if a.ndim else float(a)}"
+                for name, a in zip(labels, values, strict=True)
+            )
             raise SimulationError(
-                t, robots[i], f"controller blew up (opinions integrated to this time): z={z}, "
-                f"u_s={us}, v={v}, omega={w}",
-            )  # fmt: skip
+                t, robots[k], f"controller blew up (opinions integrated to this time): {shown}"
+            )
 
 
 def _rows_view(a: np.ndarray, rows: np.ndarray) -> np.ndarray | None:
@@ -150,8 +170,7 @@ class Episode:
     def _use(self, scenario: Scenario, controller: str | None) -> None:
         """Take the scenario's controller, parameters and network (the world is built)."""
         check_placements(self.scene, scenario)  # InputError: a robot in a wall, on another...
-        check_rk4_steps(self.dt, scenario.controller_params.opinion.ode_dt, scenario.source,
-                        "controller_params.ode_dt")  # fmt: skip
+        run_length(scenario)  # InputError: too many periods or RK4 steps (a replaced scenario)
         self.scenario = scenario
         self.duration = scenario.duration  # [s]; Episode.run sets the duration of its run
         self.controller_name = controller or scenario.controller
@@ -161,6 +180,15 @@ class Episode:
             scenario.network,
             self.scene.goals,
             self.dt,
+        )
+        # The task's decisions, from the controller's attention (None: no robot on alert).
+        attention = getattr(self.controller, "attention", None)
+        self.task = GoalTask(scenario.controller_params.task, self.scene.goals, attention)
+        # What the controller reports (its declaration, completed from its parameters), and
+        # the series that hold its state, checked finite every period.
+        spec = self.telemetry = self.controller.telemetry
+        self._state = tuple(
+            (spec.index(s.key), s.label or s.key, s.options) for s in spec.series if s.state
         )
         self.reset()
 
@@ -190,6 +218,7 @@ class Episode:
         self.proximity.reset()
         self.stepper.reset()
         self.controller.reset(self.seed)
+        self.task.reset()
         self.k = 0
         self.steps = 0
         self.t = 0.0
@@ -206,11 +235,14 @@ class Episode:
         k, dt = self.k, self.dt
         t = k * dt  # multiply, not accumulate: no round-off drift
         obs = self.sensing.observe()
-        out = self.controller.step(t, obs)
+        task = self.task
+        status = task.update(obs.position)  # arrived, parked: before the controller decides
+        out = self.controller.step(t, obs, task)
         t_end = (k + 1) * dt  # where the controller's opinions now are
-        _check_commands(t_end, out, self.scene.robot_names)
+        _check_commands(t_end, out, self.scene.robot_names, self._state)
+        command = out.command
         try:
-            self.actuation.write(out.v, out.omega)
+            self.actuation.write(command.v, command.omega)
         except ValueError as err:  # finite commands whose wheel speeds overflow
             raise SimulationError(t, "", f"wheel commands overflow: {err}") from None
         events = self.stepper.step(self.substeps)
@@ -219,13 +251,13 @@ class Episode:
         self.t = t_end
         self.stepper.check_finite(t_end)
         # Every field, in order, straight into the tuple (a third of the NamedTuple's __new__).
-        return _new_tuple(StepInfo, (k, t_end, out, events, self.positions, obs))
+        return _new_tuple(StepInfo, (k, t_end, out, events, self.positions, obs, status))
 
     def periods(self, duration: float) -> int:
         """The control periods of a run of `duration` [s]: a whole number of them within
-        `core.limits` (InputError naming the scenario file and "duration" otherwise)."""
-        source = self.scenario.source or self.scenario.name
-        return run_periods(duration, self.dt, self.substeps, source, "duration")
+        `core.limits` (`scenario.load.run_length`: InputError naming the scenario file and
+        "duration" otherwise)."""
+        return run_length(self.scenario, duration)
 
     def run(
         self,
@@ -254,6 +286,7 @@ class Episode:
         periods = self.periods(duration)
         wall0 = time.perf_counter()
         self.reset(seed)
+        self.task.periods = periods  # timed out once they are spent
         self.duration = duration  # [s] of this run, for observers (the recording's properties)
         metrics = MetricsObserver()  # its rows are the history too: one observer call less
         watchers: list[Observer] = [metrics, *observers]
@@ -270,7 +303,7 @@ class Episode:
                     info = step()
                     for f in observe:
                         f(self, info)
-                    if stop_at_goal and all(info.output.reached):
+                    if stop_at_goal and self.task.succeeded:
                         break
                 interrupt.check(self.t)
             finally:
