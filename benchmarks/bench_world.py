@@ -6,7 +6,8 @@ Runs `sim.Episode.run` (default: `sharp_turn` and `team_agree` under S-NOD) with
 each part of a control period, and bare physics on the same model (the run's wheel commands and
 human poses replayed through `mj_step`, as in `bench_closed_loop.py`), in the same process. For
 each part it prints the time per control period [us] and that time as a percentage of bare
-physics: sensing (MuJoCo sensors -> observations), the controller, actuation ((v, omega) ->
+physics: the sensors (MuJoCo sensordata -> readings), the perception (readings -> observations,
+the fields the controller reads), the controller, actuation ((v, omega) ->
 data.ctrl), stepping minus `mj_step` itself (human poses, the coarse-stepping test, contact
 onsets, the health check), the observers (metrics, history) and the rest of `Episode.step`.
 The timers add about 0.1 us each; the fastest repeat of each is kept.
@@ -26,7 +27,15 @@ from snod_mujoco.scenario.load import load_scenario
 from snod_mujoco.sim import Episode, HistoryObserver, MetricsObserver
 from snod_mujoco.world import stepping
 
-PARTS = ("sensing", "controller", "actuation", "stepping", "observers", "rest of the loop")
+PARTS = (
+    "sensors",
+    "perception",
+    "controller",
+    "actuation",
+    "stepping",
+    "observers",
+    "rest of the loop",
+)
 
 
 def timed(totals: dict[str, float], part: str, f: Callable) -> Callable:
@@ -52,7 +61,8 @@ def breakdown(name: str, controller: str, repeats: int) -> None:
     for _ in range(repeats):
         episode = Episode(sc, controller)
         totals = dict.fromkeys((*PARTS, "mj_step", "total"), 0.0)
-        episode.sensing.observe = timed(totals, "sensing", episode.sensing.observe)
+        episode.sensors.read = timed(totals, "sensors", episode.sensors.read)
+        episode.perception.perceive = timed(totals, "perception", episode.perception.perceive)
         episode.controller.step = timed(totals, "controller", episode.controller.step)
         episode.actuation.write = timed(totals, "actuation", episode.actuation.write)
         episode.stepper.step = timed(totals, "stepping", episode.stepper.step)

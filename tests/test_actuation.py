@@ -7,10 +7,12 @@ import numpy as np
 import pytest
 from conftest import yaw_of
 
+from snod_mujoco.perception import make_perception
+from snod_mujoco.perception.oracle import OracleParams
 from snod_mujoco.scenario.load import RobotPlacement
 from snod_mujoco.world.actuation import Actuation
 from snod_mujoco.world.scene import build_scene
-from snod_mujoco.world.sensing import Sensing
+from snod_mujoco.world.sensors import Sensors
 
 
 def one_robot(heading: float = 0.3):
@@ -74,9 +76,9 @@ def test_commanded_velocity_is_tracked_within_5_percent(v, omega):
     scene, speed, yaw_rate = steady_state(v, omega)
     assert speed == pytest.approx(v, rel=0.05)
     assert yaw_rate == pytest.approx(omega, rel=0.05, abs=1e-3)
-    obs = Sensing(scene).observe()
-    assert obs.speed[0] == pytest.approx(v, rel=0.05)
-    assert obs.yaw_rate[0] == pytest.approx(omega, rel=0.05, abs=1e-3)
+    readings = Sensors(scene).read()
+    assert readings.speed[0] == pytest.approx(v, rel=0.05)
+    assert readings.yaw_rate[0] == pytest.approx(omega, rel=0.05, abs=1e-3)
 
 
 def test_straight_line_stays_straight():
@@ -91,7 +93,8 @@ def test_straight_line_stays_straight():
 def test_circle_radius_and_sensed_heading():
     scene, _, _ = steady_state(0.5, 1.0)
     m, d = scene.model, scene.data
-    obs = Sensing(scene).observe()
+    sensors = Sensors(scene)
+    obs = make_perception(OracleParams(), sensors.known).perceive(sensors.read())
     # Sensors are evaluated at the start of mj_step, like xquat: same instant, same heading.
     body = scene.robot_body_ids[0]
     assert obs.heading[0] == pytest.approx(yaw_of(d.xquat[body]), abs=1e-9)

@@ -110,8 +110,8 @@ def test_a_second_robot_model_is_a_folder_and_no_code(two_models) -> None:
     wheels = Actuation(scene).wheel_speeds([0.5, 0.5], [1.0, 1.0])
     expected = [(0.5 - HALF_TRACK) / WHEEL_R, (0.5 + HALF_TRACK) / WHEEL_R]
     np.testing.assert_allclose(wheels[1], expected, rtol=1e-12)
-    # Sensing uses it: surface distance subtracts this robot's radius.
-    obs = episode.sensing.observe()
+    # Perception uses it: surface distance subtracts this robot's radius.
+    obs = episode.perception.perceive(episode.sensors.read())
     assert obs.rho[1][0] - obs.rho_surface[1][0] == pytest.approx(CHASSIS_R + 0.25)
     # And the closed loop drives it to its goal like the other one.
     result = episode.run()

@@ -79,6 +79,9 @@ class Controller(Protocol):
     rank: ClassVar[int]  # position in listings (snod compare, --help); ties by name
     Params: ClassVar[type | None]  # its own parameters, a frozen dataclass (None: none)
     uses: ClassVar[tuple[str, ...]]  # the shared components it reads (`control.params.COMPONENTS`)
+    # The `Observations` fields it reads: the perception may leave the others None
+    # (`perception.base`). A controller without `reads` is given every field.
+    reads: ClassVar[tuple[str, ...]]
 
     def reset(self, seed: int) -> None:
         """Start a new run: neutral state; `seed` seeds the opinion noise."""

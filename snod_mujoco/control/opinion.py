@@ -46,6 +46,21 @@ class OpinionController:
     rank: ClassVar[int] = 100
     Params: ClassVar[type | None] = None
     uses: ClassVar[tuple[str, ...]] = ("opinion", "inputs", "steering", "speed", "task")
+    # The observation fields the law reads (`opinion_inputs`, `adjacency`, `steer`): the
+    # perception computes only these (`perception.base`), the others are None.
+    reads: ClassVar[tuple[str, ...]] = (
+        "position",
+        "heading",
+        "speed",
+        "goal",
+        "radius",
+        "human_position",
+        "human_velocity",
+        "rho",
+        "rho_surface",
+        "eta_h",
+        "robot_dist",
+    )
 
     def __init__(
         self, params: ControllerParams, network: NetworkParams, goals: np.ndarray, dt: float

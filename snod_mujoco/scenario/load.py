@@ -2,8 +2,9 @@
 
 A scenario file (see `scenarios/*.toml`) has top-level keys `description`, `world`, `duration`,
 `seed`, `controller`, and tables `[physics]`, `[controller_params]`, `[controllers.<name>]`,
-`[network]`, `[[robots]]`, `[[humans]]`. Each table maps keyword for keyword onto a dataclass
-(`Physics` and `RobotPlacement` here, `control.NetworkParams`, the mover types of `humans`),
+`[network]`, `[[robots]]`, `[[humans]]`, `[perception]`. Each table maps keyword for keyword onto
+a dataclass (`Physics` and `RobotPlacement` here, `control.NetworkParams`, the mover types of
+`humans`, the perception types' `Params`),
 so a field's name in TOML is its name in code; the controller tables go to the components that
 own their fields (`scenario.controller_tables`, where the legacy names are resolved). Any
 problem (malformed TOML, an unknown field, a wrong type, a value out of range, a missing required
@@ -38,6 +39,12 @@ from snod_mujoco.core.limits import (
 from snod_mujoco.humans import mover_class, mover_names
 from snod_mujoco.humans.base import MoverType
 from snod_mujoco.io.resources import scenarios_dir
+from snod_mujoco.perception import (
+    DEFAULT_PERCEPTION,
+    default_params,
+    perception_class,
+    perception_names,
+)
 from snod_mujoco.scenario.controller_tables import read_tables
 from snod_mujoco.scenario.expect import Expectation
 from snod_mujoco.scenario.tables import build, coerce
@@ -123,6 +130,9 @@ class Scenario:
     network: NetworkParams
     robots: tuple[RobotPlacement, ...]
     humans: tuple[MoverType, ...]
+    # The perception's parameters (`[perception]`; its type is the one they belong to,
+    # `perception.perception_of`): the oracle's defaults when the file has no such table.
+    perception: Any = dataclasses.field(default_factory=default_params)
     source: str = ""
     # What each controller's run must show ([expect.<controller>] tables, scenario.expect).
     expect: Mapping[str, Expectation] = dataclasses.field(default_factory=dict, compare=False)
@@ -131,7 +141,8 @@ class Scenario:
 # Top-level keys of a scenario file (their types are checked where parse_scenario reads them).
 _TOP_LEVEL = (
     "description", "world", "duration", "seed", "controller",
-    "physics", "controller_params", "controllers", "network", "robots", "humans", "expect",
+    "physics", "controller_params", "controllers", "network", "robots", "humans", "perception",
+    "expect",
 )  # fmt: skip
 
 
@@ -146,6 +157,18 @@ def _human(entry: Any, file: str, where: str) -> Any:
         raise InputError(file, f"{where}.type", f"{kind!r} is not one of {valid}")
     rest = {k: v for k, v in entry.items() if k != "type"}
     return build(mover_class(kind), rest, file, where)
+
+
+def _perception(raw: Any, file: str) -> Any:
+    """The `[perception]` table: `type` (default: the oracle) and that type's fields."""
+    if not isinstance(raw, Mapping):
+        raise InputError(file, "perception", f"expected a table, got {type(raw).__name__}")
+    kind = raw.get("type", DEFAULT_PERCEPTION)
+    if not isinstance(kind, str) or kind not in perception_names():
+        valid = ", ".join(repr(k) for k in perception_names())
+        raise InputError(file, "perception.type", f"{kind!r} is not one of {valid}")
+    rest = {k: v for k, v in raw.items() if k != "type"}
+    return build(perception_class(kind).Params, rest, file, "perception")
 
 
 def parse_scenario(data: Mapping[str, Any], file: str, name: str) -> Scenario:
@@ -190,6 +213,7 @@ def parse_scenario(data: Mapping[str, Any], file: str, name: str) -> Scenario:
         network=coerce(data.get("network", {}), NetworkParams, file, "network"),
         robots=robots,
         humans=tuple(_human(h, file, f"humans[{i}]") for i, h in enumerate(humans_raw)),
+        perception=_perception(data.get("perception", {}), file),
         source=file,
         expect=_expectations(data.get("expect", {}), len(robots), file),
     )

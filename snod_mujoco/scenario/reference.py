@@ -25,6 +25,7 @@ from snod_mujoco.control import COMPONENTS, NetworkParams, controller_class, con
 from snod_mujoco.control.params import EVERY_RUN
 from snod_mujoco.core.fields import field_doc
 from snod_mujoco.humans import mover_class, mover_names
+from snod_mujoco.perception import DEFAULT_PERCEPTION, perception_class, perception_names
 from snod_mujoco.scenario.controller_tables import LEGACY_FIELDS, owners
 from snod_mujoco.scenario.expect import Expectation
 from snod_mujoco.scenario.load import Physics, RobotPlacement, parse_scenario
@@ -80,6 +81,20 @@ def mover_tables() -> list[tuple[str, str, type, str]]:
     return out
 
 
+def perception_tables() -> list[tuple[str, str, type, str]]:
+    """(heading, TOML form, dataclass, note) of every registered perception type's table."""
+    out = []
+    for name in perception_names():
+        cls = perception_class(name)
+        default = " (the default: a scenario without the table, or without `type`)"
+        note = (
+            f'Optional, one table, with `type = "{name}"`{default * (name == DEFAULT_PERCEPTION)}:'
+            f" what turns the sensor readings into what the controllers see. {cls.summary}."
+        )
+        out.append((f'Perception, `type = "{name}"`', "[perception]", cls.Params, note))
+    return out
+
+
 def tables() -> list[tuple[str, str, type, str]]:
     """(heading, TOML form, dataclass, note) of every table, in the order of the reference; the
     controllers' from the registry, so that a registered controller's own table is listed."""
@@ -94,6 +109,7 @@ def tables() -> list[tuple[str, str, type, str]]:
          "One table per robot, at least one. Robots are named `robot0`, `robot1`, ... in file "
          "order."),
         *mover_tables(),
+        *perception_tables(),
         ("What a run must show", "[expect.<controller>]", Expectation,
          "Optional, one table per controller (`[expect.snod]`, ...). `snod run` checks a run of "
          "the scenario as written (its own seed and duration) against it and prints `expect: "

@@ -85,6 +85,10 @@ delay = 2.0               # [s]
 turns = [[12.0, 3.1416]]  # (time [s], new heading [rad]) pairs: at 12 s, turn toward -x
 turn_rate = 3.0           # [rad/s]: the turn is an arc of radius speed / turn_rate
 
+[perception]              # optional: what the controllers see (the default: the oracle)
+type = "oracle"           # every human's exact position, at any range, through walls
+min_speed = 0.05          # [m/s]: slower than this, a human's heading estimate is kept
+
 [expect.snod]             # optional: what a run of this file must show
 collides = false
 """
@@ -105,7 +109,15 @@ TOP_LEVEL = {
 }
 
 SCENARIO_DERIVED = ("name", "source")  # Scenario fields that are not keys of the file
-SCENARIO_TABLES = ("physics", "controller_params", "network", "robots", "humans", "expect")
+SCENARIO_TABLES = (
+    "physics",
+    "controller_params",
+    "network",
+    "robots",
+    "humans",
+    "perception",
+    "expect",
+)
 # Tables of the file that go into a Scenario field of another name: [controllers.<name>] into
 # controller_params.
 FOLDED_TABLES = {"controllers": "controller_params"}

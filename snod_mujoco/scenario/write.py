@@ -15,6 +15,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from snod_mujoco.control import controller_class
+from snod_mujoco.perception import perception_of
 from snod_mujoco.scenario.controller_tables import owners
 
 if TYPE_CHECKING:
@@ -99,6 +100,7 @@ def scenario_document(s: Scenario) -> dict[str, Any]:
         "controller_params": params.table(controller_class(s.controller)),
         **({"controllers": others} if others else {}),
         "network": table(s.network),
+        "perception": {"type": perception_of(s.perception).name, **table(s.perception)},
         "robots": [table(r) for r in s.robots],
         "humans": [{"type": type(h).name, **table(h)} for h in s.humans],
     }

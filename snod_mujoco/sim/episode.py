@@ -1,9 +1,11 @@
-"""`Episode`: one scenario wired once (scene, movers, stepping, sensing, controller, actuation,
-contacts, proximity) and run many times.
+"""`Episode`: one scenario wired once (scene, movers, stepping, sensors, perception, controller,
+actuation, contacts, proximity) and run many times.
 
-One control period (`Episode.step`): sense (MuJoCo sensors only), decide (the controller, no
-MuJoCo), write wheel commands, then advance `substeps` physics steps during which the humans move
-and contacts are watched (`world.stepping`). Observers (`sim.observers`: metrics, history, the
+One control period (`Episode.step`): read the sensors (MuJoCo sensors only), perceive (the
+scenario's perception: readings -> observations, only the fields that the controller and the
+observers read), decide (the controller, no MuJoCo), write wheel commands, then advance
+`substeps` physics steps during which the humans move and contacts are watched
+(`world.stepping`). Observers (`sim.observers`: metrics, history, the
 recording) see every period and never feed back.
 
     ep = Episode(load_scenario("sharp_turn"), controller="nod")
@@ -35,6 +37,8 @@ from snod_mujoco.core.events import CollisionEvent
 from snod_mujoco.core.limits import check_rk4_steps, check_seed, run_periods
 from snod_mujoco.io import interrupt
 from snod_mujoco.io.outputs import OutputSet, output_path_problem, rrd_footer_problem, rrd_problem
+from snod_mujoco.perception import Perception, make_perception
+from snod_mujoco.perception.base import reads_of
 from snod_mujoco.scenario.load import Scenario
 from snod_mujoco.sim.observers import MetricsObserver, Observer
 from snod_mujoco.sim.placement import check_placements
@@ -45,7 +49,7 @@ from snod_mujoco.world.gaps import Gaps
 from snod_mujoco.world.mocap import MoverDriver
 from snod_mujoco.world.robots import DEFAULT_ROBOT
 from snod_mujoco.world.scene import Scene, build_scene
-from snod_mujoco.world.sensing import Sensing
+from snod_mujoco.world.sensors import Sensors
 from snod_mujoco.world.stepping import Stepper
 
 _new_tuple = tuple.__new__  # builds a NamedTuple from all its fields, skipping the checks
@@ -60,7 +64,8 @@ class StepInfo(NamedTuple):
         output: the controller's commands and opinion state for the period.
         events: collision onsets during the period, in time order.
         positions: robot positions at t (R, 2) [m], ground truth (MuJoCo body poses).
-        obs: the observations the controller decided from (at the start of the period).
+        obs: the observations the controller decided from (at the start of the period; the
+            fields that nobody reads are None: `perception.base`).
     """
 
     k: int
@@ -175,7 +180,7 @@ class Episode:
 
     Attributes:
         scenario, controller_name, seed; scene, humans (the `MoverDriver`), contacts, gaps,
-        proximity, stepper, sensing, actuation, controller: the wired components; k: control
+        proximity, stepper, sensors, perception, actuation, controller: the wired parts; k:
         periods done since the reset; steps: physics steps done; t: simulated time [s].
     """
 
@@ -190,7 +195,7 @@ class Episode:
         self.stepper = Stepper(
             self.scene, self.humans, self.contacts, gaps=self.gaps, log=self.proximity
         )
-        self.sensing = Sensing(self.scene)
+        self.sensors = Sensors(self.scene)
         self.actuation = Actuation(self.scene)
         self._body_ids = self.scene.robot_body_ids
         rows = _rows_view(self.scene.data.xpos, self._body_ids)
@@ -212,7 +217,17 @@ class Episode:
             self.scene.goals,
             self.dt,
         )
+        self.perception: Perception = make_perception(
+            scenario.perception, self.sensors.known, reads_of(self.controller)
+        )
         self.reset()
+
+    def _perceive_for(self, observers: Sequence[Observer]) -> None:
+        """A perception computing the fields that the controller and the caller's observers
+        read (the shipped observers read no observation; one without `reads` reads all)."""
+        reads = reads_of(self.controller, *observers)
+        if reads != self.perception.reads:
+            self.perception = make_perception(self.scenario.perception, self.sensors.known, reads)
 
     def load(self, scenario: Scenario, controller: str | None = None) -> Episode:
         """This episode for another scenario, reset: reused when only the controller side
@@ -235,7 +250,7 @@ class Episode:
         self.seed = self.scenario.seed if seed is None else check_seed(seed, "Episode", "seed")
         self.scene.reset()
         self.humans.reset(self.seed)
-        self.sensing.reset()
+        self.perception.reset()
         self.contacts.reset()
         self.proximity.reset()
         self.stepper.reset()
@@ -252,10 +267,10 @@ class Episode:
         return self.scene.data.xpos[self._body_ids, :2]  # fancy indexing copies
 
     def step(self) -> StepInfo:
-        """Advance one control period: sense, decide, actuate, step the physics."""
+        """Advance one control period: read, perceive, decide, actuate, step the physics."""
         k, dt = self.k, self.dt
         t = k * dt  # multiply, not accumulate: no round-off drift
-        obs = self.sensing.observe()
+        obs = self.perception.perceive(self.sensors.read())
         out = self.controller.step(t, obs)
         t_end = (k + 1) * dt  # where the controller's opinions now are
         _check_commands(t_end, out, self.scene.robot_names)
@@ -312,6 +327,7 @@ class Episode:
         source = self.scenario.source or self.scenario.name
         periods = run_periods(duration, self.dt, self.substeps, source, "duration")
         wall0 = time.perf_counter()
+        self._perceive_for(observers)  # before the reset: a new perception starts afresh
         self.reset(seed)
         self.duration = duration  # [s] of this run, for observers (the recording's properties)
         metrics = MetricsObserver()  # its rows are the history too: one observer call less
