@@ -42,6 +42,8 @@ class CommandLog:
     """Observer: what drove each control period: the wheel commands (data.ctrl) and the human
     poses (mocap, as they stood for the period's last physics step)."""
 
+    reads: tuple[str, ...] = ()  # no observation field: the loop computes the controller's
+
     def start(self, episode: Episode) -> None:
         self.commands: list[tuple[np.ndarray, np.ndarray, np.ndarray]] = []
 

@@ -177,6 +177,8 @@ class VideoObserver:
             OpenGL backend, at `start` (before the run's first period).
     """
 
+    reads: tuple[str, ...] = ()  # it reads no observation field (`perception.base`)
+
     def __init__(
         self,
         path: str | os.PathLike,

@@ -1,8 +1,8 @@
 """The contracts between the world and the controllers: types only, importing nothing of
 `world/`, `control/` or `sim/`, so either side depends on this module and not on the other.
 
-- `Observations`: what every robot senses at one control instant (`world.sensing` fills it,
-  the controllers read it).
+- `Observations`: what every robot senses at one control instant (a perception,
+  `snod_mujoco.perception`, fills it from the sensors' readings; the controllers read it).
 """
 
 from __future__ import annotations
@@ -15,7 +15,8 @@ Pair = tuple[float, float]
 class Observations(NamedTuple):
     """What every robot senses at one control instant (world frame unless stated).
 
-    R robots, M humans; robot i's own quantities are element i, pair quantities row i.
+    R robots, M humans; robot i's own quantities are element i, pair quantities row i. A field
+    that nobody reads (the controller's `reads`, `perception.base`) may be None: not computed.
 
     Attributes:
         time: `data.time` of the observation [s].
@@ -24,7 +25,7 @@ class Observations(NamedTuple):
         speed: [R] signed forward speed (velocimeter x, robot frame) [m/s].
         yaw_rate: [R] gyro z [rad/s] (CCW positive; the world yaw rate on flat floor).
         goal: [R][2] own goal [m] (known, not sensed).
-        human_position: [M][2] sensed human positions [m].
+        human_position: [M][2] sensed human positions [m] (the oracle: every human, exactly).
         human_rel: [R][M] (x ahead, y left) of each human in each robot's frame [m].
         rho: [R][M] centre-to-centre distance [m].
         rho_surface: [R][M] surface-to-surface distance of the two vertical cylinders

@@ -67,6 +67,8 @@ class EncounterRun:
 class _HumanCentres:
     """Observer: robot and human positions at t = 0, human centres after every period."""
 
+    reads: tuple[str, ...] = ()  # it reads no observation field (`perception.base`)
+
     def start(self, episode: Episode) -> None:
         scene = episode.scene
         self._xpos, self._ids = scene.data.geom_xpos, scene.human_geom_ids
