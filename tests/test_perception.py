@@ -4,7 +4,10 @@ fields that nobody reads skipped, with runs bit-identical."""
 
 from __future__ import annotations
 
+import json
 import math
+import subprocess
+import sys
 import tomllib
 import types
 from pathlib import Path
@@ -358,3 +361,17 @@ def test_a_perception_type_is_declared_once() -> None:
         perception.register(Twin)
     with pytest.raises(ValueError, match="registered twice"):
         perception.register(type("Other", (), {"name": "oracle", "Params": int}))
+
+
+def test_perception_imports_neither_mujoco_nor_the_world_nor_the_controllers() -> None:
+    probe = (
+        "import sys, json\nfrom snod_mujoco.perception import perception_names\n"
+        "perception_names()\nprint(json.dumps(sorted(sys.modules)))"
+    )
+    res = subprocess.run(
+        [sys.executable, "-c", probe], capture_output=True, text=True, timeout=60, check=True
+    )
+    loaded = json.loads(res.stdout.splitlines()[-1])
+    assert "snod_mujoco.perception.oracle" in loaded  # the registry has been scanned
+    assert not {"mujoco", "rerun"} & {m.split(".")[0] for m in loaded}
+    assert not [m for m in loaded if m.startswith(("snod_mujoco.world", "snod_mujoco.control"))]

@@ -75,7 +75,9 @@ class OraclePerception:
     rank = 0
     Params = OracleParams
 
-    def __init__(self, params: OracleParams, known: Known, reads: Iterable[str] | None = None):
+    def __init__(
+        self, params: OracleParams, known: Known, reads: Iterable[str] | None = None
+    ) -> None:
         self.params = params
         self.reads = check_reads(reads, f"perception {self.name!r}")
         want = self.reads.__contains__
