@@ -65,6 +65,9 @@ class Controller(Protocol):
     # What it reports each period (`core.contracts.TelemetrySpec`): declared on the class, an
     # instance may complete it from its parameters (the risk threshold).
     telemetry: TelemetrySpec
+    # The `Observations` fields it reads: the perception may leave the others None
+    # (`perception.base`). A controller without `reads` is given every field.
+    reads: ClassVar[tuple[str, ...]]
 
     def reset(self, seed: int) -> None:
         """Start a new run: neutral state; `seed` seeds the opinion noise."""

@@ -26,6 +26,8 @@ class RecordingObserver:
         playback_speed: the viewer's initial playback speed (1: real time).
     """
 
+    reads: tuple[str, ...] = ()  # it reads no observation field (`perception.base`)
+
     def __init__(
         self, path: str | os.PathLike, flush_every: int = 500, playback_speed: float = 1.0
     ) -> None:

@@ -89,6 +89,8 @@ class _WriteErrors:
 
     def __init__(self, observer: Observer, path: str) -> None:
         self.observer, self.path = observer, path
+        # The observation fields it reads are its observer's (`perception.base.reads_of`).
+        self.reads = getattr(observer, "reads", None)
 
     def _call(self, method: str, *args: object) -> None:
         try:

@@ -1,10 +1,12 @@
-"""`Episode`: one scenario wired once (scene, movers, stepping, sensing, controller, actuation,
-contacts, proximity) and run many times.
+"""`Episode`: one scenario wired once (scene, movers, stepping, sensors, perception, controller,
+actuation, contacts, proximity) and run many times.
 
-One control period (`Episode.step`): sense (MuJoCo sensors only), the task's decisions
-(`task.GoalTask`: arrived, parked), decide (the controller, no MuJoCo; it asks the task who is on
-alert), write wheel commands, then advance `substeps` physics steps during which the humans move
-and contacts are watched (`world.stepping`). Observers (`sim.observers`: metrics, history, the
+One control period (`Episode.step`): read the sensors (MuJoCo sensors only), perceive (the
+scenario's perception: readings -> observations, only the fields that the controller and the
+observers read), the task's decisions (`task.GoalTask`: arrived, parked), decide (the
+controller, no MuJoCo; it asks the task who is on alert), write wheel commands, then advance
+`substeps` physics steps during which the humans move and contacts are watched
+(`world.stepping`). Observers (`sim.observers`: metrics, history, the
 recording) see every period and never feed back.
 
     ep = Episode(load_scenario("sharp_turn"), controller="nod")
@@ -33,6 +35,8 @@ from snod_mujoco.core.errors import InputError, SimulationError, SnodError
 from snod_mujoco.core.events import CollisionEvent
 from snod_mujoco.core.limits import check_seed
 from snod_mujoco.io import interrupt
+from snod_mujoco.perception import Perception, make_perception
+from snod_mujoco.perception.base import reads_of
 from snod_mujoco.scenario.load import Scenario, run_length
 from snod_mujoco.sim.observers import MetricsObserver, Observer, StepInfo
 from snod_mujoco.sim.placement import check_placements
@@ -44,7 +48,7 @@ from snod_mujoco.world.gaps import Gaps
 from snod_mujoco.world.mocap import MoverDriver
 from snod_mujoco.world.robots import DEFAULT_ROBOT
 from snod_mujoco.world.scene import Scene, build_scene
-from snod_mujoco.world.sensing import Sensing
+from snod_mujoco.world.sensors import Sensors
 from snod_mujoco.world.stepping import Stepper
 
 _new_tuple = tuple.__new__  # builds a NamedTuple from all its fields, skipping the checks
@@ -145,7 +149,7 @@ class Episode:
 
     Attributes:
         scenario, controller_name, seed; scene, humans (the `MoverDriver`), contacts, gaps,
-        proximity, stepper, sensing, actuation, controller: the wired components; k: control
+        proximity, stepper, sensors, perception, actuation, controller: the wired parts; k:
         periods done since the reset; steps: physics steps done; t: simulated time [s].
     """
 
@@ -160,7 +164,7 @@ class Episode:
         self.stepper = Stepper(
             self.scene, self.humans, self.contacts, gaps=self.gaps, log=self.proximity
         )
-        self.sensing = Sensing(self.scene)
+        self.sensors = Sensors(self.scene)
         self.actuation = Actuation(self.scene)
         self._body_ids = self.scene.robot_body_ids
         rows = _rows_view(self.scene.data.xpos, self._body_ids)
@@ -181,6 +185,9 @@ class Episode:
             self.scene.goals,
             self.dt,
         )
+        self.perception: Perception = make_perception(
+            scenario.perception, self.sensors.known, reads_of(self.controller)
+        )
         # The task's decisions, from the controller's attention (None: no robot on alert).
         attention = getattr(self.controller, "attention", None)
         self.task = GoalTask(scenario.controller_params.task, self.scene.goals, attention)
@@ -191,6 +198,13 @@ class Episode:
             (spec.index(s.key), s.label or s.key, s.options) for s in spec.series if s.state
         )
         self.reset()
+
+    def _perceive_for(self, observers: Sequence[Observer]) -> None:
+        """A perception computing the fields that the controller and the caller's observers
+        read (the shipped observers read no observation; one without `reads` reads all)."""
+        reads = reads_of(self.controller, *observers)
+        if reads != self.perception.reads:
+            self.perception = make_perception(self.scenario.perception, self.sensors.known, reads)
 
     def load(self, scenario: Scenario, controller: str | None = None) -> Episode:
         """This episode for another scenario, reset: reused when only the controller side
@@ -213,7 +227,7 @@ class Episode:
         self.seed = self.scenario.seed if seed is None else check_seed(seed, "Episode", "seed")
         self.scene.reset()
         self.humans.reset(self.seed)
-        self.sensing.reset()
+        self.perception.reset()
         self.contacts.reset()
         self.proximity.reset()
         self.stepper.reset()
@@ -231,10 +245,10 @@ class Episode:
         return self.scene.data.xpos[self._body_ids, :2]  # fancy indexing copies
 
     def step(self) -> StepInfo:
-        """Advance one control period: sense, decide, actuate, step the physics."""
+        """Advance one control period: read, perceive, decide, actuate, step the physics."""
         k, dt = self.k, self.dt
         t = k * dt  # multiply, not accumulate: no round-off drift
-        obs = self.sensing.observe()
+        obs = self.perception.perceive(self.sensors.read())
         task = self.task
         status = task.update(obs.position)  # arrived, parked: before the controller decides
         out = self.controller.step(t, obs, task)
@@ -285,6 +299,7 @@ class Episode:
         duration = self.scenario.duration if duration is None else duration
         periods = self.periods(duration)
         wall0 = time.perf_counter()
+        self._perceive_for(observers)  # before the reset: a new perception starts afresh
         self.reset(seed)
         self.task.periods = periods  # timed out once they are spent
         self.duration = duration  # [s] of this run, for observers (the recording's properties)

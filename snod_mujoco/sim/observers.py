@@ -45,7 +45,9 @@ class StepInfo(NamedTuple):
             `output.report` holds the values its `TelemetrySpec` declares).
         events: collision onsets during the period, in time order.
         positions: robot positions at t (R, 2) [m], ground truth (MuJoCo body poses).
-        obs: the observations the controller decided from (at the start of the period).
+        obs: the observations the controller decided from (at the start of the period); the
+            fields that neither the controller nor an observer reads are None
+            (`perception.base`: an observer declares `reads`, or gets every field).
         task: the task's decisions for the period (`task.TaskStatus`: arrived, parked,
             reached, on alert), from those observations.
     """
