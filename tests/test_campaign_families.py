@@ -552,3 +552,47 @@ def test_every_family_default_lies_within_its_own_domain() -> None:
         if (problem := spec.domain.problem(spec.default)) is not None
     }
     assert bad == {}
+
+
+# --- a new family -----------------------------------------------------------------------------
+
+
+@pytest.fixture
+def standing_family():
+    """A family registered from this test file: one human standing on the robot's path."""
+    from snod_mujoco.campaign.distributions import Domain
+    from snod_mujoco.campaign.family import FamilyParam, family
+
+    @family(
+        "test_standing",
+        "a human stands on the robot's path",
+        x=FamilyParam(Uniform(4.0, 8.0), Domain("float", ge=2.0, le=12.0), "m", "its x"),
+        y=FamilyParam(Uniform(-0.3, 0.3), Domain("float", ge=-1.0, le=1.0), "m", "its y"),
+    )
+    def standing(d) -> dict[str, Any]:
+        x, y = d("x"), d("y")
+        robot = {"start": [0.0, 0.0], "heading": 0.0, "goal": [12.0, 0.0]}
+        human = {"type": "walker", "start": [x, y], "heading": 3.14, "speed": 0.0}
+        return {"world": "open", "duration": 20.0, "robots": [robot], "humans": [human]}
+
+    yield "test_standing"
+    FAMILIES.pop("test_standing")
+
+
+def test_a_family_is_one_registered_function(standing_family, tmp_path) -> None:
+    """Issue 21's measure: a new family is one decorated function; campaign files then name it,
+    override its declared parameters within their domain and export its samples."""
+    text = f'family = "{standing_family}"\nsamples = 5\nseed = 1\n'
+    campaign = load_campaign(
+        _campaign(tmp_path, text + "[family_params]\ny = 0.25\n" + ONE_VARIANT)
+    )
+    drawn = [sample(campaign, i) for i in range(5)]
+    for s in drawn:
+        assert 4.0 <= s.params["x"] <= 8.0 and s.params["y"] == 0.25
+        (human,) = s.scenario.humans
+        assert tuple(human.start) == (s.params["x"], 0.25)
+        parsed = parse_scenario(tomllib.loads(export_toml(s)), s.scenario.source, s.scenario.name)
+        assert parsed == s.scenario
+    bad = _campaign(tmp_path, text + "[family_params]\ny = 2.0\n" + ONE_VARIANT, "bad")
+    with pytest.raises(InputError, match=r"family_params\.y"):
+        load_campaign(bad)

@@ -46,8 +46,9 @@ def _output_path(flag: str, value: str, suffix: str) -> Path:
     return Path(value)
 
 
-def _run_peer(scenario: Scenario, peer: str, save: Path | None,
-              metrics_path: Path | None) -> dict[str, Any]:  # fmt: skip
+def _run_peer(
+    scenario: Scenario, peer: str, save: Path | None, metrics_path: Path | None
+) -> dict[str, Any]:
     """Run `peer` on `scenario` in navground, then write its recording (replayed in MuJoCo) and
     metrics, all or nothing; returns the metrics. A world with walls is an InputError before
     any file is opened."""
@@ -76,8 +77,12 @@ def run_from_cli(args: argparse.Namespace) -> int:
         raise InputError("snod run", "--controller", f"{controller}: {missing_extra_message()}")
     video = getattr(args, "video", None)
     if video and peer:
-        raise InputError(video, "--video", f"{controller} is a peer: it has no opinions to "
-                         "draw; watch its recording in Rerun (--save)")  # fmt: skip
+        raise InputError(
+            video,
+            "--video",
+            f"{controller} is a peer: it has no opinions to "
+            "draw; watch its recording in Rerun (--save)",
+        )
     seed = scenario.seed if args.seed is None else check_seed(args.seed, "snod run", "--seed")
     if args.duration is not None:  # a whole number of control periods, within limits
         run_length(scenario, args.duration, file="snod run", field="--duration")
@@ -107,8 +112,9 @@ def run_from_cli(args: argparse.Namespace) -> int:
     if peer:
         if args.duration is not None:
             scenario = dataclasses.replace(scenario, duration=args.duration)
-        metrics = _run_peer(dataclasses.replace(scenario, seed=seed), controller, save,
-                            metrics_path)  # fmt: skip
+        metrics = _run_peer(
+            dataclasses.replace(scenario, seed=seed), controller, save, metrics_path
+        )
         return _report(scenario, controller, seed, metrics, args, metrics_path, [], save)
     # Every output goes to a temporary file, renamed into place only when all are complete
     # (outputs.OutputSet): a failed or interrupted run leaves earlier files as they were.
@@ -155,13 +161,19 @@ def run_from_cli(args: argparse.Namespace) -> int:
         stopped = err.errno == errno.EPIPE or f"[Errno {errno.EPIPE}]" in first
         why = "the encoder (ffmpeg) stopped (a full disk?)" if stopped else err.strerror or first
         raise OutputError(video, "--video", f"write failed: {why}") from None
-    return _report(scenario, controller, seed, result.metrics, args, metrics_path, observers,
-                   save)  # fmt: skip
+    return _report(scenario, controller, seed, result.metrics, args, metrics_path, observers, save)
 
 
-def _report(scenario: Scenario, controller: str, seed: int, metrics: dict[str, Any],
-            args: argparse.Namespace, metrics_path: Path | None, observers: list,
-            save: Path | None) -> int:  # fmt: skip
+def _report(
+    scenario: Scenario,
+    controller: str,
+    seed: int,
+    metrics: dict[str, Any],
+    args: argparse.Namespace,
+    metrics_path: Path | None,
+    observers: list,
+    save: Path | None,
+) -> int:
     """Print the run's table, seed, verdict and outputs; returns the exit status."""
     print(summary_table(metrics))
     print(TABLE_LEGEND)
@@ -169,8 +181,14 @@ def _report(scenario: Scenario, controller: str, seed: int, metrics: dict[str, A
     if is_peer(controller):
         print(f"seed:    {seed} (changes nothing here: navground's planners draw no noise)")
     else:
-        print(f"seed:    {seed}" + (f" (opinion noise {noise:g})" if noise > 0 else
-              " (changes nothing here: controller_params.noise = 0)"))  # fmt: skip
+        print(
+            f"seed:    {seed}"
+            + (
+                f" (opinion noise {noise:g})"
+                if noise > 0
+                else " (changes nothing here: controller_params.noise = 0)"
+            )
+        )
     expectation = scenario.expect.get(controller)
     # Only a run of the scenario as shipped can be held to what its file says it shows.
     if expectation is not None and args.duration is None and seed == scenario.seed:

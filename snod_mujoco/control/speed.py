@@ -109,8 +109,9 @@ def speed_factor(
     if reverse_factor > 0.0 and human_near and best < reverse_gap:
         # Scored without the horizon: backing away from a human who keeps walking at the robot
         # only pushes the contact past the horizon, which would look safe.
-        back = _scores(near, [f * reverse_factor for f in REVERSE_STEPS], cruise, c, s,
-                       top_speed, math.inf)  # fmt: skip
+        back = _scores(
+            near, [f * reverse_factor for f in REVERSE_STEPS], cruise, c, s, top_speed, math.inf
+        )
         best = max(best, *(score for _, score in back))
         scores = back + scores
     # The candidate nearest to 1 within the tolerance of the best; first of equals: the slower.

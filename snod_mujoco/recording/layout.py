@@ -101,14 +101,20 @@ def geom_fields(
         return "Ellipsoids3D", {"half_sizes": [size], "centers": [pos], **solid}
     if gt == mujoco.mjtGeom.mjGEOM_CYLINDER:
         return "Cylinders3D", {
-            "lengths": [2 * size[1]], "radii": [size[0]], "centers": [pos], **solid,
-        }  # fmt: skip
+            "lengths": [2 * size[1]],
+            "radii": [size[0]],
+            "centers": [pos],
+            **solid,
+        }
     if gt == mujoco.mjtGeom.mjGEOM_CAPSULE:
         # Rerun's capsule runs from its origin along +z; MuJoCo's is centred on the geom frame.
         start = pos + rotate(quat_wxyz, np.array([0.0, 0.0, -size[1]]))
         return "Capsules3D", {
-            "lengths": [2 * size[1]], "radii": [size[0]], "translations": [start], **solid,
-        }  # fmt: skip
+            "lengths": [2 * size[1]],
+            "radii": [size[0]],
+            "translations": [start],
+            **solid,
+        }
     if gt == mujoco.mjtGeom.mjGEOM_MESH:
         mesh = model.geom_dataid[g]
         v0, nv = model.mesh_vertadr[mesh], model.mesh_vertnum[mesh]

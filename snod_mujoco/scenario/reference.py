@@ -99,22 +99,38 @@ def tables() -> list[tuple[str, str, type, str]]:
     """(heading, TOML form, dataclass, note) of every table, in the order of the reference; the
     controllers' from the registry, so that a registered controller's own table is listed."""
     return [
-        ("Physics", "[physics]", Physics,
-         "`control_period` must be a whole multiple of `timestep`."),
+        (
+            "Physics",
+            "[physics]",
+            Physics,
+            "`control_period` must be a whole multiple of `timestep`.",
+        ),
         *_component_tables(),
-        ("Robot-robot network", "[network]", NetworkParams,
-         "The coupling a_ik = sign * strength * exp(-dist_ik / decay) between robots i != k "
-         "(a_ii = `controller_params.a_self`). Only teams (two robots or more) use it."),
-        ("Robots", "[[robots]]", RobotPlacement,
-         "One table per robot, at least one. Robots are named `robot0`, `robot1`, ... in file "
-         "order."),
+        (
+            "Robot-robot network",
+            "[network]",
+            NetworkParams,
+            "The coupling a_ik = sign * strength * exp(-dist_ik / decay) between robots i != k "
+            "(a_ii = `controller_params.a_self`). Only teams (two robots or more) use it.",
+        ),
+        (
+            "Robots",
+            "[[robots]]",
+            RobotPlacement,
+            "One table per robot, at least one. Robots are named `robot0`, `robot1`, ... in file "
+            "order.",
+        ),
         *mover_tables(),
         *perception_tables(),
-        ("What a run must show", "[expect.<controller>]", Expectation,
-         "Optional, one table per controller (`[expect.snod]`, ...). `snod run` checks a run of "
-         "the scenario as written (its own seed and duration) against it and prints `expect: "
-         "ok` or what is not met; every field is optional."),
-    ]  # fmt: skip
+        (
+            "What a run must show",
+            "[expect.<controller>]",
+            Expectation,
+            "Optional, one table per controller (`[expect.snod]`, ...). `snod run` checks a run of "
+            "the scenario as written (its own seed and duration) against it and prints `expect: "
+            "ok` or what is not met; every field is optional.",
+        ),
+    ]
 
 
 def type_name(tp: Any) -> str:
@@ -183,16 +199,25 @@ def field_rows(cls: type) -> list[str]:
     rows = ["| field | type | unit | default | range | meaning |", "|---|---|---|---|---|---|"]
     for f in init_fields(cls):
         unit, meaning = describe(cls, f)
-        cells = (f"`{f.name}`", type_name(hints[f.name]), unit or "-", default_text(f),
-                 range_text(f.metadata) or "-", meaning)  # fmt: skip
+        cells = (
+            f"`{f.name}`",
+            type_name(hints[f.name]),
+            unit or "-",
+            default_text(f),
+            range_text(f.metadata) or "-",
+            meaning,
+        )
         rows.append("| " + " | ".join(_cell(c) for c in cells) + " |")
     return rows
 
 
 def top_level_defaults() -> dict[str, Any]:
     """The top-level keys' defaults, read from the loader (a minimal document, parsed)."""
-    minimal = {"world": world_names()[0], "duration": 1.0,
-               "robots": [{"start": [0.0, 0.0], "heading": 0.0, "goal": [1.0, 0.0]}]}  # fmt: skip
+    minimal = {
+        "world": world_names()[0],
+        "duration": 1.0,
+        "robots": [{"start": [0.0, 0.0], "heading": 0.0, "goal": [1.0, 0.0]}],
+    }
     s = parse_scenario(minimal, "minimal", "minimal")
     return {key: getattr(s, key) for key in ("description", "seed", "controller")}
 
@@ -215,10 +240,15 @@ def reference() -> str:
     out = [INTRO.strip(), "", "## A complete example", "", "```toml", EXAMPLE.strip(), "```", ""]
     out += ["## Top-level keys", "", *_top_level(), ""]
     out += ["Worlds (`models/worlds/*.xml`): " + ", ".join(f"`{w}`" for w in world_names()) + "."]
-    out += ["Robot models (`models/*/robot.toml`): "
-            + ", ".join(f"`{m}`" for m in robot_models()) + "."]  # fmt: skip
-    out += ["Controllers: " + "; ".join(f"`{n}` ({controller_class(n).summary})"
-                                        for n in controller_names()) + ".", ""]  # fmt: skip
+    out += [
+        "Robot models (`models/*/robot.toml`): " + ", ".join(f"`{m}`" for m in robot_models()) + "."
+    ]
+    out += [
+        "Controllers: "
+        + "; ".join(f"`{n}` ({controller_class(n).summary})" for n in controller_names())
+        + ".",
+        "",
+    ]
     for heading, form, cls, note in tables():
         out += [f"## {heading} (`{form}`)", "", note, "", *field_rows(cls), ""]
     return "\n".join(out)
