@@ -95,6 +95,9 @@ class Reference:
             "robot_dist": dist_r,
             "robot_bearing": np.arctan2(rel_r[..., 1], rel_r[..., 0]),
             "radius": sc.robot_radius,
+            # These scenes are on the open floor: no wall, nothing to see (tests/test_walls.py
+            # checks the edges of the corridor's walls).
+            "obstacles": [[] for _ in range(len(sc.robot_radius))],
         }
 
 
@@ -147,7 +150,7 @@ def test_the_loop_computes_only_what_the_controller_reads() -> None:
     assert ep.perception.reads == reads
     assert set(OWN_FIELDS) <= set(Observations._fields)
     assert {"human_rel", "eta", "robot_rel", "robot_bearing", "human_heading"}.isdisjoint(reads)
-    needed = {"rho", "rho_surface", "eta_h", "human_velocity", "robot_dist"}
+    needed = {"rho", "rho_surface", "eta_h", "human_velocity", "robot_dist", "obstacles"}
     assert set(OPTIONAL_FIELDS) & reads == needed
 
 
@@ -261,7 +264,7 @@ def _scenario(extra: str) -> dict:
     [
         ('type = "sonar"', "perception.type", "'sonar' is not one of 'oracle'"),
         ("type = 3", "perception.type", "3 is not one of 'oracle'"),
-        ("range = 5.0", "perception.range", "unknown field (valid: min_speed)"),
+        ("range = 5.0", "perception.range", "unknown field (valid: min_speed, wall_range)"),
         ("min_speed = -1.0", "perception.min_speed", "-1.0 is out of range: must be >= 0"),
         ('min_speed = "fast"', "perception.min_speed", "expected a number, got str"),
     ],
@@ -290,7 +293,7 @@ def test_no_perception_table_is_the_oracle_and_the_same_run_as_writing_it() -> N
     assert written == plain
     assert_same_run(Episode(plain).run(duration=10.0), Episode(written).run(duration=10.0))
     back = tomllib.loads(scenario_toml(plain))["perception"]
-    assert back == {"type": "oracle", "min_speed": 0.05}
+    assert back == {"type": "oracle", "min_speed": 0.05, "wall_range": 5.0}
     slow = parse_scenario(_scenario("[perception]\nmin_speed = 0.5\n"), "x.toml", "x")
     assert Episode(slow).perception.params.min_speed == 0.5
 
@@ -308,6 +311,7 @@ def counting_type(monkeypatch: pytest.MonkeyPatch) -> type:
         """The counting oracle's parameters."""
 
         min_speed: float = param(0.05, ge=0, unit="m/s", doc="as the oracle's")
+        wall_range: float = param(5.0, gt=0, unit="m", doc="as the oracle's")
         start: int = param(0, ge=0, doc="the count at a reset")
 
         def __post_init__(self) -> None:

@@ -10,9 +10,12 @@ with risk_j and side_j from their closest point of approach (`control.risk`):
     b_i     = side_gain * clip(sum_j (w_j risk_j)^2 side_j, +-1)  evidence: go where there is room
     h_i     = human_gain * r* * clip(tan eta_h,j*, +-proxy_max)  proxy of the riskiest human j*
                                                                 (paper sec. IV-B; off by default)
-    speed_i = speed.speed_factor(movers)                        the shared speed law
+    speed_i = speed.speed_factor(movers)                        the shared speed law,
+                                                                capped by the walls (wall_cap)
 
-w_j = 1 for humans, robot_weight for robots. The square on the evidence keeps far, low-risk
+w_j = 1 for humans, robot_weight for robots. Walls and obstacles (`obs.obstacles`) enter
+twice: each lane's side clearance is capped by the room they leave it (`risk.lane_room`), and
+the speed never drives into them (`speed.wall_cap`). The square on the evidence keeps far, low-risk
 movers from nudging an opinion that sits near its ultrasensitive point (docs/design.md).
 
 A robot parked at its goal is judged standing (speed 0, lanes beside its heading) and from
@@ -34,8 +37,8 @@ import math
 from dataclasses import dataclass
 from typing import NamedTuple
 
-from snod_mujoco.control.risk import mover_risk
-from snod_mujoco.control.speed import SpeedParams, speed_factor
+from snod_mujoco.control.risk import GAP_CAP, lane_room, mover_risk
+from snod_mujoco.control.speed import SpeedParams, speed_factor, wall_cap
 from snod_mujoco.core.contracts import Observations
 from snod_mujoco.core.fields import check_ranges, param
 from snod_mujoco.task.goal import TaskStatus
@@ -130,6 +133,7 @@ def opinion_inputs(
     pos, heading, speed, radius = obs.position, obs.heading, obs.speed, obs.radius
     goals, distance, parked = obs.goal, status.distance, status.parked
     humans, h_vel, eta_h = obs.human_position, obs.human_velocity, obs.eta_h
+    walls = obs.obstacles  # None: nobody asked (a controller that ignores walls)
     # Named once (no *args tuple per call: mover_risk runs ~10 times a period for a team).
     att_time, att_power, att_gap = p.att_time, p.att_power, p.att_gap
     robot_gap, shift = p.robot_gap, p.side_shift
@@ -148,6 +152,13 @@ def opinion_inputs(
             t_goal = dist / cruise  # [s] to the goal, where the robot will stop
         worst, worst_j, evidence = 0.0, -1, 0.0
         movers = []
+        seen = walls[i] if walls is not None else None
+        # The room the walls leave each lane, over the way to the goal (or the attention
+        # horizon, whichever is nearer); GAP_CAP each in the open.
+        left_room = right_room = GAP_CAP
+        if seen:
+            reach = cruise * (t_goal if t_goal < att_time else att_time)
+            left_room, right_room = lane_room(xi, yi, tg, shift, reach, radius[i], seen)
         # Sum of the radii of robot i and each human [m], from the sensed centre and surface
         # distances.
         r_sum = [a - c for a, c in zip(obs.rho[i], obs.rho_surface[i], strict=True)]
@@ -168,6 +179,8 @@ def opinion_inputs(
                 att_gap,
                 shift,
                 t_goal,
+                left_room,
+                right_room,
             )
             evidence += m.risk * m.risk * m.side
             movers.append((rx, ry, vx, vy, r_sum[j]))
@@ -197,6 +210,8 @@ def opinion_inputs(
                     robot_gap,
                     shift,
                     t_goal,
+                    left_room,
+                    right_room,
                 )
                 w = p.robot_weight * m.risk
                 evidence += w * w * m.side
@@ -214,6 +229,8 @@ def opinion_inputs(
                 law.reverse_factor,
                 law.reverse_gap,
             )
+        if seen:
+            speed_f[i] = wall_cap(speed_f[i], xi, yi, th, radius[i], seen, cruise, law)
         u[i] = p.attention(worst)
         b[i] = p.side_gain * min(max(evidence, -1.0), 1.0)
         # The heading of a human not yet seen moving is unknown (NaN): no proxy then.

@@ -92,6 +92,7 @@ class OpinionController:
         "rho_surface",
         "eta_h",
         "robot_dist",
+        "obstacles",
     )
 
     def __init__(
@@ -159,6 +160,8 @@ class OpinionController:
             self.steering,
             self.task,
             alert,
+            obs.obstacles,
+            obs.radius,
         )
         Ku = model.Ku if model is not None else 0.0
         gain = [u[i] - s.us[i] + Ku * s.z[i] * s.z[i] for i in range(self.n)]

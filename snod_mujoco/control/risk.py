@@ -32,7 +32,10 @@ heading, because a spike is a swerve that returns to the goal line: judged by he
 ahead of a crossing human looks safe until the robot turns back into it; judged by lane, the
 robot passes behind a crossing human that arrives first and in front of one that arrives late.
 A mover met exactly head-on, or crossing exactly on time, gives side_j = 0: the choice is then
-the opinion's own (the pitchfork breaks the tie).
+the opinion's own (the pitchfork breaks the tie). Walls and obstacles cap each lane's clearance
+by the room they leave it (`lane_room`): next to a wall, the lane on the wall's side has less
+room or none, so the evidence points away from the wall, and only while a mover is a risk
+(the walls alone never make a robot decide).
 
 The speed law built on the same CPA is `control.speed`.
 """
@@ -41,6 +44,8 @@ from __future__ import annotations
 
 import math
 from typing import NamedTuple
+
+from snod_mujoco.core.segments import Segment, segment_distance
 
 GAP_CAP = 2.0  # [m]: clearance beyond which a mover no longer matters for the side
 
@@ -123,11 +128,14 @@ def mover_risk(
     att_gap: float,
     shift: float,
     t_goal: float = math.inf,
+    left_room: float = GAP_CAP,
+    right_room: float = GAP_CAP,
 ) -> MoverRisk:
     """Risk and side evidence of a mover at r [m] (world frame, relative to the robot) with
     velocity v [m/s], for a robot heading `heading` [rad] at `speed` [m/s] whose goal lies
     along `goal_heading` [rad], `t_goal` [s] away at that speed (module docstring). `radius` is
-    the sum of the two radii [m]."""
+    the sum of the two radii [m]. `left_room` and `right_room` [m] cap each lane's clearance:
+    the room the walls leave it (`lane_room`), GAP_CAP in the open."""
     c, s = math.cos(heading), math.sin(heading)
     t, gap = cpa(rx, ry, vx - speed * c, vy - speed * s, radius, t_goal, vx, vy)
     cg, sg = math.cos(goal_heading), math.sin(goal_heading)
@@ -141,9 +149,41 @@ def mover_risk(
         return MoverRisk(0.0, 0.0)
     # The two lanes parallel to the goal line, `shift` to the left and to the right.
     dx, dy = -sg * shift, cg * shift
-    left = _clear(rx - dx, ry - dy, wx, wy, radius, GAP_CAP, t_goal, vx, vy)
-    right = _clear(rx + dx, ry + dy, wx, wy, radius, GAP_CAP, t_goal, vx, vy)
+    left = _clear(rx - dx, ry - dy, wx, wy, radius, left_room, t_goal, vx, vy)
+    right = _clear(rx + dx, ry + dy, wx, wy, radius, right_room, t_goal, vx, vy)
     return MoverRisk(risk, (left - right) / GAP_CAP)
+
+
+def lane_room(
+    x: float,
+    y: float,
+    goal_heading: float,
+    shift: float,
+    length: float,
+    radius: float,
+    obstacles: list[Segment],
+) -> tuple[float, float]:
+    """The room [m] the static edges `obstacles` leave the left and the right lane of a robot
+    of footprint `radius` [m] at (x, y): each lane `shift` [m] beside the robot, `length` [m]
+    along the goal direction, the lane's distance to the nearest edge less the radius (0: the
+    lane runs into a wall), at most GAP_CAP. A lane behind a wall (one that crosses the way from
+    the robot to the lane) has no room."""
+    cg, sg = math.cos(goal_heading), math.sin(goal_heading)
+    rooms = []
+    for side in (1.0, -1.0):
+        nx, ny = -sg * shift * side, cg * shift * side
+        lane = (x + nx, y + ny, x + nx + cg * length, y + ny + sg * length)
+        way = (x, y, x + nx, y + ny)
+        room = GAP_CAP + radius
+        for s in obstacles:
+            # A wall across the way to the lane leaves it no room; one beside the way does not
+            # count (the robot's own clearance is not the lane's).
+            d = 0.0 if segment_distance(way, s) == 0.0 else segment_distance(lane, s)
+            if d < room:
+                room = d
+        room -= radius
+        rooms.append(room if room > 0.0 else 0.0)
+    return rooms[0], rooms[1]
 
 
 def _risk(t: float, gap: float, att_time: float, att_power: float, att_gap: float) -> float:

@@ -15,6 +15,12 @@ yielding or speeding up buys room. If even the best of them lets a human within 
 the robot may also back off, at REVERSE_STEPS x `reverse_factor` x cruise, each scored over the
 whole CPA, not only within the horizon. Backing off answers humans only: two robots that back
 away from each other would do so until the run ends.
+
+Walls and obstacles the robot perceives cap the result (`wall_cap`): it never drives faster
+than reaches the nearest static edge along its way within `wall_time`, keeping `wall_margin`;
+closer than the margin it backs away (slowly, at most WALL_BACK x cruise): a robot pressed
+against a wall recovers instead of pushing into it. Backing off from a human is capped the same
+way by what lies behind the robot.
 """
 
 from __future__ import annotations
@@ -24,11 +30,13 @@ from dataclasses import dataclass
 
 from snod_mujoco.control.risk import GAP_CAP, cpa
 from snod_mujoco.core.fields import check_ranges, param
+from snod_mujoco.core.segments import Segment, free_distance
 
 SPEED_FACTORS = (0.0, 0.25, 0.5, 0.75, 1.0, 1.25, 1.5)  # candidate speeds, x cruise_speed
 REVERSE_STEPS = (-1.0, -0.75, -0.5, -0.25)  # backing-off candidates, x reverse_factor x cruise
 SPEED_TOLERANCE = 0.05  # [m]: gaps this close to the best count as equally good
 STILL = 0.1  # [m/s]: a mover slower than this stands
+WALL_BACK = 0.25  # fastest backing away from a wall closer than wall_margin, x cruise_speed
 
 
 @dataclass(frozen=True)
@@ -61,8 +69,49 @@ class SpeedParams:
         "closer than this (the intimate zone)",
     )
 
+    wall_time: float = param(
+        1.0,
+        gt=0,
+        le=60,
+        unit="s",
+        doc="never faster than reaches the nearest wall or obstacle ahead in this time",
+    )
+    wall_margin: float = param(
+        0.1,
+        ge=0,
+        le=2,
+        unit="m",
+        doc="gap kept to walls and obstacles; closer, the robot backs away",
+    )
+
     def __post_init__(self) -> None:
         check_ranges(self)
+
+
+def wall_cap(
+    factor: float,
+    x: float,
+    y: float,
+    heading: float,
+    radius: float,
+    obstacles: list[Segment],
+    cruise: float,
+    law: SpeedParams,
+) -> float:
+    """The speed factor `factor` [x cruise] capped by the static edges `obstacles` (module
+    docstring) for a robot of footprint `radius` [m] at (x, y) [m] heading `heading` [rad]."""
+    scale = cruise * law.wall_time
+    ahead = free_distance(x, y, heading, radius, obstacles, law.wall_margin + scale * 2.0)
+    cap = (ahead - law.wall_margin) / scale
+    if factor > cap:
+        factor = cap if cap > -WALL_BACK else -WALL_BACK
+    if factor < 0.0:  # backing: what lies behind caps it the same way
+        behind = free_distance(x, y, heading + math.pi, radius, obstacles, law.wall_margin + scale)
+        floor = -(behind - law.wall_margin) / scale
+        floor = floor if floor < 0.0 else 0.0
+        if factor < floor:
+            factor = floor
+    return factor
 
 
 def speed_factor(

@@ -17,6 +17,12 @@ A robot that has arrived (within `goal_tolerance` of its goal now, `task.GoalTas
 A robot on alert (its attention above that of `alert_risk`) is not slowed by the approach,
 which would make it a sitting target; a parked one on alert is steered by its opinion alone
 (k_z z_i, at the speed law's speed): it leaves its goal to let a human by, then comes back.
+
+Walls and obstacles the robot perceives limit the turn, never its sign: where the heading
+omega_i would reach in `turn_lookahead` has less free travel than the present one
+(`core.segments.free_distance`) and less than `turn_clearance`, omega_i is scaled down in
+proportion, to 0 at a heading that would touch. So the opinion still chooses the side, but
+does not turn the robot into a wall it sees; turning away is never limited.
 """
 
 from __future__ import annotations
@@ -26,6 +32,7 @@ from dataclasses import dataclass
 
 from snod_mujoco.core.fields import check_ranges, param
 from snod_mujoco.core.geometry import wrap_angle
+from snod_mujoco.core.segments import Segment, free_distance
 from snod_mujoco.task.params import TaskParams
 
 APPROACH_FLOOR = 0.25  # least speed factor of the goal approach, so a robot still arrives
@@ -47,8 +54,47 @@ class SteeringParams:
         doc="steering gain of the opinion: omega = -k_theta * error + k_z * z",
     )
 
+    turn_lookahead: float = param(
+        0.5,
+        ge=0,
+        le=10,
+        unit="s",
+        doc="a turn is judged by the heading it reaches in this time (0: walls never limit it)",
+    )
+    turn_clearance: float = param(
+        0.6,
+        gt=0,
+        le=10,
+        unit="m",
+        doc="a turn toward a wall or obstacle is limited once the heading it reaches has less "
+        "free travel than this",
+    )
+
     def __post_init__(self) -> None:
         check_ranges(self)
+
+
+def wall_turn(
+    omega: float,
+    x: float,
+    y: float,
+    heading: float,
+    radius: float,
+    obstacles: list[Segment],
+    p: SteeringParams,
+) -> float:
+    """The yaw rate `omega` [rad/s] limited by the static edges `obstacles` (module
+    docstring), for a robot of footprint `radius` [m] at (x, y) [m] heading `heading`."""
+    if omega == 0.0 or p.turn_lookahead == 0.0:
+        return omega
+    clear = p.turn_clearance
+    turned = free_distance(x, y, heading + omega * p.turn_lookahead, radius, obstacles, clear)
+    if turned >= clear:
+        return omega
+    now = free_distance(x, y, heading, radius, obstacles, clear)
+    if turned >= now:  # turning away, or along
+        return omega
+    return omega * turned / clear
 
 
 def steer(
@@ -62,6 +108,8 @@ def steer(
     p: SteeringParams,
     task: TaskParams,
     alert: list[bool] | None = None,
+    obstacles: list[list[Segment]] | None = None,
+    robot_radius: list[float] | None = None,
 ) -> tuple[list[float], list[float]]:
     """Forward speeds v [m/s] and yaw rates omega [rad/s] of R robots.
 
@@ -73,6 +121,8 @@ def steer(
             task's decisions, `task.TaskStatus`).
         p: the steering gains; task: the cruise speed and approach radius.
         alert: robots on alert (R,, `task.GoalTask.alert`); None: none.
+        obstacles: the static edges each robot perceives (R,, `Observations.obstacles`) and
+            robot_radius its footprint radius (R,) [m]; None: no walls limit the turns.
     """
     n = len(z)
     v, omega = [0.0] * n, [0.0] * n
@@ -85,9 +135,17 @@ def steer(
             if threat:  # threatened where it stands: the opinion steers it aside
                 omega[i] = p.k_z * z[i]
                 v[i] = cruise * speed_factor[i]
+                if obstacles is not None and obstacles[i] and robot_radius is not None:
+                    x, y = position[i]
+                    omega[i] = wall_turn(
+                        omega[i], x, y, heading[i], robot_radius[i], obstacles[i], p
+                    )
             continue  # else parked
         error = wrap_angle(heading[i] - math.atan2(dy, dx))
         omega[i] = p.k_z * z[i] - p.k_theta * error
+        if obstacles is not None and obstacles[i] and robot_radius is not None:
+            x, y = position[i]
+            omega[i] = wall_turn(omega[i], x, y, heading[i], robot_radius[i], obstacles[i], p)
         speed = cruise * speed_factor[i]
         if dist < radius and not threat:
             speed *= max(dist / radius, APPROACH_FLOOR) * max(math.cos(error), 0.0)

@@ -47,6 +47,8 @@ class Observations(NamedTuple):
         robot_dist: [R][R] centre-to-centre distances [m]; NaN for k = i.
         robot_bearing: [R][R] bearing of robot k in robot i's frame [rad]; NaN for k = i.
         radius: [R] own footprint radius [m] (known from the robot description, not sensed).
+        obstacles: [R] the static edges robot i perceives (walls, pillars, boxes), each
+            (x1, y1, x2, y2) in the world frame [m] (`core.segments`); empty in the open.
     """
 
     time: float
@@ -68,6 +70,7 @@ class Observations(NamedTuple):
     robot_dist: list[list[float]]
     robot_bearing: list[list[float]]
     radius: list[float]
+    obstacles: list[list[tuple[float, float, float, float]]]
 
 
 class Command(NamedTuple):

@@ -14,6 +14,7 @@ from __future__ import annotations
 from typing import NamedTuple
 
 from snod_mujoco.core.contracts import Pair
+from snod_mujoco.core.segments import Segment
 
 
 class SensorReadings(NamedTuple):
@@ -45,8 +46,11 @@ class Known(NamedTuple):
         goal: [R][2] each robot's goal [m] (the task's).
         robot_radius: [R] each robot's footprint radius [m] (its description).
         human_radius: [M] each human's radius [m] (the scene's; an oracle's knowledge).
+        walls: the footprint edges of every static thing a robot can touch (walls, pillars,
+            boxes; `world.statics`), world frame [m]: the map an oracle knows exactly.
     """
 
     goal: list[list[float]]
     robot_radius: list[float]
     human_radius: list[float]
+    walls: tuple[Segment, ...] = ()

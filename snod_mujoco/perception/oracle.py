@@ -1,4 +1,5 @@
-"""The `oracle` perception (the default): every human seen exactly, at any range, through walls.
+"""The `oracle` perception (the default): every human seen exactly, at any range, through walls,
+and the exact walls and obstacles within `wall_range`.
 
 An oracle, not a sensor model: the readings' human positions are MuJoCo's exact framepos of
 every human, and this perception passes all of them on, however far and whatever stands in
@@ -8,6 +9,8 @@ protocol, `perception.base`.) From the readings it computes, for every robot i:
 - `rho`, `rho_surface`, `eta`, `human_rel`: centre and surface distance, bearing and position
   of each human in the robot frame; `robot_rel`, `robot_dist`, `robot_bearing` of each other
   robot (NaN on the diagonal).
+- `obstacles`: the footprint edges of the static geometry (`Known.walls`, exact) that come
+  within `wall_range` of robot i.
 - The humans' velocity and heading by finite differences of successive sensed positions (over
   the interval between two `perceive` calls): while a human moves slower than `min_speed` the
   last heading estimate is kept; before any estimate exists the heading is unknown:
@@ -33,6 +36,7 @@ from dataclasses import dataclass
 from snod_mujoco.core.contracts import Observations, Pair
 from snod_mujoco.core.fields import check_ranges, param
 from snod_mujoco.core.readings import Known, SensorReadings
+from snod_mujoco.core.segments import Segment, point_distance
 from snod_mujoco.perception import register
 from snod_mujoco.perception.base import check_reads
 
@@ -42,7 +46,8 @@ _new_tuple = tuple.__new__  # builds a NamedTuple from all its fields, skipping 
 
 @dataclass(frozen=True)
 class OracleParams:
-    """The oracle's one parameter: when a human counts as walking, for its heading estimate."""
+    """The oracle's parameters: when a human counts as walking (its heading estimate), and how
+    far the exact map of walls and obstacles is seen."""
 
     min_speed: float = param(
         0.05,
@@ -50,6 +55,13 @@ class OracleParams:
         le=10,
         unit="m/s",
         doc="below this finite-difference speed a human's heading estimate is kept, not updated",
+    )
+    wall_range: float = param(
+        5.0,
+        gt=0,
+        le=1000,
+        unit="m",
+        doc="a wall or obstacle edge is seen when some point of it is this close to the robot",
     )
 
     def __post_init__(self) -> None:
@@ -107,6 +119,9 @@ class OraclePerception:
         )
         self._heading, self._known = want("human_heading"), want("human_heading_known")
         self._velocity = want("human_velocity")
+        self._walls = list(known.walls)
+        self._wall_range = float(params.wall_range)
+        self._obstacles = want("obstacles")
         # The tracker runs if anything it estimates is read.
         self._track = eta_h or self._heading or self._known or self._velocity
         self.reset()
@@ -138,6 +153,13 @@ class OraclePerception:
                     self._h_known[j] = True
             self._h_vel = vel
         self._prev_t, self._prev_h = t, humans
+
+    def _seen_walls(self, robots: list[Pair]) -> list[list[Segment]]:
+        """The wall edges within `wall_range` of each robot (all of them in order)."""
+        walls, far = self._walls, self._wall_range
+        if not walls:
+            return [[] for _ in robots]
+        return [[s for s in walls if point_distance(x, y, s) <= far] for x, y in robots]
 
     def perceive(self, readings: SensorReadings) -> Observations:
         """Observations of all robots at `readings.time` (the fields outside `reads`: None)."""
@@ -242,5 +264,6 @@ class OraclePerception:
                 dist_r if want_r_dist else None,  # robot_dist
                 bearing_r if want_r_bearing else None,  # robot_bearing
                 self._radius,  # radius
+                self._seen_walls(robots) if self._obstacles else None,  # obstacles
             ),
         )

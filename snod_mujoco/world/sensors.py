@@ -7,7 +7,8 @@ qpos / xpos ground truth.
 
 `Sensors.read()` returns a `core.readings.SensorReadings`; what a controller sees is made from it
 by a perception (`snod_mujoco.perception`), which this module knows nothing of. `Sensors.known`
-is what the scene tells a perception without sensing (`core.readings.Known`: goals, radii).
+is what the scene tells a perception without sensing (`core.readings.Known`: goals, radii, and
+the walls' footprints, `world.statics`, for an oracle).
 
 Note: MuJoCo computes sensors at the start of `mj_step`, so after a step `sensordata` describes
 the state one physics step before `data.time` (true of every MuJoCo sensor; 2 ms by default).
@@ -20,6 +21,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from snod_mujoco.core.readings import Known, SensorReadings
+from snod_mujoco.world.statics import static_segments
 
 if TYPE_CHECKING:
     from snod_mujoco.world.scene import Scene
@@ -55,6 +57,7 @@ class Sensors:
             goal=scene.goals.tolist(),
             robot_radius=scene.robot_radius.tolist(),
             human_radius=scene.human_radius.tolist(),
+            walls=tuple(static_segments(scene.model, scene.wall_geom_ids)),
         )
 
     def read(self) -> SensorReadings:
