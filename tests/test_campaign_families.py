@@ -47,7 +47,7 @@ ROOT = Path(__file__).resolve().parent.parent
 CAMPAIGNS = ROOT / "scenarios" / "campaigns"
 FAMILY_NAMES = (
     "sharp_turn", "head_on", "crossing", "double_turn", "late_turn", "crowd", "cut_in",
-    "fast_head_on",
+    "fast_head_on", "corridor",
 )  # fmt: skip
 CRUISE = 0.8  # [m/s]: the default cruise_speed the families time their geometry with
 BOX = 18.0  # [m]
@@ -105,7 +105,8 @@ def test_every_shipped_campaign_loads_and_expands_its_variants(name: str) -> Non
     expected = list(VARIANTS)
     if name == "sharp_turn":
         expected += [("snod_Kus6", "snod", {"Kus": 6.0}), ("snod_Kus16", "snod", {"Kus": 16.0})]
-    expected += PEERS_AND_ABLATIONS
+    # Our navground runner refuses walls: the corridor has no peers (yet).
+    expected += PEERS_AND_ABLATIONS if name != "corridor" else PEERS_AND_ABLATIONS[2:]
     got = [(v.name, v.controller, v.params) for v in campaign.variants]
     assert got == expected
     assert load_campaign(name) == campaign  # a shipped campaign by name
@@ -536,7 +537,8 @@ def test_problems_found_per_sample_name_the_file_and_the_field(tmp_path: Path) -
     assert caught.value.field == "variants[0].params.z_off"
     with pytest.raises(InputError, match="index"):
         sample(campaign, -1)
-    with pytest.raises(InputError, match="no shipped campaign of that name \\(shipped: crossing, "):
+    shipped = "no shipped campaign of that name \\(shipped: corridor, crossing, "
+    with pytest.raises(InputError, match=shipped):
         load_campaign("no_such_campaign")
     assert parse_campaign(tomllib.loads(HEAD + ONE_VARIANT), "x.toml", "x").name == "x"
 

@@ -322,3 +322,7 @@ def crowd(d: Draws) -> Document:
         "robots": robots,
         "humans": humans,
     }
+
+
+# The families between walls (a module of their own), registered with these.
+from snod_mujoco.campaign import families_walls as _families_walls  # noqa: E402, F401
