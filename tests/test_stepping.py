@@ -27,6 +27,32 @@ heading = 3.1416
 goal = [-2.0, 0.0]
 """
 
+# A robot that does not see the corridor's walls (its perception's wall range is 1 mm) turns
+# into the wall beside it and pushes along it: wall contacts, every step of them stepped fine.
+BLIND_INTO_WALL = """
+description = "a robot blind to walls turns into one"
+world = "corridor"
+duration = 8.0
+[perception]
+wall_range = 0.001
+[[robots]]
+start = [-8.0, 1.6]
+heading = 0.7854
+goal = [8.0, 1.0]
+[[humans]]
+type = "walker"
+start = [2.0, 1.0]
+heading = 3.1416
+speed = 1.0
+"""
+
+
+@pytest.fixture(scope="module")
+def blind_into_wall(tmp_path_factory: pytest.TempPathFactory) -> str:
+    path = tmp_path_factory.mktemp("sc") / "blind_into_wall.toml"
+    path.write_text(BLIND_INTO_WALL)
+    return str(path)
+
 
 @pytest.fixture(scope="module")
 def robots_head_on(tmp_path_factory: pytest.TempPathFactory) -> str:
@@ -61,10 +87,20 @@ def closed_loop(episode: Episode, coarse: bool) -> tuple[np.ndarray, list]:
 
 @pytest.mark.parametrize(
     ("name", "controller"),
-    [("team_agree", "goal"), ("corridor", "nod"), ("sharp_turn", "snod"), ("sharp_turn", "nod")],
+    [
+        ("team_agree", "goal"),
+        ("corridor", "nod"),
+        ("blind_into_wall", "nod"),
+        ("sharp_turn", "snod"),
+        ("sharp_turn", "nod"),
+    ],
 )
-def test_coarse_stepping_is_bit_identical_to_stepping_one_by_one(name: str, controller: str):
-    episode = Episode(load_scenario(name), controller)
+def test_coarse_stepping_is_bit_identical_to_stepping_one_by_one(
+    name: str, controller: str, blind_into_wall: str
+) -> None:
+    episode = Episode(
+        load_scenario(blind_into_wall if name == "blind_into_wall" else name), controller
+    )
     q_fine, ev_fine = closed_loop(episode, coarse=False)
     q_coarse, ev_coarse = closed_loop(episode, coarse=True)
     assert np.array_equal(q_fine, q_coarse)
@@ -80,10 +116,10 @@ def test_robot_robot_contacts_are_timed_the_same(robots_head_on: str) -> None:
     assert ev_fine == ev_coarse
 
 
-def test_the_equivalence_cases_contain_human_and_wall_contacts() -> None:
+def test_the_equivalence_cases_contain_human_and_wall_contacts(blind_into_wall: str) -> None:
     """So the comparisons above can fail."""
     kinds = {e[2] for e in closed_loop(Episode(load_scenario("sharp_turn"), "nod"), True)[1]}
-    kinds |= {e[2] for e in closed_loop(Episode(load_scenario("corridor"), "nod"), True)[1]}
+    kinds |= {e[2] for e in closed_loop(Episode(load_scenario(blind_into_wall), "nod"), True)[1]}
     assert {"human", "wall"} <= kinds
 
 

@@ -176,3 +176,29 @@ def test_the_lane_on_the_wall_side_has_the_room_the_wall_leaves() -> None:
     assert left == pytest.approx(2.0 - (0.5 + shift) - r)
     # In the open, all the room there is.
     assert lane_room(0.0, 1.5, 0.0, shift, 3.0, r, []) == (GAP_CAP, GAP_CAP)
+
+
+def test_footprints_run_counter_clockwise_and_a_robot_sees_the_faces_toward_it() -> None:
+    from snod_mujoco.core.readings import Known, SensorReadings
+    from snod_mujoco.perception.oracle import OracleParams, OraclePerception
+
+    model = mujoco.MjModel.from_xml_path(
+        str(Path(__file__).parents[1] / "models" / "worlds" / "corridor.xml")
+    )
+    walls = [g for g in range(model.ngeom) if model.geom(g).name.startswith("wall")]
+    segments = static_segments(model, walls)
+    # Counter-clockwise: each footprint's signed area (shoelace over its 4 edges) is positive.
+    for box in (segments[:4], segments[4:]):
+        assert sum(x1 * y2 - x2 * y1 for x1, y1, x2, y2 in box) > 0
+    for ring in (box_edges(0, 0, 1, 0.5, 0.3), circle_edges(1, 1, 0.4)):
+        assert sum(x1 * y2 - x2 * y1 for x1, y1, x2, y2 in ring) > 0
+    known = Known(goal=[[8.0, 0.0]], robot_radius=[0.2], human_radius=[], walls=tuple(segments))
+    oracle = OraclePerception(OracleParams(wall_range=50.0), known, reads=("obstacles",))
+    readings = SensorReadings(0.0, [(0.0, 1.0)], [(1.0, 0.0)], [0.0], [0.0], [])
+    seen = oracle.perceive(readings).obstacles[0]
+    # Inside the corridor: the two inner faces, y = +-2, nothing behind them.
+    assert sorted(round(s[1], 9) for s in seen) == [-2.0, 2.0]
+    assert all(s[1] == s[3] for s in seen)
+    near = OraclePerception(OracleParams(wall_range=1.5), known, reads=("obstacles",))
+    far_out = near.perceive(readings).obstacles[0]  # the face 3 m off is out of range
+    assert [round(s[1], 9) for s in far_out] == [2.0]

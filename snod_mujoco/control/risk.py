@@ -45,7 +45,7 @@ from __future__ import annotations
 import math
 from typing import NamedTuple
 
-from snod_mujoco.core.segments import Segment, segment_distance
+from snod_mujoco.core.segments import Segment, segment_distance, segments_cross
 
 GAP_CAP = 2.0  # [m]: clearance beyond which a mover no longer matters for the side
 
@@ -178,7 +178,10 @@ def lane_room(
         for s in obstacles:
             # A wall across the way to the lane leaves it no room; one beside the way does not
             # count (the robot's own clearance is not the lane's).
-            d = 0.0 if segment_distance(way, s) == 0.0 else segment_distance(lane, s)
+            if segments_cross(way, s):
+                room = 0.0
+                break
+            d = segment_distance(lane, s)
             if d < room:
                 room = d
         room -= radius

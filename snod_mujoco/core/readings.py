@@ -47,7 +47,8 @@ class Known(NamedTuple):
         robot_radius: [R] each robot's footprint radius [m] (its description).
         human_radius: [M] each human's radius [m] (the scene's; an oracle's knowledge).
         walls: the footprint edges of every static thing a robot can touch (walls, pillars,
-            boxes; `world.statics`), world frame [m]: the map an oracle knows exactly.
+            boxes; `world.statics`), world frame [m], counter-clockwise around each footprint
+            (its outside on the right of each edge): the map an oracle knows exactly.
     """
 
     goal: list[list[float]]

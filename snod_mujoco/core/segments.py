@@ -37,24 +37,48 @@ def _cross(ax: float, ay: float, bx: float, by: float) -> float:
     return ax * by - ay * bx
 
 
+def segments_cross(a: Segment, b: Segment) -> bool:
+    """Whether the segments `a` and `b` cross or touch (not for collinear overlaps, which
+    `segment_distance` finds: 0)."""
+    ax1, ay1, ax2, ay2 = a
+    bx1, by1, bx2, by2 = b
+    ex, ey, fx, fy = ax2 - ax1, ay2 - ay1, bx2 - bx1, by2 - by1
+    d = ex * fy - ey * fx
+    if d == 0.0:
+        return False
+    gx, gy = bx1 - ax1, by1 - ay1
+    s, t = (gx * fy - gy * fx) / d, (gx * ey - gy * ex) / d
+    return 0.0 <= s <= 1.0 and 0.0 <= t <= 1.0
+
+
 def segment_distance(a: Segment, b: Segment) -> float:
     """Distance [m] between the segments `a` and `b`: 0 when they cross or touch."""
     ax1, ay1, ax2, ay2 = a
     bx1, by1, bx2, by2 = b
     ex, ey, fx, fy = ax2 - ax1, ay2 - ay1, bx2 - bx1, by2 - by1
-    d = _cross(ex, ey, fx, fy)
+    d = ex * fy - ey * fx
+    gx, gy = bx1 - ax1, by1 - ay1
     if d != 0.0:  # not parallel: do they cross?
-        gx, gy = bx1 - ax1, by1 - ay1
-        s, t = _cross(gx, gy, fx, fy) / d, _cross(gx, gy, ex, ey) / d
+        s, t = (gx * fy - gy * fx) / d, (gx * ey - gy * ex) / d
         if 0.0 <= s <= 1.0 and 0.0 <= t <= 1.0:
             return 0.0
-    # Apart: the closest pair involves an end point of one of them.
-    return min(
-        point_distance(ax1, ay1, b),
-        point_distance(ax2, ay2, b),
-        point_distance(bx1, by1, a),
-        point_distance(bx2, by2, a),
-    )
+    # Apart: the closest pair involves an end point of one of them. `_d2` spelled out, squared
+    # distances and one root (this runs for every lane and wall edge every control period).
+    ee, ff = ex * ex + ey * ey, fx * fx + fy * fy
+    best = math.inf
+    for px, py, x1, y1, ux, uy, uu in (
+        (ax1, ay1, bx1, by1, fx, fy, ff),
+        (ax2, ay2, bx1, by1, fx, fy, ff),
+        (bx1, by1, ax1, ay1, ex, ey, ee),
+        (bx2, by2, ax1, ay1, ex, ey, ee),
+    ):
+        k = ((px - x1) * ux + (py - y1) * uy) / uu if uu > 0.0 else 0.0
+        k = 0.0 if k < 0.0 else (1.0 if k > 1.0 else k)
+        dx, dy = px - x1 - k * ux, py - y1 - k * uy
+        d2 = dx * dx + dy * dy
+        if d2 < best:
+            best = d2
+    return math.sqrt(best)
 
 
 def _ray_circle(px: float, py: float, cx: float, cy: float, qx: float, qy: float, r: float):
@@ -80,14 +104,23 @@ def _ray_segment(px: float, py: float, cx: float, cy: float, s: Segment) -> floa
     return t if t >= 0.0 and 0.0 <= u <= 1.0 else math.inf
 
 
-def disc_travel(px: float, py: float, cx: float, cy: float, radius: float, s: Segment) -> float:
+def disc_travel(
+    px: float,
+    py: float,
+    cx: float,
+    cy: float,
+    radius: float,
+    s: Segment,
+    limit: float = math.inf,
+) -> float:
     """How far [m] a disc of `radius` [m] centred at p can move along the unit direction c
     before it touches the segment `s`: 0 if it touches it now and c points into it, inf if it
-    never will (c pointing away from a segment it touches included).
+    never will (c pointing away from a segment it touches included) or only beyond `limit` [m].
 
     The disc touches `s` when its centre enters the capsule of `s` (the segment grown by
     `radius`): two sides parallel to `s` and a half circle at each end. The capsule is convex,
-    so a disc that moves away from the nearest point of `s` never comes back to it.
+    so the distance to `s` along the ray is convex: a disc that moves away from the nearest
+    point of `s` never comes back to it, and one that gets there has moved at least its gap.
     """
     x1, y1, x2, y2 = s
     ex, ey = x2 - x1, y2 - y1
@@ -95,8 +128,13 @@ def disc_travel(px: float, py: float, cx: float, cy: float, radius: float, s: Se
     k = ((px - x1) * ex + (py - y1) * ey) / ee if ee > 0.0 else 0.0
     k = 0.0 if k < 0.0 else (1.0 if k > 1.0 else k)
     qx, qy = x1 + k * ex - px, y1 + k * ey - py  # to the nearest point of s
-    if qx * qx + qy * qy <= radius * radius:
-        return 0.0 if qx * cx + qy * cy > 0.0 else math.inf
+    qq = qx * qx + qy * qy
+    if qx * cx + qy * cy <= 0.0:  # moving away from it (or along): never closer
+        return math.inf
+    if qq <= radius * radius:
+        return 0.0
+    if math.sqrt(qq) - radius >= limit:
+        return math.inf
     length = math.sqrt(ee)
     best = min(
         _ray_circle(px, py, cx, cy, x1, y1, radius), _ray_circle(px, py, cx, cy, x2, y2, radius)
@@ -123,7 +161,7 @@ def free_distance(
     cx, cy = math.cos(heading), math.sin(heading)
     best = max_range
     for s in segments:
-        t = disc_travel(px, py, cx, cy, radius, s)
+        t = disc_travel(px, py, cx, cy, radius, s, best)
         if t < best:
             best = t
     return best

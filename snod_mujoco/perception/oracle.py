@@ -9,8 +9,8 @@ protocol, `perception.base`.) From the readings it computes, for every robot i:
 - `rho`, `rho_surface`, `eta`, `human_rel`: centre and surface distance, bearing and position
   of each human in the robot frame; `robot_rel`, `robot_dist`, `robot_bearing` of each other
   robot (NaN on the diagonal).
-- `obstacles`: the footprint edges of the static geometry (`Known.walls`, exact) that come
-  within `wall_range` of robot i.
+- `obstacles`: the footprint edges of the static geometry (`Known.walls`, exact) that face
+  robot i and come within `wall_range` of it.
 - The humans' velocity and heading by finite differences of successive sensed positions (over
   the interval between two `perceive` calls): while a human moves slower than `min_speed` the
   last heading estimate is kept; before any estimate exists the heading is unknown:
@@ -155,11 +155,28 @@ class OraclePerception:
         self._prev_t, self._prev_h = t, humans
 
     def _seen_walls(self, robots: list[Pair]) -> list[list[Segment]]:
-        """The wall edges within `wall_range` of each robot (all of them in order)."""
+        """The wall edges each robot faces within `wall_range`, in their order.
+
+        An edge is faced when the robot is on its outer side (`Known.walls` runs
+        counter-clockwise around each footprint: the outside is to the right). The edges on the
+        far side of an obstacle are hidden behind it: nothing the robot does meets them before
+        a faced edge, so they are left out (a corridor's robot sees the walls' two inner faces
+        of their eight edges).
+        """
         walls, far = self._walls, self._wall_range
         if not walls:
             return [[] for _ in robots]
-        return [[s for s in walls if point_distance(x, y, s) <= far] for x, y in robots]
+        out = []
+        for x, y in robots:
+            row = []
+            for s in walls:
+                x1, y1, x2, y2 = s
+                # (p - p1) x (p2 - p1) > 0: p on the right of the edge, outside its footprint.
+                faced = (x - x1) * (y2 - y1) - (y - y1) * (x2 - x1) > 0.0
+                if faced and point_distance(x, y, s) <= far:
+                    row.append(s)
+            out.append(row)
+        return out
 
     def perceive(self, readings: SensorReadings) -> Observations:
         """Observations of all robots at `readings.time` (the fields outside `reads`: None)."""
