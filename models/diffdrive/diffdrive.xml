@@ -50,6 +50,10 @@
       <geom name="caster_visual" class="visual" type="sphere" size="0.02" pos="-0.15 0 -0.03"
         rgba="0.3 0.3 0.3 1"/>
       <site name="base" pos="0 0 0" size="0.01"/>
+      <!-- The planar range sensor's origin (robot.toml [scan]): 0.11 m above the floor, inside
+           its own chassis (which a scan excludes) and above its wheels (0.10 m), so it sees other
+           robots' chassis (0.03-0.13 m) as well as walls and humans. -->
+      <site name="lidar" pos="0 0 0.06" size="0.02" group="4"/>
       <body name="left_wheel" pos="0 0.17 0">
         <joint name="left_wheel" class="wheel_joint"/>
         <geom name="left_wheel" class="wheel"/>

@@ -17,8 +17,9 @@ import tomllib
 from dataclasses import dataclass, fields
 from pathlib import Path
 
-from snod_mujoco.core.errors import InputError
+from snod_mujoco.core.errors import FieldError, InputError
 from snod_mujoco.io.resources import models_dir
+from snod_mujoco.world.scan import ScanParams
 
 DESCRIPTION = "robot.toml"
 DEFAULT_ROBOT = "diffdrive"
@@ -47,6 +48,7 @@ class RobotDescription:
         root_body, free_joint, chassis_geom: element names inside the MJCF.
         wheel_geoms, wheel_actuators: (left, right) element names.
         sensors: the base-site sensors.
+        scan: its planar range sensor (`[scan]`, `world.scan.ScanParams`), or None.
     """
 
     name: str
@@ -58,6 +60,28 @@ class RobotDescription:
     wheel_geoms: tuple[str, str]
     wheel_actuators: tuple[str, str]
     sensors: RobotSensors
+    scan: ScanParams | None = None
+
+
+def _scan(table: object, file: str) -> ScanParams | None:
+    """The `[scan]` table as ScanParams (InputError naming `scan.<field>`), None without one."""
+    if table is None:
+        return None
+    if not isinstance(table, dict):
+        raise InputError(file, "scan", f"expected a table, got {type(table).__name__}")
+    names = {f.name: f for f in fields(ScanParams)}
+    for key, value in table.items():
+        if key not in names:
+            valid = ", ".join(names)
+            raise InputError(file, f"scan.{key}", f"unknown field (valid: {valid})")
+        want = str if key == "site" else (int if key == "beams" else (int, float))
+        if isinstance(value, bool) or not isinstance(value, want):
+            kind = "a name" if key == "site" else "a number"
+            raise InputError(file, f"scan.{key}", f"expected {kind}, got {value!r}")
+    try:
+        return ScanParams(**table)
+    except FieldError as err:
+        raise InputError(file, f"scan.{err.field}", err.what) from None
 
 
 def robot_models() -> list[str]:
@@ -135,6 +159,7 @@ def load_robot(name: str = DEFAULT_ROBOT) -> RobotDescription:
         chassis_geom=str(_require(table, "chassis_geom", str, file)),
         wheel_geoms=_require(table, "wheel_geoms", tuple, file),  # type: ignore[arg-type]
         wheel_actuators=_require(table, "wheel_actuators", tuple, file),  # type: ignore[arg-type]
+        scan=_scan(table.get("scan"), file),
         sensors=RobotSensors(
             **{k: str(_require(sensors, k, str, f"{file} [sensors]")) for k in sensor_names}  # type: ignore[arg-type]
         ),
