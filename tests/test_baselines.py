@@ -7,7 +7,6 @@ peer variant on the same samples as one of our controllers. Skipped without navg
 
 from __future__ import annotations
 
-import dataclasses
 import json
 from pathlib import Path
 
@@ -20,7 +19,7 @@ from snod_mujoco.campaign import load_campaign, sample
 from snod_mujoco.campaign.results import read_rows
 from snod_mujoco.campaign.run import run_campaign
 from snod_mujoco.core.errors import InputError
-from snod_mujoco.scenario.load import Scenario, parse_scenario
+from snod_mujoco.scenario.load import Scenario, load_scenario, parse_scenario
 
 pytest.importorskip("navground")  # importing the package above needs no navground
 
@@ -140,10 +139,56 @@ def test_bad_peers_and_worlds_are_input_errors() -> None:
     with pytest.raises(InputError, match="'rl' is not a peer") as err:
         simulate(head_on(), "rl")
     assert err.value.field == "controller"
-    walled = dataclasses.replace(head_on(), world="corridor")
-    with pytest.raises(InputError, match="only worlds without walls") as err:
-        simulate(walled, "navground_hl")
-    assert err.value.field == "world"
+
+
+WALLED = """
+description = "a robot beside a corridor wall, a human walking at it in its lane"
+world = "corridor"
+duration = 20.0
+[[robots]]
+start = [-8.0, 1.5]
+heading = 0.0
+goal = [8.0, 1.5]
+[[humans]]
+type = "walker"
+start = [4.0, 1.4]
+heading = 3.1416
+speed = 1.0
+"""
+
+
+@pytest.mark.parametrize("peer", ["navground_hl", "navground_orca"])
+def test_the_peers_see_the_walls_as_line_obstacles(tmp_path, peer: str) -> None:
+    """The corridor's walls go to navground as its walls: its robot never comes within its
+    radius of one (measured here, from the recorded centres), and HL passes the human."""
+    path = tmp_path / "walled.toml"
+    path.write_text(WALLED)
+    scenario = load_scenario(path)
+    run = simulate(scenario, peer)
+    edges = np.asarray(geometry(scenario).wall_edges)
+    a, e = edges[:, :2], edges[:, 2:] - edges[:, :2]
+    p = run.robots[:, 0, None, :]  # (N, 1, 2)
+    k = np.clip(((p - a) * e).sum(-1) / (e * e).sum(-1), 0, 1)
+    gap = np.hypot(*np.moveaxis(p - (a + k[..., None] * e), -1, 0)).min(axis=1) - 0.2
+    assert gap.min() > -1e-3, gap.min()
+    assert run.metrics["robots"][0]["collisions"]["wall"] == 0
+    if peer == "navground_hl":
+        assert run.metrics["success"]
+
+
+def test_a_peer_robot_touching_a_wall_is_a_wall_contact_onset() -> None:
+    """The judge finds robot-wall onsets from the recorded discs, as it does for humans."""
+    from snod_mujoco.baselines.judging import _wall_onsets
+
+    geo = geometry(load_scenario("corridor"))
+    # A robot drifting toward the left wall's inner face (y = 2) and back: one onset, when its
+    # centre first comes within its radius (0.2 m) of it.
+    y = np.concatenate([np.linspace(1.505, 1.905, 41), np.linspace(1.905, 1.505, 41)])
+    pre = np.stack([np.zeros_like(y), y], axis=-1)[:, None, :]
+    events = []
+    _wall_onsets(pre, geo, 0.002, ["robot0"], events)
+    assert [(e.kind, e.robot) for e in events] == [("wall", "robot0")]
+    assert events[0].time == pytest.approx(np.flatnonzero(y > 1.8)[0] * 0.002)
 
 
 CAMPAIGN = """\

@@ -105,8 +105,7 @@ def test_every_shipped_campaign_loads_and_expands_its_variants(name: str) -> Non
     expected = list(VARIANTS)
     if name == "sharp_turn":
         expected += [("snod_Kus6", "snod", {"Kus": 6.0}), ("snod_Kus16", "snod", {"Kus": 16.0})]
-    # Our navground runner refuses walls: the corridor has no peers (yet).
-    expected += PEERS_AND_ABLATIONS if name != "corridor" else PEERS_AND_ABLATIONS[2:]
+    expected += PEERS_AND_ABLATIONS
     got = [(v.name, v.controller, v.params) for v in campaign.variants]
     assert got == expected
     assert load_campaign(name) == campaign  # a shipped campaign by name

@@ -146,8 +146,6 @@ def test_every_peer_is_a_controller_choice(peer, tmp_path, capsys) -> None:
     [
         (["head_on", "--controller", "navground_hl", "--video", "v.mp4"],
          "error: v.mp4: --video: navground_hl is a peer: it has no opinions to draw"),
-        (["corridor", "--controller", "navground_hl"],
-         "world: the navground peers support only worlds without walls"),
     ],
 )  # fmt: skip
 def test_what_a_peer_cannot_do_is_one_line_and_exit_2(argv, message, tmp_path, capsys,

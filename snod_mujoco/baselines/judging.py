@@ -22,7 +22,8 @@ class Geometry(NamedTuple):
 
     Attributes:
         robot_radius, track_width: (R,) [m]; max_speed: (R,) [m/s] top speed (the smaller
-        wheel speed limit x wheel radius); human_radius: (M,) [m]; walls: wall geoms in the world.
+        wheel speed limit x wheel radius); human_radius: (M,) [m]; walls: wall geoms in the world;
+        wall_edges: their footprint edges (`world.statics`, counter-clockwise) [m].
     """
 
     robot_radius: np.ndarray
@@ -30,6 +31,30 @@ class Geometry(NamedTuple):
     max_speed: np.ndarray
     human_radius: np.ndarray
     walls: int
+    wall_edges: tuple[tuple[float, float, float, float], ...] = ()
+
+
+def _wall_onsets(
+    pre: np.ndarray, geo: Geometry, dt: float, names: list[str], events: list[CollisionEvent]
+) -> None:
+    """Robot-wall contact onsets: a robot's disc reaching a wall's footprint edge (its centre
+    closer than its radius), at the state before each physics step, as for humans."""
+    edges = np.asarray(geo.wall_edges, dtype=float)  # (S, 4)
+    a, b = edges[:, :2], edges[:, 2:]
+    e = b - a
+    ee = np.maximum((e * e).sum(axis=1), 1e-300)
+    rel = pre[:, :, None, :] - a[None, None]  # (N, R, S, 2)
+    k = np.clip((rel * e).sum(axis=-1) / ee, 0.0, 1.0)
+    closest = a + k[..., None] * e  # (N, R, S, 2)
+    dist = np.hypot(*np.moveaxis(pre[:, :, None, :] - closest, -1, 0))
+    which = dist.argmin(axis=2)  # (N, R): the nearest edge
+    contact = dist.min(axis=2) < geo.robot_radius[None, :]
+    onset = contact & ~np.concatenate([np.zeros_like(contact[:1]), contact[:-1]])
+    for s, i in zip(*np.nonzero(onset), strict=True):
+        at = np.append(closest[s, i, which[s, i]], 0.0)
+        events.append(
+            CollisionEvent(float(s * dt), names[i], "wall", "wall", f"robot{i}/disc", "wall", at)
+        )
 
 
 def judge(
@@ -76,6 +101,8 @@ def judge(
         nearest = gap.min(axis=2)  # (N, R)
     else:
         nearest = np.full(pre.shape[:2], math.inf)
+    if geo.wall_edges:
+        _wall_onsets(pre, geo, dt, names, events)
     # Period samples as a MuJoCo run takes them: t = 0, then one step before each period end.
     index = np.concatenate([[0], np.arange(1, periods + 1) * substeps - 1]).astype(int)
     social = SocialInputs(

@@ -99,6 +99,7 @@ def geometry(scenario: Scenario) -> Geometry:
     key = (scenario.world, tuple(r.model for r in scenario.robots), len(scenario.humans))
     if key not in _GEOMETRY:
         from snod_mujoco.world.scene import build_scene
+        from snod_mujoco.world.statics import static_segments
 
         scene = build_scene(
             scenario.world, scenario.robots, scenario.humans, scenario.physics.timestep
@@ -109,6 +110,7 @@ def geometry(scenario: Scenario) -> Geometry:
             max_speed=scene.wheel_speed_limit.min(axis=1) * scene.wheel_radius,
             human_radius=scene.human_radius.copy(),
             walls=len(scene.wall_geom_ids),
+            wall_edges=tuple(static_segments(scene.model, scene.wall_geom_ids)),
         )
     return _GEOMETRY[key]
 
@@ -169,16 +171,16 @@ def simulate(scenario: Scenario, peer: str, *, stop_at_goal: bool = False) -> Pe
     """Run one episode of `scenario` with `peer` (a key of `baselines.PEERS`) in navground.
 
     Args:
-        scenario: any scenario on a world without walls (the campaign families use `open`);
-            its `controller` is ignored; of its parameters only the task's `cruise_speed` [m/s]
+        scenario: any scenario (its walls become navground's line obstacles); its
+            `controller` is ignored; of its parameters only the task's `cruise_speed` [m/s]
             and `goal_tolerance` [m] are used (`baselines.PEER_PARAMS`).
         peer: the peer's name, e.g. "navground_hl".
         stop_at_goal: end as soon as every robot has reached its goal (default: the whole
             duration, as `sim.Episode.run` and campaigns do).
 
     Raises:
-        InputError: an unknown peer or navground not installed (field `controller`), a world
-            with walls (field `world`), a mover that is not scripted (`humans[j].type`).
+        InputError: an unknown peer or navground not installed (field `controller`), a mover
+            that is not scripted (`humans[j].type`).
     """
     file = scenario.source
     if peer not in PEERS:
@@ -186,13 +188,6 @@ def simulate(scenario: Scenario, peer: str, *, stop_at_goal: bool = False) -> Pe
     core, sim, version = _navground(peer, file)
     movers = scripted_movers(scenario)
     geo = geometry(scenario)
-    if geo.walls:
-        raise InputError(
-            file,
-            "world",
-            f"the navground peers support only worlds without walls "
-            f"(e.g. open); {scenario.world!r} has {geo.walls} wall geoms",
-        )
     wall0 = time.perf_counter()
     physics = scenario.physics
     dt, n, period = physics.timestep, physics.substeps, physics.control_period
@@ -210,6 +205,10 @@ def simulate(scenario: Scenario, peer: str, *, stop_at_goal: bool = False) -> Pe
         world.add_agent(agent)
     for agent in humans:
         agent.ignore_collisions = True
+    # The walls as navground's line obstacles (their footprint edges): its planners see them
+    # within the perception range, and its kinematic world keeps agents out of them.
+    for x1, y1, x2, y2 in geo.wall_edges:
+        world.add_wall(sim.Wall((x1, y1), (x2, y2)))
 
     # The goal flags are the task's, decided as for our controllers (`task.GoalTask`).
     task = GoalTask(scenario.controller_params.task, [r.goal for r in scenario.robots])
