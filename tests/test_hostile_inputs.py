@@ -223,6 +223,9 @@ SEMANTIC = [
      "robots[0].goal", "inside the wall 'wall_right'"),
     ("human starting on a robot", {"humans": [{"type": "walker", "start": [0.2, 0.1]}]},
      "humans[0].start", "on robots[0] at t = 0"),
+    ("human walking through a wall", {"world": "corridor", "robots": [CORRIDOR_ROBOT],
+                                      "humans": [{"type": "walker", "start": [0.0, 2.05]}]},
+     "humans[0]", "runs into a wall"),
 ]  # fmt: skip
 
 
@@ -245,10 +248,11 @@ def test_accepted_on_purpose_say_so_or_are_plain(tmp_path) -> None:
         {"start": [1.0, 1.0], "heading": 0.0, "goal": [1.0, 1.0]}]}), "parked"))  # fmt: skip
     assert [n.split(": ", 2)[1] for n in scenario_notes(parked)] == ["robots[0].goal"]
     Episode(parked)  # builds
-    # Humans through walls, off the floor and on each other: scripts, not bodies.
+    # Humans off the floor and on each other (outside the corridor, along its wall): scripts,
+    # not bodies. (Through a wall is refused: SEMANTIC.)
     humans = [
-        {"type": "walker", "start": [0.0, 2.05]},
-        {"type": "walker", "start": [0.0, 2.05]},
+        {"type": "walker", "start": [0.0, 3.0]},
+        {"type": "walker", "start": [0.0, 3.0]},
         {"type": "walker", "start": [30.0, 9.0], "heading": 3.0},
     ]
     changes = {"world": "corridor", "robots": [CORRIDOR_ROBOT], "humans": humans}

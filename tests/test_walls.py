@@ -10,6 +10,7 @@ import mujoco
 import numpy as np
 import pytest
 
+from snod_mujoco.core.errors import InputError
 from snod_mujoco.core.segments import (
     box_edges,
     circle_edges,
@@ -202,3 +203,36 @@ def test_footprints_run_counter_clockwise_and_a_robot_sees_the_faces_toward_it()
     near = OraclePerception(OracleParams(wall_range=1.5), known, reads=("obstacles",))
     far_out = near.perceive(readings).obstacles[0]  # the face 3 m off is out of range
     assert [round(s[1], 9) for s in far_out] == [2.0]
+
+
+THROUGH = """
+duration = 10.0
+
+[[robots]]
+start = [-8.0, 0.0]
+heading = 0.0
+goal = [8.0, 0.0]
+
+[[humans]]
+type = "walker"
+start = [0.0, {y}]
+heading = {heading}
+speed = 1.0
+"""
+
+
+def test_a_scripted_human_walking_through_a_wall_is_refused(tmp_path: Path) -> None:
+    path = _corridor(tmp_path, THROUGH.format(y=3.5, heading=-1.5708))  # across the left wall
+    with pytest.raises(InputError, match="runs into a wall") as caught:
+        Episode(load_scenario(path), "snod")
+    assert caught.value.field == "humans[0]" and caught.value.file == str(path)
+    # Outside the corridor, along its wall (0.65 m off the outer face): accepted.
+    Episode(load_scenario(_corridor(tmp_path, THROUGH.format(y=3.0, heading=0.0))), "snod")
+
+
+def test_every_corridor_family_sample_keeps_its_humans_off_the_walls() -> None:
+    from snod_mujoco.campaign import load_campaign, sample
+
+    campaign = load_campaign("corridor")
+    for i in range(0, campaign.samples, 10):
+        Episode(sample(campaign, i).scenario, "goal")  # placement checks, humans' paths included

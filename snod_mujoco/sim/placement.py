@@ -13,10 +13,13 @@
 - a goal inside a wall: a chassis centred on the goal would penetrate a wall by more than
   `goal_tolerance`, so the robot could never get within `goal_tolerance` of it;
 - a human that starts on a robot (its pose at t = 0 overlaps a chassis): the run would open on a
-  collision that no controller caused.
+  collision that no controller caused;
+- a scripted human whose path runs through a wall or obstacle (its disc reaches a footprint
+  edge, `world.statics`, at some time of the run, sampled every `PATH_SAMPLE` s): a script does
+  not avoid walls, so its path must go around them.
 
-Accepted on purpose: humans anywhere (scripted movers pass through walls and leave the floor),
-humans on each other, a robot starting on its goal (it is parked: `scenario.scenario_notes`).
+Accepted on purpose: humans off the floor (past a corridor's open end), humans on each other, a
+robot starting on its goal (it is parked: `scenario.scenario_notes`).
 """
 
 from __future__ import annotations
@@ -29,14 +32,20 @@ import mujoco
 import numpy as np
 
 from snod_mujoco.core.errors import InputError
+from snod_mujoco.humans.base import is_scripted
 from snod_mujoco.world.extent import floor_extent, usable_extent
 from snod_mujoco.world.scene import Scene
+from snod_mujoco.world.statics import static_segments
 
 if TYPE_CHECKING:
     from snod_mujoco.scenario.load import Scenario
 
 _TOUCH = 1e-3  # [m]: a chassis this deep into a wall at the start is inside it
 _FAR = 1.0  # [m]: distances beyond this are not computed exactly (mj_geomDistance distmax)
+# [s]: a scripted human's path is checked against the walls this often: at 2.5 m/s (the fastest
+# a human may walk) it moves 5 cm in between, a fifth of its 0.25 m radius, so it cannot cross
+# a wall between two samples.
+PATH_SAMPLE = 0.02
 
 
 def _wall_name(m: mujoco.MjModel, g: int) -> str:
@@ -115,6 +124,8 @@ def check_placements(scene: Scene, scenario: Scenario) -> None:
                     f"{where}, x in [{extent[0]:g}, {extent[1]:g}] m, "
                     f"y in [{extent[2]:g}, {extent[3]:g}] m",
                 )
+    if len(walls):
+        _check_paths(scene, scenario)
     for j, h in enumerate(scenario.humans):
         hx, hy, _ = h.start_pose()
         for i, r in enumerate(scenario.robots):
@@ -128,3 +139,29 @@ def check_placements(scene: Scene, scenario: Scenario) -> None:
                     f"{gap:.3f} m apart, less than the {need:.3f} m of the two "
                     "radii)",
                 )
+
+
+def _check_paths(scene: Scene, scenario: Scenario) -> None:
+    """InputError for the first scripted human whose disc reaches a wall's footprint edge at
+    some sample of its path over the run (module docstring)."""
+    edges = np.asarray(static_segments(scene.model, scene.wall_geom_ids), dtype=float)
+    a, e = edges[:, :2], edges[:, 2:] - edges[:, :2]
+    ee = np.maximum((e * e).sum(axis=1), 1e-300)
+    t = np.arange(0.0, scenario.duration + PATH_SAMPLE, PATH_SAMPLE)
+    for j, human in enumerate(scenario.humans):
+        mover = human.mover()
+        if not is_scripted(mover):  # a reactive mover answers for itself
+            continue
+        p = np.asarray(mover.poses(t))[:, None, :2]  # (T, 1, 2)
+        k = np.clip(((p - a) * e).sum(axis=-1) / ee, 0.0, 1.0)  # (T, S)
+        gap = np.hypot(*np.moveaxis(p - (a + k[..., None] * e), -1, 0))  # (T, S)
+        hit = np.flatnonzero(gap.min(axis=1) < float(scene.human_radius[j]))
+        if hit.size:
+            s = hit[0]
+            x, y = p[s, 0]
+            raise InputError(
+                scenario.source,
+                f"humans[{j}]",
+                f"its path runs into a wall or obstacle at t = {t[s]:.2f} s, at ({x:.2f}, "
+                f"{y:.2f}) m: a scripted human does not avoid walls, route it around them",
+            )
