@@ -19,6 +19,7 @@ from snod_mujoco.campaign import load_campaign, sample
 from snod_mujoco.campaign.results import read_rows
 from snod_mujoco.campaign.run import run_campaign
 from snod_mujoco.core.errors import InputError
+from snod_mujoco.core.segments import edge_distances
 from snod_mujoco.scenario.load import Scenario, load_scenario, parse_scenario
 
 pytest.importorskip("navground")  # importing the package above needs no navground
@@ -165,11 +166,7 @@ def test_the_peers_see_the_walls_as_line_obstacles(tmp_path, peer: str) -> None:
     path.write_text(WALLED)
     scenario = load_scenario(path)
     run = simulate(scenario, peer)
-    edges = np.asarray(geometry(scenario).wall_edges)
-    a, e = edges[:, :2], edges[:, 2:] - edges[:, :2]
-    p = run.robots[:, 0, None, :]  # (N, 1, 2)
-    k = np.clip(((p - a) * e).sum(-1) / (e * e).sum(-1), 0, 1)
-    gap = np.hypot(*np.moveaxis(p - (a + k[..., None] * e), -1, 0)).min(axis=1) - 0.2
+    gap = edge_distances(run.robots[:, 0], geometry(scenario).wall_edges)[0].min(axis=1) - 0.2
     assert gap.min() > -1e-3, gap.min()
     assert run.metrics["robots"][0]["collisions"]["wall"] == 0
     if peer == "navground_hl":

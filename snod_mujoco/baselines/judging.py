@@ -12,6 +12,7 @@ from typing import Any, NamedTuple
 import numpy as np
 
 from snod_mujoco.core.events import CollisionEvent
+from snod_mujoco.core.segments import edge_distances
 from snod_mujoco.scenario.load import Scenario
 from snod_mujoco.sim.metrics import SocialInputs, metrics_json, robot_metrics
 from snod_mujoco.sim.proximity import INTIMATE_ZONE, PERSONAL_ZONE
@@ -39,14 +40,7 @@ def _wall_onsets(
 ) -> None:
     """Robot-wall contact onsets: a robot's disc reaching a wall's footprint edge (its centre
     closer than its radius), at the state before each physics step, as for humans."""
-    edges = np.asarray(geo.wall_edges, dtype=float)  # (S, 4)
-    a, b = edges[:, :2], edges[:, 2:]
-    e = b - a
-    ee = np.maximum((e * e).sum(axis=1), 1e-300)
-    rel = pre[:, :, None, :] - a[None, None]  # (N, R, S, 2)
-    k = np.clip((rel * e).sum(axis=-1) / ee, 0.0, 1.0)
-    closest = a + k[..., None] * e  # (N, R, S, 2)
-    dist = np.hypot(*np.moveaxis(pre[:, :, None, :] - closest, -1, 0))
+    dist, closest = edge_distances(pre, geo.wall_edges)  # (N, R, S), (N, R, S, 2)
     which = dist.argmin(axis=2)  # (N, R): the nearest edge
     contact = dist.min(axis=2) < geo.robot_radius[None, :]
     onset = contact & ~np.concatenate([np.zeros_like(contact[:1]), contact[:-1]])

@@ -12,13 +12,16 @@ controllers ask three questions of them, all for a disc (the robot's footprint):
   any segment (0 when it touches one already): what the speed law and the steering keep.
 
 Plain Python floats: a corridor is a few segments, and these run at the control rate, where
-numpy's per-call overhead would cost more than the arithmetic.
+numpy's per-call overhead would cost more than the arithmetic. For whole runs at once (a path
+checked against the walls, a peer's recorded states judged), `edge_distances` is numpy.
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Iterable
+from collections.abc import Iterable, Sequence
+
+import numpy as np
 
 Segment = tuple[float, float, float, float]  # x1, y1, x2, y2 [m]
 
@@ -187,3 +190,17 @@ def circle_edges(x: float, y: float, radius: float, sides: int = 12) -> list[Seg
         for k in range(sides)
     ]
     return [(*pts[k], *pts[(k + 1) % sides]) for k in range(sides)]
+
+
+def edge_distances(
+    points: np.ndarray, edges: Sequence[Segment] | np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """Distances [m] from many points (..., 2) to every edge (S, 4): (..., S), and the nearest
+    point of each edge (..., S, 2) [m]."""
+    e4 = np.asarray(edges, dtype=float).reshape(-1, 4)
+    a, e = e4[:, :2], e4[:, 2:] - e4[:, :2]
+    ee = np.maximum((e * e).sum(axis=1), 1e-300)
+    p = np.asarray(points, dtype=float)[..., None, :]  # (..., 1, 2)
+    k = np.clip(((p - a) * e).sum(axis=-1) / ee, 0.0, 1.0)  # (..., S)
+    nearest = a + k[..., None] * e  # (..., S, 2)
+    return np.hypot(*np.moveaxis(p - nearest, -1, 0)), nearest

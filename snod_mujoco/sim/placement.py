@@ -32,6 +32,7 @@ import mujoco
 import numpy as np
 
 from snod_mujoco.core.errors import InputError
+from snod_mujoco.core.segments import edge_distances
 from snod_mujoco.humans.base import is_scripted
 from snod_mujoco.world.extent import floor_extent, usable_extent
 from snod_mujoco.world.scene import Scene
@@ -144,21 +145,18 @@ def check_placements(scene: Scene, scenario: Scenario) -> None:
 def _check_paths(scene: Scene, scenario: Scenario) -> None:
     """InputError for the first scripted human whose disc reaches a wall's footprint edge at
     some sample of its path over the run (module docstring)."""
-    edges = np.asarray(static_segments(scene.model, scene.wall_geom_ids), dtype=float)
-    a, e = edges[:, :2], edges[:, 2:] - edges[:, :2]
-    ee = np.maximum((e * e).sum(axis=1), 1e-300)
+    edges = static_segments(scene.model, scene.wall_geom_ids)
     t = np.arange(0.0, scenario.duration + PATH_SAMPLE, PATH_SAMPLE)
     for j, human in enumerate(scenario.humans):
         mover = human.mover()
         if not is_scripted(mover):  # a reactive mover answers for itself
             continue
-        p = np.asarray(mover.poses(t))[:, None, :2]  # (T, 1, 2)
-        k = np.clip(((p - a) * e).sum(axis=-1) / ee, 0.0, 1.0)  # (T, S)
-        gap = np.hypot(*np.moveaxis(p - (a + k[..., None] * e), -1, 0))  # (T, S)
+        p = np.asarray(mover.poses(t))[:, :2]  # (T, 2)
+        gap, _ = edge_distances(p, edges)  # (T, S)
         hit = np.flatnonzero(gap.min(axis=1) < float(scene.human_radius[j]))
         if hit.size:
             s = hit[0]
-            x, y = p[s, 0]
+            x, y = p[s]
             raise InputError(
                 scenario.source,
                 f"humans[{j}]",
