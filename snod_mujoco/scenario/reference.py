@@ -31,7 +31,7 @@ from snod_mujoco.scenario.expect import Expectation
 from snod_mujoco.scenario.load import Physics, RobotPlacement, parse_scenario
 from snod_mujoco.scenario.reference_text import COMPONENT_TITLES, DOC, EXAMPLE, INTRO, TOP_LEVEL
 from snod_mujoco.world.robots import robot_models
-from snod_mujoco.world.worlds import world_names
+from snod_mujoco.world.worlds import world_names, world_path
 
 
 def _doc_note(cls: type) -> str:
@@ -235,11 +235,46 @@ def _top_level() -> list[str]:
     return rows
 
 
+def _worlds() -> list[str]:
+    """A table of the shipped worlds: floor, where starts and goals may lie, walls."""
+    import types
+
+    import mujoco  # here: the reference compiles each world (scenario loading never does)
+
+    from snod_mujoco.world.extent import floor_extent, usable_extent
+
+    def box(e: tuple[float, float, float, float] | None) -> str:
+        return "unbounded" if e is None else f"x in [{e[0]:g}, {e[1]:g}], y in [{e[2]:g}, {e[3]:g}]"
+
+    rows = [
+        "| world | floor [m] | robot starts and goals [m] | walls and obstacles |",
+        "|---|---|---|---|",
+    ]
+    for w in world_names():
+        m = mujoco.MjModel.from_xml_path(str(world_path(w)))
+        view = types.SimpleNamespace(model=m, world=w)
+        floor, usable = floor_extent(view), usable_extent(view)  # type: ignore[arg-type]
+        plane = int(mujoco.mjtGeom.mjGEOM_PLANE)
+        walls = [
+            m.geom(g).name or f"geom {g}"
+            for g in range(m.ngeom)
+            if m.geom_bodyid[g] == 0 and int(m.geom_type[g]) != plane
+        ]
+        where = box(usable) + " (its `usable_extent`)" if usable is not None else "the floor"
+        listed = ", ".join(f"`{n}`" for n in walls) if walls else "none"
+        rows.append(f"| `{w}` | {box(floor)} | {where} | {listed} |")
+    rows += [
+        "",
+        "A start or goal outside these is refused (`sim/placement.py`), and so is a scripted "
+        "human whose path runs into a wall or obstacle.",
+    ]
+    return rows
+
+
 def reference() -> str:
     """docs/scenarios.md, the whole text."""
     out = [INTRO.strip(), "", "## A complete example", "", "```toml", EXAMPLE.strip(), "```", ""]
     out += ["## Top-level keys", "", *_top_level(), ""]
-    out += ["Worlds (`models/worlds/*.xml`): " + ", ".join(f"`{w}`" for w in world_names()) + "."]
     out += [
         "Robot models (`models/*/robot.toml`): " + ", ".join(f"`{m}`" for m in robot_models()) + "."
     ]
@@ -249,6 +284,7 @@ def reference() -> str:
         + ".",
         "",
     ]
+    out += ["## Worlds (`models/worlds/*.xml`)", "", *_worlds(), ""]
     for heading, form, cls, note in tables():
         out += [f"## {heading} (`{form}`)", "", note, "", *field_rows(cls), ""]
     return "\n".join(out)
