@@ -236,3 +236,32 @@ def test_every_corridor_family_sample_keeps_its_humans_off_the_walls() -> None:
     campaign = load_campaign("corridor")
     for i in range(0, campaign.samples, 10):
         Episode(sample(campaign, i).scenario, "goal")  # placement checks, humans' paths included
+
+
+BLIND = """
+duration = 10.0
+
+[perception]
+wall_range = 0.001  # it sees a wall only 1 mm from its centre: never
+
+[[robots]]
+start = [-8.0, 1.6]
+heading = 0.7854
+goal = [8.0, 1.0]
+"""
+
+
+def test_time_pinned_is_time_touching_a_wall_while_commanding_motion(tmp_path: Path) -> None:
+    # Blind to the wall, NOD turns into it and pushes along it: pinned most of the run.
+    blind = Episode(load_scenario(_corridor(tmp_path, BLIND)), "nod").run().metrics
+    assert blind["robots"][0]["collisions"]["wall"] >= 1
+    assert blind["robots"][0]["time_pinned"] > 5.0
+    assert blind["aggregate"]["time_pinned"] == blind["robots"][0]["time_pinned"]
+    # Seeing it, the same robot pressed against it backs off or turns: never pinned.
+    for controller in CONTROLLERS:
+        seen = Episode(load_scenario(_corridor(tmp_path, PRESSED)), controller).run().metrics
+        assert seen["robots"][0]["time_pinned"] == 0.0, controller
+    # No wall in the world, no such field.
+    open_world = Episode(load_scenario("head_on"), "snod").run().metrics
+    assert "time_pinned" not in open_world["robots"][0]
+    assert "time_pinned" not in open_world["aggregate"]

@@ -280,6 +280,8 @@ def aggregate(robots: list[dict[str, Any]]) -> dict[str, Any]:
     }
     if robots and "decision_latency" in robots[0]:  # a controller with decision events
         out["decision_latency"] = _mean([r["decision_latency"] for r in robots])
+    if robots and "time_pinned" in robots[0]:  # a world with walls or obstacles
+        out["time_pinned"] = float(sum(r["time_pinned"] for r in robots))
     return out
 
 

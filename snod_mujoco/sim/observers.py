@@ -33,6 +33,9 @@ if TYPE_CHECKING:
 
 # The series a run's history keeps (`RunResult.z`, `.us`, `.u`), where the controller reports them.
 HISTORY = ("z", "us", "u")
+# [m/s]: a robot touching a wall while commanding a forward or backward speed above this is
+# pinned (pushing against it, or scraping along it), not merely standing against it.
+PINNED_SPEED = 0.05
 
 
 class StepInfo(NamedTuple):
@@ -118,6 +121,9 @@ class MetricsObserver:
         self._decisions = None if decisions is None else spec.index(decisions.key)
         self._risk = None if spec.risk is None else spec.index(spec.risk)
         self._reached: list[list[bool]] = []  # the task's flags (new lists every period)
+        # Periods each robot ended touching a wall while commanding motion (walled worlds).
+        self._walled = len(scene.wall_geom_ids) > 0
+        self._pinned = [0] * scene.n_robots
 
     def step(self, episode: EpisodeView, info: StepInfo) -> None:
         self._t.append(info.t)
@@ -126,6 +132,11 @@ class MetricsObserver:
         self._clearance.append(self._human_clearance())
         self._outputs.append(info.output)
         self._reached.append(info.task.reached)
+        if self._walled:
+            touched, v = episode.contacts.walls_touched(), info.output.command.v
+            for i, wall in enumerate(touched):
+                if wall and abs(v[i]) > PINNED_SPEED:
+                    self._pinned[i] += 1
 
     def close(self, episode: EpisodeView) -> None:
         pass
@@ -189,6 +200,9 @@ class MetricsObserver:
             episode.contacts.events,
             social,
         )
+        if self._walled:  # [s]: touching a wall or obstacle while commanding motion
+            for robot, periods in zip(robots, self._pinned, strict=True):
+                robot["time_pinned"] = periods * episode.dt
         return metrics_json(
             robots,
             scenario=episode.scenario.name,

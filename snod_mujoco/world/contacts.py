@@ -110,6 +110,15 @@ class ContactMonitor:
                 break
         return hit
 
+    def walls_touched(self) -> list[bool]:
+        """Per robot, whether its chassis touches a wall or obstacle after the last `update()`
+        (the pairs its last scan found, kept while the contact list stays the same)."""
+        out = [False] * len(self._robot_names)
+        for robot, geom in self._active:
+            if self._geom_kind[geom] == _WALL:
+                out[robot] = True
+        return out
+
     def untouched(self) -> None:
         """`update()` for a step after which `touching()` is False (it returns no onset), without
         reading the sensors again: forgets the contact state."""
