@@ -21,6 +21,9 @@ from snod_mujoco.control import NetworkParams, controller_class, controller_fiel
 from snod_mujoco.core import limits
 from snod_mujoco.core.errors import InputError, SnodError
 from snod_mujoco.humans.scripts import ConstantVelocityWalker, WaypointWalker
+from snod_mujoco.perception.scan_features import FeatureParams
+from snod_mujoco.perception.sensed import SensedParams
+from snod_mujoco.perception.tracking import TrackerParams
 from snod_mujoco.scenario.expect import Expectation
 from snod_mujoco.scenario.load import Physics, RobotPlacement, load_scenario, scenario_notes
 from snod_mujoco.sim import Episode
@@ -59,6 +62,14 @@ TABLES = [
     ("humans[1]", _names_of(ConstantVelocityWalker)),
     ("expect.snod", _names_of(Expectation)),
 ]
+# The sensed perception's tables, on GOOD with `[perception] type = "sensed"` (its own tables
+# `features` and `tracking` are hostile values in the first table's cases too).
+SENSED = {**GOOD, "perception": {"type": "sensed"}}
+SENSED_TABLES = [
+    ("perception", _names_of(SensedParams)),
+    ("perception.features", _names_of(FeatureParams)),
+    ("perception.tracking", _names_of(TrackerParams)),
+]
 TOP = ["description", "world", "duration", "seed", "controller", "physics", "controller_params",
        "controllers", "network", "robots", "humans", "expect"]  # fmt: skip
 
@@ -76,13 +87,14 @@ def _table(doc: dict, where: str) -> dict:
 def corpus() -> list[tuple[str, dict, str]]:
     """(case id, document, the dotted field an error must name or lie under)."""
     cases = []
-    for where, fields in TABLES:
+    bases = [(GOOD, w, f) for w, f in TABLES] + [(SENSED, w, f) for w, f in SENSED_TABLES]
+    for base, where, fields in bases:
         names = list(fields)
         if where.startswith("humans"):
             names.append("type")
         for name in names:
             for k, value in enumerate(HOSTILE):
-                doc = copy.deepcopy(GOOD)
+                doc = copy.deepcopy(base)
                 _table(doc, where)[name] = value
                 cases.append((f"{where}.{name}-{k}", doc, f"{where}.{name}"))
     for name in TOP:
@@ -90,8 +102,8 @@ def corpus() -> list[tuple[str, dict, str]]:
             doc = copy.deepcopy(GOOD)
             doc[name] = value
             cases.append((f"{name}-{k}", doc, name))
-    for where, _ in TABLES:  # an unknown field in every table
-        doc = copy.deepcopy(GOOD)
+    for base, where, _ in bases:  # an unknown field in every table
+        doc = copy.deepcopy(base)
         _table(doc, where)["no_such_field\n"] = 1.0
         cases.append((f"{where}.unknown", doc, f"{where}.no_such_field\n"))
     return cases

@@ -75,6 +75,11 @@ class Reference:
         to_robot = np.arctan2(-d_h[..., 1], -d_h[..., 0])  # atan2(p_robot - p_human)
         dist_r = np.hypot(d_r[..., 0], d_r[..., 1])
         dist_r[eye] = np.nan
+        n = len(p)
+
+        def per_robot(a: np.ndarray) -> np.ndarray:  # every robot perceives every human
+            return np.broadcast_to(a, (n, *np.shape(a)))
+
         return {
             "time": t,
             "position": p,
@@ -82,15 +87,16 @@ class Reference:
             "speed": [sensor(sc, f"{n}/vel")[0] for n in sc.robot_names],
             "yaw_rate": [sensor(sc, f"{n}/gyro")[2] for n in sc.robot_names],
             "goal": sc.goals,
-            "human_position": h,
+            "human_position": per_robot(h),
+            "human_id": per_robot(np.arange(len(h))),
             "human_rel": rel_h,
             "rho": rho,
             "rho_surface": rho - r_sum,
             "eta": np.arctan2(rel_h[..., 1], rel_h[..., 0]),
             "eta_h": self.heading[None, :] - to_robot,
-            "human_heading": self.heading,
-            "human_heading_known": ~np.isnan(self.heading),
-            "human_velocity": self.vel,
+            "human_heading": per_robot(self.heading),
+            "human_heading_known": per_robot(~np.isnan(self.heading)),
+            "human_velocity": per_robot(self.vel),
             "robot_rel": rel_r,
             "robot_dist": dist_r,
             "robot_bearing": np.arctan2(rel_r[..., 1], rel_r[..., 0]),
@@ -132,7 +138,7 @@ def test_the_oracle_is_the_sensors_geometry_over_a_run(name: str) -> None:
     for _ in range(min(200, round(sc.duration / sc.physics.control_period))):
         obs = full.perceive(ep.sensors.read())
         assert_matches(obs, ref.observe())
-        known_at_some_point |= any(obs.human_heading_known)
+        known_at_some_point |= any(obs.human_heading_known[0])
         info = ep.step()
         # The loop's own observations: the fields it computes are the same bits, the rest None.
         for f in Observations._fields:
@@ -189,8 +195,8 @@ def test_skipped_fields_are_not_computed(monkeypatch: pytest.MonkeyPatch) -> Non
     assert counts["full"]["hypot"] == counts["lean"]["hypot"]  # distances: needed either way
     # What remains: each robot's heading, eta_h of each pair with a known human heading, the
     # heading of each human walking faster than min_speed.
-    known = sum(obs.human_heading_known)
-    moving = sum(math.hypot(*v) > OracleParams().min_speed for v in obs.human_velocity)
+    known = sum(obs.human_heading_known[0])
+    moving = sum(math.hypot(*v) > OracleParams().min_speed for v in obs.human_velocity[0])
     assert known > 0 and moving > 0
     assert counts["lean"]["atan2"] == n_r + n_r * known + moving
 
@@ -262,8 +268,8 @@ def _scenario(extra: str) -> dict:
 @pytest.mark.parametrize(
     ("table", "field", "what"),
     [
-        ('type = "sonar"', "perception.type", "'sonar' is not one of 'oracle'"),
-        ("type = 3", "perception.type", "3 is not one of 'oracle'"),
+        ('type = "sonar"', "perception.type", "'sonar' is not one of 'oracle', 'sensed'"),
+        ("type = 3", "perception.type", "3 is not one of 'oracle', 'sensed'"),
         ("range = 5.0", "perception.range", "unknown field (valid: min_speed, wall_range)"),
         ("min_speed = -1.0", "perception.min_speed", "-1.0 is out of range: must be >= 0"),
         ('min_speed = "fast"', "perception.min_speed", "expected a number, got str"),
@@ -277,7 +283,8 @@ def test_a_bad_perception_table_is_one_line_naming_the_field(table, field, what)
 
 
 def test_an_unknown_perception_type_by_name_lists_the_valid_ones() -> None:
-    with pytest.raises(InputError, match=r"^perception.type: 'sonar' is not one of 'oracle'$"):
+    valid = "'oracle', 'sensed'"
+    with pytest.raises(InputError, match=rf"^perception.type: 'sonar' is not one of {valid}$"):
         perception_class("sonar")
     assert perception_names()[0] == "oracle"
     with pytest.raises(InputError, match="perception: expected a table, got int"):
@@ -348,7 +355,8 @@ def test_a_perception_registered_in_a_test_file_is_found_by_name(counting_type, 
     result = ep.run(duration=5.0)
     assert ep.perception.calls == 7 + 50  # every control period, once
     assert_same_run(result, Episode(load_scenario("sharp_turn")).run(duration=5.0))
-    with pytest.raises(InputError, match=r"'sonar' is not one of 'oracle', 'counting_oracle'$"):
+    valid = "'oracle', 'sensed', 'counting_oracle'"
+    with pytest.raises(InputError, match=rf"'sonar' is not one of {valid}$"):
         parse_scenario(_scenario('[perception]\ntype = "sonar"\n'), "x.toml", "x")
 
 

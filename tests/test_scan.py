@@ -65,7 +65,7 @@ def _beam(scanner: Scanner, deg: float) -> int:
 def test_beams_read_the_distance_to_the_nearest_surface_they_meet(tmp_path: Path) -> None:
     scanner = _scanner(tmp_path)
     bearings = scanner.params[0].bearings
-    ranges = scanner.scan(0.0)[0]
+    ranges = scanner.scan(0.0)[0].ranges
     assert len(ranges) == 360 and scanner.params[0].noise == 0.0
     # To the left the wall's inner face at y = 2 is 1.5 m away: along bearing b, 1.5 / sin b.
     for deg in (30.0, 60.0, 90.5, 120.0, 150.0):
@@ -83,7 +83,7 @@ def test_beams_read_the_distance_to_the_nearest_surface_they_meet(tmp_path: Path
 
 def test_the_human_hides_the_wall_behind_it_from_robot1(tmp_path: Path) -> None:
     scanner = _scanner(tmp_path)
-    r1 = scanner.scan(0.0)[1]  # robot1 at (-5, -1): the human at (-3, 0.5)
+    r1 = scanner.scan(0.0)[1].ranges  # robot1 at (-5, -1): the human at (-3, 0.5)
     bearing = math.atan2(1.5, 2.0)
     k = int(np.argmin(np.abs(scanner.params[1].bearings - bearing)))
     assert r1[k] == pytest.approx(math.hypot(2.0, 1.5) - HUMAN_RADIUS, abs=0.02)
@@ -95,8 +95,8 @@ def test_the_human_hides_the_wall_behind_it_from_robot1(tmp_path: Path) -> None:
 
 def test_noise_and_dropout_have_their_declared_statistics(tmp_path: Path) -> None:
     scanner = _scanner(tmp_path, noise=0.05, dropout=0.2, seed=3)
-    exact = _scanner(tmp_path).scan(0.0)[0]
-    draws = np.array([scanner.scan(0.1 * k)[0] for k in range(40)])  # 40 scans x 360 beams
+    exact = _scanner(tmp_path).scan(0.0)[0].ranges
+    draws = np.array([scanner.scan(0.1 * k)[0].ranges for k in range(40)])  # 40 scans x 360 beams
     hit = np.isfinite(exact)
     lost = ~np.isfinite(draws[:, hit])
     # Dropout: a binomial fraction of 40 x (beams with a return); 5 sigma is < 0.02.
@@ -108,12 +108,12 @@ def test_noise_and_dropout_have_their_declared_statistics(tmp_path: Path) -> Non
 def test_the_same_seed_gives_the_same_scans(tmp_path: Path) -> None:
     a = _scanner(tmp_path, noise=0.05, dropout=0.1, seed=7)
     b = _scanner(tmp_path, noise=0.05, dropout=0.1, seed=7)
-    first = [a.scan(0.1 * k)[0] for k in range(3)]
-    assert all(np.array_equal(x, b.scan(0.1 * k)[0]) for k, x in enumerate(first))
+    first = [a.scan(0.1 * k)[0].ranges for k in range(3)]
+    assert all(np.array_equal(x, b.scan(0.1 * k)[0].ranges) for k, x in enumerate(first))
     a.reset(7)
-    assert np.array_equal(a.scan(0.0)[0], first[0])
+    assert np.array_equal(a.scan(0.0)[0].ranges, first[0])
     c = _scanner(tmp_path, noise=0.05, dropout=0.1, seed=8)
-    assert not np.array_equal(c.scan(0.0)[0], first[0])
+    assert not np.array_equal(c.scan(0.0)[0].ranges, first[0])
 
 
 def test_scans_are_due_at_the_rate(tmp_path: Path) -> None:

@@ -60,10 +60,9 @@ def scene_and_scans(tmp_path_factory: pytest.TempPathFactory):
     return ep.scene, scanner, scans
 
 
-def _features(scene, scanner, scan, i):
-    pose = (*scene.data.site_xpos[scanner._sites[i]][:2], math.atan2(*scene.data.site_xmat[
-        scanner._sites[i]].reshape(3, 3)[[1, 0], 0]))  # fmt: skip
-    return scan_features(scan[i], scanner.params[i].bearings, pose, FeatureParams())
+def _features(scene, scanner, scans, i):
+    s = scans[i]
+    return scan_features(s.ranges, s.bearings, s.pose, FeatureParams())
 
 
 def test_walls_become_edges_on_their_faces(scene_and_scans) -> None:

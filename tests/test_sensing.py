@@ -66,8 +66,8 @@ def test_rho_and_eta_match_hand_geometry():
     assert obs.speed[0] == pytest.approx(0.0, abs=1e-6)
     assert obs.yaw_rate[0] == pytest.approx(0, abs=1e-6)
     # Standing humans: no heading yet.
-    assert not any(obs.human_heading_known)
-    assert np.isnan(obs.eta_h[0]).all() and np.isnan(obs.human_heading).all()
+    assert not any(obs.human_heading_known[0])
+    assert np.isnan(obs.eta_h[0]).all() and np.isnan(obs.human_heading[0]).all()
 
 
 def test_eta_h_sign_convention_by_hand():
@@ -98,10 +98,10 @@ def test_eta_h_sign_convention_by_hand():
     np.testing.assert_allclose(eta_h[:2], [0.0, 0.5], atol=0.02)  # 2 cm walked: ~unchanged
     assert eta_h[2] == pytest.approx(math.pi / 4, abs=0.02)
     assert eta_h[3] == pytest.approx(-0.5, abs=0.02)
-    np.testing.assert_allclose(obs.human_heading, [-math.pi / 2, 0.5, math.pi, -0.5], atol=1e-9)
-    assert all(obs.human_heading_known)
+    np.testing.assert_allclose(obs.human_heading[0], [-math.pi / 2, 0.5, math.pi, -0.5], atol=1e-9)
+    assert all(obs.human_heading_known[0])
     # Velocity from successive sensed positions: exactly the scripted 1 m/s on a straight walk.
-    np.testing.assert_allclose(np.hypot(*np.transpose(obs.human_velocity)), 1.0, atol=1e-9)
+    np.testing.assert_allclose(np.hypot(*np.transpose(obs.human_velocity[0])), 1.0, atol=1e-9)
 
 
 def test_heading_estimate_is_kept_when_the_human_stops():
@@ -112,14 +112,14 @@ def test_heading_estimate_is_kept_when_the_human_stops():
     sensing()
     advance(scene, steps, 10)
     walking = sensing()
-    assert walking.human_heading[0] == pytest.approx(math.pi / 4, abs=1e-9)
+    assert walking.human_heading[0][0] == pytest.approx(math.pi / 4, abs=1e-9)
     advance(scene, steps, 1000)  # long stopped at the waypoint
     sensing()
     advance(scene, steps, 10)
     stopped = sensing()
-    np.testing.assert_allclose(stopped.human_velocity, 0.0, atol=1e-12)
-    assert stopped.human_heading_known[0]
-    assert stopped.human_heading[0] == pytest.approx(math.pi / 4, abs=1e-9)
+    np.testing.assert_allclose(stopped.human_velocity[0], 0.0, atol=1e-12)
+    assert stopped.human_heading_known[0][0]
+    assert stopped.human_heading[0][0] == pytest.approx(math.pi / 4, abs=1e-9)
 
 
 def test_other_robots_relative_geometry_and_self_entries():
@@ -163,7 +163,7 @@ def test_observations_are_rows_per_robot_and_immutable():
     assert isinstance(batch, Observations)
     for name in ("position", "human_rel", "rho", "eta", "robot_rel", "robot_dist", "heading"):
         assert len(getattr(batch, name)) == 2  # one row per robot
-    assert len(batch.human_position) == 2 and len(batch.rho[0]) == 2  # per human
+    assert len(batch.human_position[0]) == 2 and len(batch.rho[0]) == 2  # per human
     with pytest.raises(AttributeError):
         batch.heading = np.zeros(2)  # immutable
 

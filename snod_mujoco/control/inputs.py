@@ -132,7 +132,7 @@ def opinion_inputs(
     u, h, b, speed_f = [0.0] * n, [0.0] * n, [0.0] * n, [1.0] * n  # u: set for every robot
     pos, heading, speed, radius = obs.position, obs.heading, obs.speed, obs.radius
     goals, distance, parked = obs.goal, status.distance, status.parked
-    humans, h_vel, eta_h = obs.human_position, obs.human_velocity, obs.eta_h
+    all_humans, all_vel, eta_h = obs.human_position, obs.human_velocity, obs.eta_h
     walls = obs.obstacles  # None: nobody asked (a controller that ignores walls)
     # Named once (no *args tuple per call: mover_risk runs ~10 times a period for a team).
     att_time, att_power, att_gap = p.att_time, p.att_power, p.att_gap
@@ -162,6 +162,7 @@ def opinion_inputs(
         # Sum of the radii of robot i and each human [m], from the sensed centre and surface
         # distances.
         r_sum = [a - c for a, c in zip(obs.rho[i], obs.rho_surface[i], strict=True)]
+        humans, h_vel = all_humans[i], all_vel[i]  # the humans robot i perceives
         for j, (x, y) in enumerate(humans):
             vx, vy = h_vel[j]
             rx, ry = x - xi, y - yi

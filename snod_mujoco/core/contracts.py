@@ -23,8 +23,11 @@ Pair = tuple[float, float]
 class Observations(NamedTuple):
     """What every robot senses at one control instant (world frame unless stated).
 
-    R robots, M humans; robot i's own quantities are element i, pair quantities row i. A field
-    that nobody reads (the controller's `reads`, `perception.base`) may be None: not computed.
+    R robots; robot i perceives M_i humans (the oracle: every human, M_i = M; a sensing
+    perception: its confirmed tracks, which differ from robot to robot and from one period to
+    the next). Robot i's own quantities are element i, per-human and pair quantities row i, in
+    one order of its humans (`human_id[i]`). A field that nobody reads (the controller's
+    `reads`, `perception.base`) may be None: not computed.
 
     Attributes:
         time: `data.time` of the observation [s].
@@ -33,16 +36,18 @@ class Observations(NamedTuple):
         speed: [R] signed forward speed (velocimeter x, robot frame) [m/s].
         yaw_rate: [R] gyro z [rad/s] (CCW positive; the world yaw rate on flat floor).
         goal: [R][2] own goal [m] (known, not sensed).
-        human_position: [M][2] sensed human positions [m] (the oracle: every human, exactly).
-        human_rel: [R][M] (x ahead, y left) of each human in each robot's frame [m].
-        rho: [R][M] centre-to-centre distance [m].
-        rho_surface: [R][M] surface-to-surface distance of the two vertical cylinders
+        human_position: [R][M_i][2] the humans robot i perceives, their positions [m].
+        human_id: [R][M_i] who each is: the oracle's human index, a tracker's track id (ids
+            of one robot's tracks are never reused within a run).
+        human_rel: [R][M_i] (x ahead, y left) of each human in robot i's frame [m].
+        rho: [R][M_i] centre-to-centre distance [m].
+        rho_surface: [R][M_i] surface-to-surface distance of the two vertical cylinders
             (rho - robot_radius - human_radius) [m]; < 0 means overlap.
-        eta: [R][M] bearing of each human in the robot frame (0 ahead, + left) [rad].
-        eta_h: [R][M] wrap(human_heading - atan2(p_robot - p_human)) [rad]; NaN if unknown.
-        human_heading: [M] estimated human heading [rad]; NaN if unknown.
-        human_heading_known: [M] False until a human has been seen moving.
-        human_velocity: [M] (vx, vy) estimated human velocity [m/s] (zero at first).
+        eta: [R][M_i] bearing of each human in the robot frame (0 ahead, + left) [rad].
+        eta_h: [R][M_i] wrap(human_heading - atan2(p_robot - p_human)) [rad]; NaN if unknown.
+        human_heading: [R][M_i] estimated human heading [rad]; NaN if unknown.
+        human_heading_known: [R][M_i] False until a human has been seen moving.
+        human_velocity: [R][M_i] (vx, vy) estimated human velocity [m/s] (zero at first).
         robot_rel: [R][R] (x, y) of robot k in robot i's frame [m]; (NaN, NaN) for k = i.
         robot_dist: [R][R] centre-to-centre distances [m]; NaN for k = i.
         robot_bearing: [R][R] bearing of robot k in robot i's frame [rad]; NaN for k = i.
@@ -57,15 +62,16 @@ class Observations(NamedTuple):
     speed: list[float]
     yaw_rate: list[float]
     goal: list[list[float]]
-    human_position: list[list[float]]
+    human_position: list[list[list[float]]]
+    human_id: list[list[int]]
     human_rel: list[list[Pair]]
     rho: list[list[float]]
     rho_surface: list[list[float]]
     eta: list[list[float]]
     eta_h: list[list[float]]
-    human_heading: list[float]
-    human_heading_known: list[bool]
-    human_velocity: list[Pair]
+    human_heading: list[list[float]]
+    human_heading_known: list[list[bool]]
+    human_velocity: list[list[Pair]]
     robot_rel: list[list[Pair]]
     robot_dist: list[list[float]]
     robot_bearing: list[list[float]]

@@ -3,6 +3,8 @@
 
 - `SensorReadings`: what the robots' sensors read at one instant, uninterpreted (`world.sensors`
   fills it from MuJoCo's sensordata, a perception reads it).
+- `Scan`: one robot's planar range scan (`world.scan` casts it), part of the readings when a
+  perception asks for scans.
 - `Known`: what a perception is told rather than senses, fixed for a scene (footprints, goals).
 
 Plain Python floats in lists, as `Observations` are: the readings of a few agents, every control
@@ -13,8 +15,27 @@ from __future__ import annotations
 
 from typing import NamedTuple
 
+import numpy as np
+
 from snod_mujoco.core.contracts import Pair
 from snod_mujoco.core.segments import Segment
+
+
+class Scan(NamedTuple):
+    """One robot's planar range scan.
+
+    Attributes:
+        time: when it was cast [s].
+        pose: the scanner's (x [m], y [m], heading [rad]) then, world frame (its own odometry
+            would give it on a real robot; here its site's pose, as its framepos does).
+        ranges: (beams,) range per beam [m], inf where nothing returned.
+        bearings: (beams,) each beam's bearing in the robot frame [rad], counter-clockwise.
+    """
+
+    time: float
+    pose: tuple[float, float, float]
+    ranges: np.ndarray
+    bearings: np.ndarray
 
 
 class SensorReadings(NamedTuple):
@@ -28,7 +49,9 @@ class SensorReadings(NamedTuple):
         speed: [R] signed forward speed (velocimeter x, robot frame) [m/s].
         yaw_rate: [R] gyro z [rad/s] (counter-clockwise positive).
         human_position: [M] (x, y) of each human's base site (framepos) [m]: every human,
-            at any range and through walls (a perfect position sensor).
+            at any range and through walls (a perfect position sensor, for an oracle).
+        scans: [R] each robot's range scan cast at this instant (None for a robot without a
+            scanner, or none due now); None when the perception reads no scans.
     """
 
     time: float
@@ -37,6 +60,7 @@ class SensorReadings(NamedTuple):
     speed: list[float]
     yaw_rate: list[float]
     human_position: list[Pair]
+    scans: list[Scan | None] | None = None
 
 
 class Known(NamedTuple):

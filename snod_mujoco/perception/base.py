@@ -37,6 +37,7 @@ OWN_FIELDS = (
     "yaw_rate",
     "goal",
     "human_position",
+    "human_id",
     "radius",
 )
 # Filled only when asked for (`reads`): pair geometry and the humans' motion estimates.

@@ -94,6 +94,7 @@ class OraclePerception:
         self.reads = check_reads(reads, f"perception {self.name!r}")
         want = self.reads.__contains__
         self._n_h = len(known.human_radius)
+        self._ids = list(range(self._n_h))  # who each human is: its index
         self._goals = known.goal
         self._radius = known.robot_radius
         # Sum of radii of robot i and human j [m].
@@ -182,7 +183,7 @@ class OraclePerception:
         """Observations of all robots at `readings.time` (the fields outside `reads`: None)."""
         # Plain loops, C-level map/zip and flags read once rather than comprehensions (each
         # costs a frame): this runs every control period.
-        t, robots, axes, speed, yaw_rate, humans = readings
+        t, robots, axes, speed, yaw_rate, humans = readings[:6]
         if self._track:
             self._update_humans(t, humans)
         atan2, hypot = math.atan2, math.hypot
@@ -257,6 +258,10 @@ class OraclePerception:
                 rel_r.append(row_rel_r)
                 dist_r.append(row_dist)
                 bearing_r.append(row_bearing)
+        # Every robot perceives every human, in one order: the per-human rows are one list,
+        # shared by all robots (read-only, as every observation is).
+        n = len(robots)
+        humans_seen = list(map(list, humans))
         # Every field, in order, straight into the tuple: a third of the cost of the
         # NamedTuple's generated __new__.
         return _new_tuple(
@@ -268,15 +273,16 @@ class OraclePerception:
                 speed,  # speed
                 yaw_rate,  # yaw_rate
                 self._goals,  # goal
-                list(map(list, humans)),  # human_position
+                [humans_seen] * n,  # human_position
+                [self._ids] * n,  # human_id
                 rel_h if want_rel else None,  # human_rel
                 rho if want_rho else None,  # rho
                 surface if want_surface else None,  # rho_surface
                 eta if want_eta else None,  # eta
                 eta_h if want_eta_h else None,  # eta_h
-                self._h_heading.copy() if self._heading else None,  # human_heading
-                self._h_known.copy() if self._known else None,  # human_heading_known
-                self._h_vel.copy() if self._velocity else None,  # human_velocity
+                [self._h_heading.copy()] * n if self._heading else None,  # human_heading
+                [self._h_known.copy()] * n if self._known else None,  # human_heading_known
+                [self._h_vel.copy()] * n if self._velocity else None,  # human_velocity
                 rel_r if want_r_rel else None,  # robot_rel
                 dist_r if want_r_dist else None,  # robot_dist
                 bearing_r if want_r_bearing else None,  # robot_bearing

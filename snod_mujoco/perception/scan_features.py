@@ -14,10 +14,10 @@ world frame. No MuJoCo: ranges and the robot's pose in, segments and detections 
    the chord while it is farther than `line_tolerance` [m]);
 4. a cluster of at least `min_points` returns, at most `person_width` [m] across, whose points
    do not all lie on one straight piece is a *person detection*: a cylinder seen from one
-   side, its centre the least-squares fit of a circle of radius `person_radius` [m] to the
-   returns; anything else of at least `min_points` returns is *edges*: its straight pieces
-   longer than `min_edge` [m] (walls, box sides, a pillar's faces). Smaller clusters are
-   dropped.
+   side, its centre `person_radius` [m] beyond the median range of its middle beams, along the
+   bearing halfway between its two ends; anything else of at least `min_points` returns is
+   *edges*: its straight pieces longer than `min_edge` [m] (walls, box sides, a pillar's
+   faces). Smaller clusters are dropped.
 
 A flat face narrower than `person_width` (a box end, a pillar's face seen square on) is an edge,
 not a person; a person pressed against a wall is split from it by the range jump at its sides,
@@ -29,6 +29,7 @@ enough to read in one screen, and tested on real scans of the MuJoCo scenes
 
 from __future__ import annotations
 
+import itertools
 import math
 from dataclasses import dataclass
 from typing import NamedTuple
@@ -53,7 +54,11 @@ class FeatureParams:
         0.8, gt=0, le=5, unit="m", doc="widest cluster that may be a person"
     )
     person_radius: float = param(
-        0.25, gt=0, le=2, unit="m", doc="the radius of the circle fitted to a person's returns"
+        0.25,
+        gt=0,
+        le=2,
+        unit="m",
+        doc="a person's centre lies this far behind the middle of its returns",
     )
     min_edge: float = param(
         0.1, ge=0, le=5, unit="m", doc="shortest straight piece kept as an edge"
@@ -76,30 +81,27 @@ class ScanFeatures(NamedTuple):
 
 def _clusters(
     points: np.ndarray, valid: np.ndarray, gap: np.ndarray, closed: bool
-) -> list[np.ndarray]:
-    """Index runs of consecutive valid beams, each within `gap[k]` [m] of the one before."""
-    n = len(points)
-    step = np.hypot(*(points - np.roll(points, 1, axis=0)).T)
-    breaks = ~(valid & np.roll(valid, 1) & (step <= gap))  # breaks[k]: a cluster starts at k
+) -> list[list[int]]:
+    """Runs of consecutive valid beams (their indices), each within `gap[k]` [m] of the one
+    before."""
+    prev = np.empty_like(points)  # each beam's predecessor (the last beam's for beam 0)
+    prev[1:], prev[0] = points[:-1], points[-1]
+    step = np.hypot(points[:, 0] - prev[:, 0], points[:, 1] - prev[:, 1])
+    valid_prev = np.empty_like(valid)
+    valid_prev[1:], valid_prev[0] = valid[:-1], valid[-1]
+    joined = valid & valid_prev & (step <= gap)  # joined[k]: beam k continues beam k-1's run
     if not closed:
-        breaks[0] = True
-    runs, current = [], []
-    for k in range(n):
-        if not valid[k]:
-            if current:
-                runs.append(current)
-            current = []
-            continue
-        if breaks[k] and current:
-            runs.append(current)
-            current = []
-        current.append(k)
-    if current:
-        runs.append(current)
-    # A full circle whose first and last runs touch across beam 0 is one cluster.
-    if closed and len(runs) > 1 and runs[0][0] == 0 and not breaks[0]:
-        runs[0] = runs.pop() + runs[0]
-    return [np.asarray(r) for r in runs]
+        joined[0] = False
+    idx = np.flatnonzero(valid)
+    ids = idx.tolist()
+    starts = np.flatnonzero(~joined[idx]).tolist()  # where in `ids` a run starts
+    if not starts:  # nothing, or one surface all the way round
+        return [ids] if ids else []
+    bounds = [*starts, len(ids)]
+    runs = [ids[a:b] for a, b in itertools.pairwise(bounds)]
+    if starts[0] > 0:  # the first beams continue the last run across beam 0 (a full circle)
+        runs[-1] += ids[: starts[0]]
+    return runs
 
 
 def _split(points: np.ndarray, tolerance: float) -> list[tuple[int, int]]:
@@ -127,29 +129,40 @@ def _split(points: np.ndarray, tolerance: float) -> list[tuple[int, int]]:
     return sorted(out)
 
 
-def _circle_centre(
-    pts: np.ndarray, origin: tuple[float, float], radius: float, iterations: int = 5
+def _person_centre(
+    ranges: list[float],
+    angles: list[float],
+    run: list[int],
+    origin: tuple[float, float],
+    radius: float,
 ) -> tuple[float, float]:
-    """The centre [m] of the circle of known `radius` [m] nearest (least squares) the returns.
+    """The centre [m] of a cylinder of `radius` [m] whose near side these beams returned.
 
-    Starts one radius behind the arc's middle, along the ray from the scanner, and takes a few
-    Gauss-Newton steps on sum_k (|p_k - c| - radius)^2: with the radius known, the few returns
-    of one side of a cylinder fix its centre far better than the nearest return alone (whose
-    noise is biased towards the scanner).
+    The arc's two ends are symmetric about the bearing to the centre; the beams nearest that
+    bearing hit the cylinder's nearest point, at range rho - radius. The median range of the
+    (up to) three middle beams, not the nearest return, whose noise is biased towards the
+    scanner: at 2 m, 1 deg beams land 3.5 cm apart, 1 mm farther than the nearest point.
     """
-    mid = pts.mean(axis=0)
-    ray = mid - np.asarray(origin)
-    c = mid + radius * ray / max(math.hypot(*ray), 1e-9)
-    for _ in range(iterations):
-        d = pts - c
-        dist = np.maximum(np.hypot(d[:, 0], d[:, 1]), 1e-9)
-        jac = -d / dist[:, None]  # d|p - c| / dc
-        res = dist - radius
-        step, *_ = np.linalg.lstsq(jac, -res, rcond=None)
-        c = c + step
-        if math.hypot(*step) < 1e-6:
-            break
-    return float(c[0]), float(c[1])
+    a0, a1 = angles[run[0]], angles[run[-1]]
+    mid = math.atan2(math.sin(a0) + math.sin(a1), math.cos(a0) + math.cos(a1))
+    k = len(run) // 2
+    middle = sorted(ranges[b] for b in run[max(k - 1, 0) : k + 2])
+    near = middle[len(middle) // 2] + radius
+    return origin[0] + near * math.cos(mid), origin[1] + near * math.sin(mid)
+
+
+def _curved(xs: list[float], ys: list[float], run: list[int], tolerance: float) -> bool:
+    """Whether some point of the run lies farther than `tolerance` [m] from the chord of its
+    ends (a blob that is no straight piece: the first split of `_split`, all a person test
+    needs). Plain floats: a blob is a few dozen points at most."""
+    i, j = run[0], run[-1]
+    ax, ay = xs[i], ys[i]
+    ux, uy = xs[j] - ax, ys[j] - ay
+    length = math.hypot(ux, uy)
+    if length == 0.0:
+        return any(math.hypot(xs[k] - ax, ys[k] - ay) > tolerance for k in run)
+    limit = tolerance * length
+    return any(abs(ux * (ys[k] - ay) - uy * (xs[k] - ax)) > limit for k in run[1:-1])
 
 
 def scan_features(
@@ -177,23 +190,25 @@ def scan_features(
     edges: list[Segment] = []
     people: list[tuple[float, float]] = []
     b = np.asarray(bearings, dtype=float)
-    dphi = float(np.median(np.abs(np.diff(b)))) if len(b) > 1 else 0.0
+    dphi = abs(float(b[1] - b[0])) if len(b) > 1 else 0.0  # evenly spaced beams
     lam = math.radians(p.breakpoint_angle)
-    before = np.roll(safe, 1)  # the range of the beam before each
-    adaptive = before * math.sin(dphi) / math.sin(max(lam - dphi, 1e-6))
-    gap = np.maximum(p.cluster_gap, adaptive)
+    before = np.empty_like(safe)  # the range of the beam before each
+    before[1:], before[0] = safe[:-1], safe[-1]
+    gap = np.maximum(p.cluster_gap, before * (math.sin(dphi) / math.sin(max(lam - dphi, 1e-6))))
+    xs, ys = points[:, 0].tolist(), points[:, 1].tolist()
+    hypot, min_points, wide = math.hypot, p.min_points, p.person_width
+    r_list, angle_list = r.tolist(), angles.tolist()
     for run in _clusters(points, valid, gap, closed):
-        pts = points[run]
-        width = math.hypot(*(pts[-1] - pts[0])) if len(pts) > 1 else 0.0
-        pieces = _split(pts, p.line_tolerance)
-        straight = len(pieces) == 1 and len(pts) > 2
-        if len(pts) < p.min_points and width <= p.person_width:
+        i, j = run[0], run[-1]
+        small = hypot(xs[j] - xs[i], ys[j] - ys[i]) <= wide
+        if len(run) < min_points and small:
             continue  # too few returns to say what it is
-        if width <= p.person_width and not straight:
-            people.append(_circle_centre(pts, (x, y), p.person_radius))
+        if small and len(run) > 2 and _curved(xs, ys, run, p.line_tolerance):
+            people.append(_person_centre(r_list, angle_list, run, (x, y), p.person_radius))
             continue
-        for i, j in pieces:
-            a, b = pts[i], pts[j]
-            if math.hypot(*(b - a)) >= p.min_edge:
-                edges.append((float(a[0]), float(a[1]), float(b[0]), float(b[1])))
+        pts = points[run]
+        for a, c in _split(pts, p.line_tolerance):
+            x1, y1, x2, y2 = pts[a, 0], pts[a, 1], pts[c, 0], pts[c, 1]
+            if hypot(x2 - x1, y2 - y1) >= p.min_edge:
+                edges.append((float(x1), float(y1), float(x2), float(y2)))
     return ScanFeatures(edges, people)

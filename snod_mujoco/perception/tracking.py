@@ -111,6 +111,7 @@ class Tracker:
         self._filter_class, self._white_noise = KalmanFilter, Q_discrete_white_noise
         self.params = params or TrackerParams()
         self._gate = float(chi2.ppf(self.params.gate_probability, df=2))
+        self._models: dict[float, tuple[np.ndarray, np.ndarray]] = {}
         self.reset()
 
     def reset(self) -> None:
@@ -151,24 +152,38 @@ class Tracker:
         dt = t - tr.at
         if dt <= 0.0:
             return
-        f.F = np.array([[1, 0, dt, 0], [0, 1, 0, dt], [0, 0, 1, 0], [0, 0, 0, 1]], dtype=float)
-        f.Q = self._white_noise(
-            dim=2, dt=dt, var=self.params.accel_noise**2, block_size=2, order_by_dim=False
-        )
+        f.F, f.Q = self._motion(dt)
         f.predict()
         tr.at = t
+
+    def _motion(self, dt: float) -> tuple[np.ndarray, np.ndarray]:
+        """F and Q of the constant-velocity model over dt [s] (a scanner's period is the same
+        at every update: computed once per dt, not per track and update; dt to the nanosecond,
+        as the simulation clock's sums of time steps differ in their last bits)."""
+        dt = round(dt, 9)
+        model = self._models.get(dt)
+        if model is None:
+            F = np.array([[1, 0, dt, 0], [0, 1, 0, dt], [0, 0, 1, 0], [0, 0, 0, 1]], dtype=float)
+            Q = self._white_noise(
+                dim=2, dt=dt, var=self.params.accel_noise**2, block_size=2, order_by_dim=False
+            )
+            model = self._models[dt] = (F, Q)
+            if len(self._models) > 64:  # irregular updates: keep the cache small
+                self._models.pop(next(iter(self._models)))
+        return model
 
     def _assign(self, z: np.ndarray) -> list[tuple[int, int]]:
         """(track, detection) pairs inside the gate, by the least total Mahalanobis cost."""
         if not self.tracks or not len(z):
             return []
-        cost = np.full((len(self.tracks), len(z)), _FAR)
-        for i, tr in enumerate(self.tracks):
-            f = tr.filter
-            s = f.H @ f.P @ f.H.T + f.R
-            d = z - (f.H @ f.x).ravel()
-            m2 = np.einsum("ki,ij,kj->k", d, np.linalg.inv(s), d)
-            cost[i] = np.where(m2 <= self._gate, m2, _FAR)
+        # Every track's innovation covariance S = H P H' + R (H picks the position: S is P's
+        # position block plus R) and predicted position, stacked: one batched inverse.
+        P = np.stack([tr.filter.P[:2, :2] for tr in self.tracks])
+        R = np.stack([tr.filter.R for tr in self.tracks])
+        x = np.stack([tr.filter.x[:2, 0] for tr in self.tracks])
+        d = z[None, :, :] - x[:, None, :]  # (tracks, detections, 2)
+        m2 = np.einsum("tki,tij,tkj->tk", d, np.linalg.inv(P + R), d)
+        cost = np.where(m2 <= self._gate, m2, _FAR)
         rows, cols = linear_sum_assignment(cost)
         return [(int(i), int(k)) for i, k in zip(rows, cols, strict=True) if cost[i, k] < _FAR]
 

@@ -92,6 +92,14 @@ def perception_tables() -> list[tuple[str, str, type, str]]:
             f" what turns the sensor readings into what the controllers see. {cls.summary}."
         )
         out.append((f'Perception, `type = "{name}"`', "[perception]", cls.Params, note))
+        for f in init_fields(cls.Params):  # its tables of their own: [perception.<field>]
+            sub = typing.get_type_hints(cls.Params)[f.name]
+            if dataclasses.is_dataclass(sub):
+                form = f"[perception.{f.name}]"
+                what = (sub.__doc__ or "").strip().splitlines()[0]
+                what = what[:1].lower() + what[1:]
+                note = f'Optional, under `[perception]` with `type = "{name}"`: {what}'
+                out.append((f'Perception `"{name}"`: `{f.name}`', form, sub, note))
     return out
 
 
@@ -198,6 +206,11 @@ def field_rows(cls: type) -> list[str]:
     hints = typing.get_type_hints(cls)
     rows = ["| field | type | unit | default | range | meaning |", "|---|---|---|---|---|---|"]
     for f in init_fields(cls):
+        if dataclasses.is_dataclass(hints[f.name]):  # a table of its own, documented apart
+            meaning = describe(cls, f)[1]
+            cells = (f"`{f.name}`", "table", "-", "(its defaults)", "-", f"{meaning} (below)")
+            rows.append("| " + " | ".join(_cell(c) for c in cells) + " |")
+            continue
         unit, meaning = describe(cls, f)
         cells = (
             f"`{f.name}`",

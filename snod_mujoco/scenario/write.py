@@ -67,9 +67,12 @@ def dumps_document(document: dict[str, Any]) -> str:
 
 
 def _plain(value: Any) -> Any:
-    """TOML-ready: tuples to lists, recursively."""
+    """TOML-ready: tuples to lists and dataclasses to tables (`[perception]`'s own tables,
+    written inline), recursively."""
     if isinstance(value, tuple | list):
         return [_plain(v) for v in value]
+    if dataclasses.is_dataclass(value) and not isinstance(value, type):
+        return table(value)
     return value
 
 

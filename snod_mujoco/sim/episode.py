@@ -35,7 +35,7 @@ from snod_mujoco.core.errors import InputError, SimulationError, SnodError
 from snod_mujoco.core.events import CollisionEvent
 from snod_mujoco.core.limits import check_seed
 from snod_mujoco.io import interrupt
-from snod_mujoco.perception import Perception, make_perception
+from snod_mujoco.perception import Perception, make_perception, perception_of
 from snod_mujoco.perception.base import reads_of
 from snod_mujoco.scenario.load import Scenario, run_length
 from snod_mujoco.sim.observers import MetricsObserver, Observer, StepInfo
@@ -47,6 +47,7 @@ from snod_mujoco.world.contacts import ContactMonitor
 from snod_mujoco.world.gaps import Gaps
 from snod_mujoco.world.mocap import MoverDriver
 from snod_mujoco.world.robots import DEFAULT_ROBOT
+from snod_mujoco.world.scan import Scanner
 from snod_mujoco.world.scene import Scene, build_scene
 from snod_mujoco.world.sensors import Sensors
 from snod_mujoco.world.stepping import Stepper
@@ -185,6 +186,7 @@ class Episode:
             self.scene.goals,
             self.dt,
         )
+        self.sensors.scanner = self._scanner(scenario)
         self.perception: Perception = make_perception(
             scenario.perception, self.sensors.known, reads_of(self.controller)
         )
@@ -198,6 +200,22 @@ class Episode:
             (spec.index(s.key), s.label or s.key, s.options) for s in spec.series if s.state
         )
         self.reset()
+
+    def _scanner(self, scenario: Scenario) -> Scanner | None:
+        """The robots' range scanners when the perception reads scans (its class's `scans`),
+        else None: no ray is cast. InputError for a robot whose model has no `[scan]`."""
+        kind = perception_of(scenario.perception)
+        if not getattr(kind, "scans", False):
+            return None
+        for i, r in enumerate(self.scene.robots):
+            if r.scan is None:
+                what = f"perception {kind.name!r} scans, but robots[{i}]'s model"
+                raise InputError(
+                    scenario.source or scenario.name,
+                    "perception.type",
+                    f"{what} declares no [scan] in its robot.toml",
+                )
+        return Scanner.of_scene(self.scene)
 
     def _perceive_for(self, observers: Sequence[Observer]) -> None:
         """A perception computing the fields that the controller and the caller's observers
@@ -227,6 +245,7 @@ class Episode:
         self.seed = self.scenario.seed if seed is None else check_seed(seed, "Episode", "seed")
         self.scene.reset()
         self.humans.reset(self.seed)
+        self.sensors.reset(self.seed)
         self.perception.reset()
         self.contacts.reset()
         self.proximity.reset()

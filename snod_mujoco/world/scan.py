@@ -31,6 +31,7 @@ import numpy as np
 
 from snod_mujoco.core.errors import FieldError
 from snod_mujoco.core.fields import check_ranges, param
+from snod_mujoco.core.readings import Scan
 
 if TYPE_CHECKING:
     from snod_mujoco.world.scene import Scene
@@ -38,6 +39,7 @@ if TYPE_CHECKING:
 # Geom groups a scan sees: 0 (the worlds: walls, obstacles) and 3 (collision geoms: the humans'
 # and the robots' bodies as they collide); the visual geoms (2) lie inside those.
 SCANNED_GROUPS = np.array([1, 0, 0, 1, 0, 0], dtype=np.uint8)
+SCAN_STREAM = 2**20 + 22  # the scans' spawn key: no mover's index (movers use 0, 1, ...)
 
 
 @dataclass(frozen=True)
@@ -92,6 +94,11 @@ class Scanner:
         self._sites = sites
         self._bodies = [int(b) for b in scene.robot_body_ids]
         self._bearings = [p.bearings if p is not None else None for p in params]
+        # Each beam's unit direction in the robot frame (beams, 3), z = 0: a horizontal scan.
+        self._dirs = [
+            None if b is None else np.stack([np.cos(b), np.sin(b), np.zeros_like(b)], axis=1)
+            for b in self._bearings
+        ]
         n = max((p.beams for p in params if p is not None), default=0)
         self._geomid = np.zeros(n, dtype=np.int32)
         self._dist = np.zeros(n)
@@ -109,33 +116,38 @@ class Scanner:
         return cls(scene, params, sites, seed)
 
     def reset(self, seed: int = 0) -> None:
-        """Forget the last scans; the next one is due at once; the draws start again."""
-        self._rng = np.random.default_rng(seed)
+        """Forget the last scans; the next one is due at once; the draws start again (a
+        generator of their own: `SeedSequence(seed, spawn_key=(SCAN_STREAM,))`, apart from the
+        movers' and the controller's draws of the same seed)."""
+        state = np.random.SeedSequence(seed, spawn_key=(SCAN_STREAM,))
+        self._rng = np.random.default_rng(state)
         self._next = 0.0
 
     def due(self, t: float) -> bool:
         """Whether a scan is due at time t [s] (the scanners share one clock)."""
         return t + 1e-9 >= self._next
 
-    def scan(self, t: float) -> list[np.ndarray | None]:
-        """Every robot's scan now (ranges [m] per beam, inf: no return; None: no scanner), and
-        the next one due 1 / rate later."""
-        out: list[np.ndarray | None] = []
+    def scan(self, t: float) -> list[Scan | None]:
+        """Every robot's scan now (`core.readings.Scan`: its pose, ranges [m] per beam, inf: no
+        return; None: no scanner), and the next one due 1 / rate later."""
+        out: list[Scan | None] = []
         rate = max((p.rate for p in self.params if p is not None), default=1.0)
         self._next = t + 1.0 / rate
         for i, p in enumerate(self.params):
-            out.append(None if p is None else self._cast(i, p))
+            out.append(None if p is None else self._cast(i, p, t))
         return out
 
-    def _cast(self, i: int, p: ScanParams) -> np.ndarray:
+    def _cast(self, i: int, p: ScanParams, t: float) -> Scan:
         m, d, n = self._model, self._data, p.beams
         site = self._sites[i]
         origin = d.site_xpos[site].copy()
         x_axis = d.site_xmat[site].reshape(3, 3)[:, 0]
         heading = math.atan2(x_axis[1], x_axis[0])
-        angles = heading + self._bearings[i]
+        c, s = math.cos(heading), math.sin(heading)
+        # The beams' world directions: their robot-frame unit vectors turned by the heading,
+        # one small matrix product into the buffer mj_multiRay reads.
         vec = self._vec[: 3 * n].reshape(n, 3)
-        vec[:, 0], vec[:, 1], vec[:, 2] = np.cos(angles), np.sin(angles), 0.0
+        np.dot(self._dirs[i], np.array([[c, s, 0.0], [-s, c, 0.0], [0.0, 0.0, 1.0]]), out=vec)
         geomid, dist = self._geomid[:n], self._dist[:n]
         self._multi_ray(
             m,
@@ -151,11 +163,15 @@ class Scanner:
             n,
             p.range,
         )
-        ranges = np.where((geomid >= 0) & (dist >= 0) & (dist <= p.range), dist, np.inf)
-        if p.noise > 0:
-            hit = np.isfinite(ranges)
-            noisy = ranges[hit] + p.noise * self._rng.standard_normal(int(hit.sum()))
-            ranges[hit] = np.clip(noisy, p.min_range, p.range)
+        # A beam that hits nothing has geomid -1; the cutoff prunes geoms by their bounding
+        # volumes only, so a hit beyond the range can come back too.
+        hit = (geomid >= 0) & (dist <= p.range)
+        ranges = np.full(n, np.inf)
+        if p.noise > 0:  # one draw per beam, hit or not: the stream does not depend on hits
+            noisy = dist + p.noise * self._rng.standard_normal(n)
+            ranges[hit] = np.clip(noisy[hit], p.min_range, p.range)
+        else:
+            ranges[hit] = dist[hit]
         if p.dropout > 0:
             ranges[self._rng.random(n) < p.dropout] = np.inf
-        return ranges
+        return Scan(t, (float(origin[0]), float(origin[1]), heading), ranges, self._bearings[i])

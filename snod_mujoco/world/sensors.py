@@ -5,10 +5,11 @@ each robot, `framepos`, `framexaxis`, `velocimeter` and `gyro` on its base site 
 midpoint); for each human, `framepos` on its base site (on the floor under its centre). Never
 qpos / xpos ground truth.
 
-`Sensors.read()` returns a `core.readings.SensorReadings`; what a controller sees is made from it
-by a perception (`snod_mujoco.perception`), which this module knows nothing of. `Sensors.known`
-is what the scene tells a perception without sensing (`core.readings.Known`: goals, radii, and
-the walls' footprints, `world.statics`, for an oracle).
+`Sensors.read()` returns a `core.readings.SensorReadings`, with the robots' range scans
+(`world.scan.Scanner`) when it was given a scanner and a scan is due; what a controller sees is
+made from it by a perception (`snod_mujoco.perception`), which this module knows nothing of.
+`Sensors.known` is what the scene tells a perception without sensing (`core.readings.Known`:
+goals, radii, and the walls' footprints, `world.statics`, for an oracle).
 
 Note: MuJoCo computes sensors at the start of `mj_step`, so after a step `sensordata` describes
 the state one physics step before `data.time` (true of every MuJoCo sensor; 2 ms by default).
@@ -24,6 +25,7 @@ from snod_mujoco.core.readings import Known, SensorReadings
 from snod_mujoco.world.statics import static_segments
 
 if TYPE_CHECKING:
+    from snod_mujoco.world.scan import Scanner
     from snod_mujoco.world.scene import Scene
 
 _new_tuple = tuple.__new__  # builds a NamedTuple from all its fields, skipping the checks
@@ -32,11 +34,18 @@ _new_tuple = tuple.__new__  # builds a NamedTuple from all its fields, skipping 
 class Sensors:
     """Reads `scene.data.sensordata` with one gather per call.
 
+    Args:
+        scene: the built scene.
+        scanner: the robots' range scanners, for a perception that reads scans (None: no
+            scans are cast).
+
     Attributes:
         known: the scene's goals and radii (`core.readings.Known`), fixed.
     """
 
-    def __init__(self, scene: Scene) -> None:
+    def __init__(self, scene: Scene, scanner: Scanner | None = None) -> None:
+        self.scanner = scanner
+        self._no_scan = [None] * scene.n_robots
         n_r, n_h = scene.n_robots, scene.n_humans
         self._n_r, self._n_p = n_r, n_r + n_h
         # One gather from sensordata: [x, y of each robot, then of each human | x, y of each
@@ -60,8 +69,14 @@ class Sensors:
             walls=tuple(static_segments(scene.model, scene.wall_geom_ids)),
         )
 
+    def reset(self, seed: int) -> None:
+        """The scanners' draws start again from `seed` (the episode's), the next scan due now."""
+        if self.scanner is not None:
+            self.scanner.reset(seed)
+
     def read(self) -> SensorReadings:
-        """The readings at `data.time` (new lists every call)."""
+        """The readings at `data.time` (new lists every call), with the scans cast now if one
+        is due (each robot's None otherwise)."""
         n_r, n_p = self._n_r, self._n_p
         g = self._sd[self._idx].tolist()
         # C-level zip and slices rather than comprehensions (each costs a frame): this runs
@@ -78,5 +93,13 @@ class Sensors:
                 g[end : end + n_r],  # speed
                 g[end + n_r :],  # yaw_rate
                 pairs[n_r:n_p],  # human_position
+                self._scans(),  # scans
             ),
         )
+
+    def _scans(self) -> list | None:
+        scanner = self.scanner
+        if scanner is None:
+            return None
+        t = float(self._data.time)
+        return scanner.scan(t) if scanner.due(t) else self._no_scan
