@@ -215,3 +215,65 @@ def test_bad_sensed_parameters_are_one_line_exit_2_and_nothing_written(
     lines = err.getvalue().strip().splitlines()
     assert code == 2 and len(lines) == 1 and str(path) in lines[0] and field in lines[0], lines
     assert not out.exists()
+
+
+SENSED_CAMPAIGN = """\
+family = "head_on"
+samples = 2
+seed = 5
+
+[base]
+duration = 20.0
+
+[[variants]]
+name = "snod"
+controller = "snod"
+
+[[variants]]
+name = "snod_sensed"
+controller = "snod"
+perception = {{ type = "sensed", latency = 0.1 {extra} }}
+"""
+
+
+def test_a_campaign_variant_can_run_under_the_sensed_perception(tmp_path: Path) -> None:
+    import json
+
+    from snod_mujoco.campaign import load_campaign
+    from snod_mujoco.campaign import run as crun
+    from snod_mujoco.campaign.results import read_rows
+
+    path = tmp_path / "c.toml"
+    path.write_text(SENSED_CAMPAIGN.format(extra=""))
+    folder = crun.run_campaign(load_campaign(path), out_dir=tmp_path / "out", progress=False)
+    rows = read_rows(folder)
+    assert {r["variant"] for r in rows} == {"snod", "snod_sensed"} and len(rows) == 4
+    for row in rows:
+        metrics = json.loads(row["metrics_json"])
+        assert ("tracking" in metrics["aggregate"]) == (row["variant"] == "snod_sensed")
+
+
+@pytest.mark.parametrize(
+    ("table", "field"),
+    [
+        ('{ type = "sensed", latency = -1 }', "variants[1].perception.latency"),
+        ('{ type = "sonar" }', "variants[1].perception.type"),
+        ('{ type = "sensed", tracking = { confirm_hits = 0 } }', "variants[1].perception.tracking"),
+        ("3", "variants[1].perception"),
+    ],
+)
+def test_a_bad_variant_perception_names_its_table(tmp_path: Path, table: str, field: str) -> None:
+    from snod_mujoco.campaign import load_campaign
+
+    path = tmp_path / "c.toml"
+    good = SENSED_CAMPAIGN.format(extra="")
+    path.write_text(good.replace('{ type = "sensed", latency = 0.1  }', table))
+    with pytest.raises(InputError) as err:
+        load_campaign(path)
+    assert err.value.field.startswith(field), str(err.value)
+    peer = good.replace(
+        'name = "snod_sensed"\ncontroller = "snod"', 'name = "hl"\ncontroller = "navground_hl"'
+    )
+    path.write_text(peer)
+    with pytest.raises(InputError, match="own loop"):
+        load_campaign(path)

@@ -5,6 +5,8 @@
     controller = "nod"               ours (`control.controller_names()`) or a peer's
     params = { u0 = 0.7 }            optional: fields of the variant's controller
     sweep = { nod_Ku = [0.4, 0.6] }  optional: one variant per value (per combination)
+    perception = { type = "sensed" } optional: the perception its robots see with (a
+                                     `[perception]` table; default: the sample's own)
 
 `params` and `sweep` name the fields of the variant's controller as its `[controller_params]`
 does (`scenario.controller_tables`: its own, those of the components it uses, and the legacy
@@ -35,11 +37,11 @@ from snod_mujoco.core.errors import FieldError, InputError
 from snod_mujoco.core.fields import range_problem
 from snod_mujoco.core.limits import MAX_VARIANTS
 from snod_mujoco.scenario.controller_tables import field_of, read_tables, set_fields, unknown_field
-from snod_mujoco.scenario.load import DEFAULT_CONTROLLER, Scenario, run_length
+from snod_mujoco.scenario.load import DEFAULT_CONTROLLER, Scenario, perception_table, run_length
 from snod_mujoco.scenario.write import key
 from snod_mujoco.task.params import GoalParams
 
-_VARIANT = ("name", "controller", "params", "sweep")
+_VARIANT = ("name", "controller", "params", "sweep", "perception")
 _NAME = re.compile(r"[A-Za-z0-9_.+-]+")
 _PEER_FIELDS = {f.name: f for f in dataclasses.fields(GoalParams) if f.name in PEER_PARAMS}
 
@@ -57,6 +59,8 @@ class Variant:
         table: the `name` of its [[variants]] table ("nod" for nod_Ku0.4; its own name when
             the table has no sweep).
         swept: the fields of `params` its table's sweep set (the rest: its `params`).
+        perception: the perception's parameters its robots see with (a perception type's
+            `Params`), or None: the sample's own.
     """
 
     name: str
@@ -66,6 +70,7 @@ class Variant:
     where: str = ""
     table: str = ""
     swept: tuple[str, ...] = ()
+    perception: Any = None
 
     def apply(self, scenario: Scenario) -> Scenario:
         """A copy of `scenario` run by this variant (controller, controller_params updated),
@@ -77,6 +82,8 @@ class Variant:
             what = f"{err.what} (variant {self.name} on {scenario.name})"
             raise InputError(self.source, f"{self.where}.params.{err.field}", what) from None
         out = dataclasses.replace(scenario, controller=self.controller, controller_params=cp)
+        if self.perception is not None:
+            out = dataclasses.replace(out, perception=self.perception)
         section = "sweep" if "ode_dt" in self.swept else "params"
         own = "ode_dt" in self.params
         run_length(
@@ -172,6 +179,12 @@ def parse_variants(raw: Any, base: Mapping[str, Any], file: str) -> tuple[Varian
                     f"{where}.sweep.{key(k)}",
                     "is also set in params: set it or sweep it, not both",
                 )
+        perception = None
+        if "perception" in entry:
+            if is_peer(controller):
+                what = "the navground peers perceive in their own loop (exactly): leave it out"
+                raise InputError(file, f"{where}.perception", what)
+            perception = perception_table(entry["perception"], file, f"{where}.perception")
         combos = itertools.product(*sweep.values()) if sweep else [()]
         for combo in combos:
             chosen = dict(zip(sweep, combo, strict=True))
@@ -183,6 +196,7 @@ def parse_variants(raw: Any, base: Mapping[str, Any], file: str) -> tuple[Varian
                 where,
                 name,
                 tuple(chosen),
+                perception,
             )
             try:
                 with_params(base_params, controller, variant.params)

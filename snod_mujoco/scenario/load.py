@@ -175,16 +175,17 @@ def _human(entry: Any, file: str, where: str) -> Any:
     return build(mover_class(kind), rest, file, where)
 
 
-def _perception(raw: Any, file: str) -> Any:
-    """The `[perception]` table: `type` (default: the oracle) and that type's fields."""
+def perception_table(raw: Any, file: str, where: str = "perception") -> Any:
+    """The `[perception]` table: `type` (default: the oracle) and that type's fields, as that
+    type's `Params` (InputError naming `where` and the field)."""
     if not isinstance(raw, Mapping):
-        raise InputError(file, "perception", f"expected a table, got {type(raw).__name__}")
+        raise InputError(file, where, f"expected a table, got {type(raw).__name__}")
     kind = raw.get("type", DEFAULT_PERCEPTION)
     if not isinstance(kind, str) or kind not in perception_names():
         valid = ", ".join(repr(k) for k in perception_names())
-        raise InputError(file, "perception.type", f"{kind!r} is not one of {valid}")
+        raise InputError(file, f"{where}.type", f"{kind!r} is not one of {valid}")
     rest = {k: v for k, v in raw.items() if k != "type"}
-    return build(perception_class(kind).Params, rest, file, "perception")
+    return build(perception_class(kind).Params, rest, file, where)
 
 
 def parse_scenario(data: Mapping[str, Any], file: str, name: str) -> Scenario:
@@ -229,7 +230,7 @@ def parse_scenario(data: Mapping[str, Any], file: str, name: str) -> Scenario:
         network=coerce(data.get("network", {}), NetworkParams, file, "network"),
         robots=robots,
         humans=tuple(_human(h, file, f"humans[{i}]") for i, h in enumerate(humans_raw)),
-        perception=_perception(data.get("perception", {}), file),
+        perception=perception_table(data.get("perception", {}), file),
         source=file,
         expect=_expectations(data.get("expect", {}), len(robots), file),
     )

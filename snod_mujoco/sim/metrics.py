@@ -23,6 +23,7 @@ import numpy as np
 
 from snod_mujoco.core.events import COLLISION_KINDS, CollisionEvent
 from snod_mujoco.core.provenance import provenance
+from snod_mujoco.sim.tracking_audit import mean_over_robots
 
 
 class SocialInputs(NamedTuple):
@@ -282,6 +283,8 @@ def aggregate(robots: list[dict[str, Any]]) -> dict[str, Any]:
         out["decision_latency"] = _mean([r["decision_latency"] for r in robots])
     if robots and "time_pinned" in robots[0]:  # a world with walls or obstacles
         out["time_pinned"] = float(sum(r["time_pinned"] for r in robots))
+    if robots and "tracking" in robots[0]:  # a perception that scans and tracks
+        out["tracking"] = mean_over_robots(robots)
     return out
 
 

@@ -21,6 +21,7 @@ import numpy as np
 from snod_mujoco.core.contracts import ControlOutput, Observations, TelemetrySpec
 from snod_mujoco.core.events import CollisionEvent
 from snod_mujoco.sim.metrics import SocialInputs, metrics_json, robot_metrics
+from snod_mujoco.sim.tracking_audit import TrackingWatch, audit
 from snod_mujoco.task.goal import GoalTask, TaskStatus
 
 if TYPE_CHECKING:
@@ -29,6 +30,7 @@ if TYPE_CHECKING:
     from snod_mujoco.world.contacts import ContactMonitor
     from snod_mujoco.world.mocap import MoverDriver
     from snod_mujoco.world.scene import Scene
+    from snod_mujoco.world.sensors import Sensors
 
 
 # The series a run's history keeps (`RunResult.z`, `.us`, `.u`), where the controller reports them.
@@ -73,6 +75,7 @@ class EpisodeView(Protocol):
     telemetry: TelemetrySpec  # what the controller reports
     task: GoalTask  # the task's decisions (`task.status`: this period's)
     humans: MoverDriver
+    sensors: Sensors  # the robots' sensors (their scanner, if the perception scans)
     contacts: ContactMonitor
     proximity: Proximity
     seed: int
@@ -124,6 +127,9 @@ class MetricsObserver:
         # Periods each robot ended touching a wall while commanding motion (walled worlds).
         self._walled = len(scene.wall_geom_ids) > 0
         self._pinned = [0] * scene.n_robots
+        # A perception that scans: its tracks against the truth (`sim.tracking_audit`).
+        scanner = episode.sensors.scanner
+        self._watch = None if scanner is None else TrackingWatch(scene, scanner)
 
     def step(self, episode: EpisodeView, info: StepInfo) -> None:
         self._t.append(info.t)
@@ -137,6 +143,8 @@ class MetricsObserver:
             for i, wall in enumerate(touched):
                 if wall and abs(v[i]) > PINNED_SPEED:
                     self._pinned[i] += 1
+        if self._watch is not None:
+            self._watch.step(info.obs)
 
     def close(self, episode: EpisodeView) -> None:
         pass
@@ -203,6 +211,10 @@ class MetricsObserver:
         if self._walled:  # [s]: touching a wall or obstacle while commanding motion
             for robot, periods in zip(robots, self._pinned, strict=True):
                 robot["time_pinned"] = periods * episode.dt
+        if self._watch is not None:  # the sensed perception's tracks against the truth
+            decided = [r["spikes"]["times"] if "spikes" in r else [] for r in robots]
+            for robot, fields in zip(robots, audit(self._watch.record, decided), strict=True):
+                robot["tracking"] = fields
         return metrics_json(
             robots,
             scenario=episode.scenario.name,

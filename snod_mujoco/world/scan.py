@@ -122,6 +122,10 @@ class Scanner:
         state = np.random.SeedSequence(seed, spawn_key=(SCAN_STREAM,))
         self._rng = np.random.default_rng(state)
         self._next = 0.0
+        # The last scans' ground truth, for an audit (never for a perception): when they were
+        # cast [s], and the geom each beam returned from (-1: none).
+        self.cast_time: float | None = None
+        self.hits: list[np.ndarray | None] = [None] * len(self.params)
 
     def due(self, t: float) -> bool:
         """Whether a scan is due at time t [s] (the scanners share one clock)."""
@@ -133,6 +137,7 @@ class Scanner:
         out: list[Scan | None] = []
         rate = max((p.rate for p in self.params if p is not None), default=1.0)
         self._next = t + 1.0 / rate
+        self.cast_time = t
         for i, p in enumerate(self.params):
             out.append(None if p is None else self._cast(i, p, t))
         return out
@@ -166,6 +171,7 @@ class Scanner:
         # A beam that hits nothing has geomid -1; the cutoff prunes geoms by their bounding
         # volumes only, so a hit beyond the range can come back too.
         hit = (geomid >= 0) & (dist <= p.range)
+        self.hits[i] = np.where(hit, geomid, -1)
         ranges = np.full(n, np.inf)
         if p.noise > 0:  # one draw per beam, hit or not: the stream does not depend on hits
             noisy = dist + p.noise * self._rng.standard_normal(n)
