@@ -116,6 +116,7 @@ class SensedPerception:
         self._queue: list[deque[tuple[Scan, list[Pair]]]] = [deque() for _ in range(n)]
         self.edges: list[list[Segment]] = [[] for _ in range(n)]  # latest processed scan's
         self.detections: list[list[Pair]] = [[] for _ in range(n)]  # latest processed scan's
+        self.scans_processed: list[Scan | None] = [None] * n  # the latest processed scans
         self._heading: list[dict[int, float]] = [{} for _ in range(n)]  # track id -> heading
 
     def _process(self, i: int, scan: Scan, robots: list[Pair]) -> None:
@@ -132,6 +133,7 @@ class SensedPerception:
             if not teammate:
                 people.append((x, y))
         self.detections[i] = people
+        self.scans_processed[i] = scan
         self.trackers[i].update(scan.time, people)
         sx, sy = scan.pose[0], scan.pose[1]
         far = p.wall_range

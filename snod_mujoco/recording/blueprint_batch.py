@@ -79,12 +79,12 @@ class _Template(NamedTuple):
 
 
 @cache
-def _template(panels: Panels) -> _Template:
+def _template(panels: Panels, latest: tuple[str, ...] = ()) -> _Template:
     """The layout logged once, every optional property present (a range and a legend corner on
     every plot): per-run values are swapped in, properties a run lacks dropped."""
     plotted = [p.entity for column in panels.columns for p in column]
     styles = {e: PlotStyle((0.0, 1.0), CORNERS[0]) for e in plotted}
-    bp, views = blueprint_views(Region(np.zeros(2), np.ones(2)), panels, 1.0, styles)
+    bp, views = blueprint_views(Region(np.zeros(2), np.ones(2)), panels, 1.0, styles, latest)
     index = {b"rerun:kind": b"index"}
     fields = [
         pa.field(name, datatype, metadata={**index, b"rerun:index_name": name.encode()})
@@ -184,11 +184,11 @@ def _now() -> pa.Array:
 
 
 @cache
-def _fixed_chunks(panels: Panels) -> list[Chunk]:
+def _fixed_chunks(panels: Panels, latest: tuple[str, ...] = ()) -> list[Chunk]:
     """The blueprint's entities that are the same in every run, as chunks, once per process:
     every recording sends these same chunks (and ids, and `log_time`, of when they were
     made), as re-sending one `rrb.Blueprint` would send the same layout."""
-    t = _template(panels)
+    t = _template(panels, latest)
     varying = t.varying()
     columns = [(t.fields[0], t.columns[0]), (t.fields[1], _now())]
     columns += [
@@ -204,12 +204,13 @@ def blueprint_batch(
     panels: Panels,
     playback_speed: float = 1.0,
     styles: Mapping[str, PlotStyle] | None = None,
+    latest: tuple[str, ...] = (),
 ) -> pa.RecordBatch:
-    """The entities of `layout.blueprint(region, panels, playback_speed, styles)` whose values
-    depend on the run (the 3D eye, the plots' ranges and legends, the time panel), as the
-    one-row-per-entity record batch their archetypes make in a blueprint stream; the rest
-    is `_fixed_chunks(panels)`."""
-    t = _template(panels)
+    """The entities of `layout.blueprint(region, panels, playback_speed, styles, latest)` whose
+    values depend on the run (the 3D eye, the plots' ranges and legends, the time panel), as
+    the one-row-per-entity record batch their archetypes make in a blueprint stream; the rest
+    is `_fixed_chunks(panels, latest)`."""
+    t = _template(panels, latest)
     swap = _run_columns(t, region, playback_speed, styles or {})
     varying = t.varying()
     columns = [(t.fields[0], t.columns[0]), (t.fields[1], _now())]
@@ -229,9 +230,10 @@ class BlueprintBatch:
         panels: Panels,
         playback_speed: float = 1.0,
         styles: Mapping[str, PlotStyle] | None = None,
+        latest: tuple[str, ...] = (),
     ) -> None:
-        self.fixed = _fixed_chunks(panels)
-        self.batch = blueprint_batch(region, panels, playback_speed, styles)
+        self.fixed = _fixed_chunks(panels, latest)
+        self.batch = blueprint_batch(region, panels, playback_speed, styles, latest)
 
     def to_blueprint(self) -> BlueprintBatch:
         return self

@@ -168,11 +168,22 @@ def eye_position(region: Region) -> tuple[np.ndarray, np.ndarray]:
     return center + 1.05 * float(need.max()) * back, center
 
 
+# The visible range of an entity drawn as it is at the time cursor: samples less than 50 ms old
+# (a control period is at least 0.1 s in the shipped scenarios... and at least 1 ms: then a
+# few samples show, still a moment's worth).
+NOW = rrb.VisibleTimeRange(
+    TIMELINE,
+    start=rrb.TimeRangeBoundary.cursor_relative(seconds=-0.05),
+    end=rrb.TimeRangeBoundary.cursor_relative(),
+)
+
+
 def blueprint(
     region: Region,
     panels: Panels,
     playback_speed: float = 1.0,
     styles: Mapping[str, PlotStyle] | None = None,
+    latest: tuple[str, ...] = (),
 ) -> rrb.Blueprint:
     """The default layout: the 3D scene framed on `region` (the floor rectangle [m] the robots
     use, `recording.framing`) above the event log; beside it the columns of plots of `panels`
@@ -180,8 +191,10 @@ def blueprint(
     omega, the proxy h), each drawn as `styles[entity]` says (y range, legend corner;
     `styling.plot_style`; default: the viewer's range, legend at the right top). The time panel
     plays at `playback_speed` times real time. (A recording writes it as
-    `blueprint_batch.blueprint_batch` does.)"""
-    return blueprint_views(region, panels, playback_speed, styles)[0]
+    `blueprint_batch.blueprint_batch` does.) `latest`: entities the 3D view draws as they are
+    at the time cursor, not with their history (`recording.perceived`: what each robot sees
+    now)."""
+    return blueprint_views(region, panels, playback_speed, styles, latest)[0]
 
 
 def blueprint_views(
@@ -189,6 +202,7 @@ def blueprint_views(
     panels: Panels,
     playback_speed: float = 1.0,
     styles: Mapping[str, PlotStyle] | None = None,
+    latest: tuple[str, ...] = (),
 ) -> tuple[rrb.Blueprint, dict[str, rrb.View]]:
     """`blueprint(...)` and its views by what they show: "scene" (the 3D view) and each plotted
     series' entity (the time-series view whose style is `styles[entity]`)."""
@@ -202,6 +216,8 @@ def blueprint_views(
         name="Scene (paths and events up to the time cursor)",
         origin="world",
         time_ranges=[history],  # transforms stay latest-at, so bodies are drawn once
+        # What is drawn as it is now: the last half period before the cursor (one sample).
+        overrides={"/" + e.strip("/"): NOW for e in latest} or None,
         line_grid=rrb.LineGrid3D(visible=True, spacing=1.0),
         eye_controls=rrb.EyeControls3D(position=eye, look_target=target, eye_up=[0.0, 0.0, 1.0]),
     )

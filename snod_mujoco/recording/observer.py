@@ -7,6 +7,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from snod_mujoco.recording.perceived import log_perceived
 from snod_mujoco.recording.properties import run_properties
 from snod_mujoco.recording.writer import Recording
 
@@ -53,6 +54,15 @@ class RecordingObserver:
         spec = episode.telemetry
         self._own = len(spec.series)  # the report's series come first, then its events
         self._events = [(e.key, spec.index(e.key)) for e in spec.events]
+        # Under a perception that scans: what each robot saw (`recording.perceived`), with the
+        # humans' true positions at each observation's time (kept from the period before).
+        self._scanner = episode.sensors.scanner
+        if self._scanner is not None:
+            scene = episode.scene
+            adr = np.asarray(scene.human_pos_adr, dtype=np.intp)
+            self._human_idx = np.stack((adr, adr + 1), axis=-1)
+            self._human_geoms = np.asarray(scene.human_geom_ids)
+            self._truth = scene.data.sensordata[self._human_idx].copy()
 
     def step(self, episode: EpisodeView, info: StepInfo) -> None:
         out = info.output
@@ -77,11 +87,33 @@ class RecordingObserver:
                 assert rec is not None
                 for i in np.flatnonzero(onsets):
                     rec.log_event(key, info.t, int(i), int(onsets[i]), info.positions[i])
+        if self._scanner is not None:
+            self._log_perceived(episode, info)
         if info.events:
             rec, names = self.recording, episode.scene.robot_names
             assert rec is not None
             for ev in info.events:
                 rec.log_collision(ev.time, names.index(ev.robot), ev.kind, ev.other, ev.position)
+
+    def _log_perceived(self, episode: EpisodeView, info: StepInfo) -> None:
+        sc, obs = self._scanner, info.obs
+        visible = None
+        if sc.cast_time is not None and abs(sc.cast_time - obs.time) < 1e-9:
+            visible = np.array([np.isin(self._human_geoms, h) for h in sc.hits], dtype=bool)
+            visible = visible.reshape(len(sc.hits), len(self._human_geoms))
+        rec = self.recording
+        assert rec is not None
+        log_perceived(
+            rec.stream,
+            rec.latest,
+            obs.time,
+            episode.scene.robot_names,
+            episode.perception,
+            obs,
+            visible,
+            self._truth,
+        )
+        self._truth = episode.scene.data.sensordata[self._human_idx].copy()
 
     def close(self, episode: EpisodeView) -> None:
         if self.recording is not None:

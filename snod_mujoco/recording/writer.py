@@ -113,6 +113,9 @@ class Recording:
         # (plot ranges, legend corners), one row per step.
         self._region = region
         self._playback_speed = playback_speed
+        # Entities logged through `stream` that the 3D view draws as they are at the cursor,
+        # not with their history (`recording.perceived`).
+        self.latest: set[str] = set()
         self._agent_xy: list[np.ndarray] = []  # (n, R + M, 2) per flush
         self._series: list[list[np.ndarray]] = []  # per flush, per series (n, R x options)
         self._times: list[np.ndarray] = []
@@ -159,6 +162,13 @@ class Recording:
             if isinstance(err, OSError):
                 raise InputError(str(path), "path", f"cannot write: {err}") from None
             raise
+
+    @property
+    def stream(self) -> rr.RecordingStream:
+        """The recording's Rerun stream, for what logs beside the columns (`recording.perceived`:
+        ragged per-period data, logged with `rr.log` at its time on the sim_time timeline)."""
+        self._check_open()
+        return self._rec
 
     def _remove_made_dirs(self) -> None:
         for folder in self._made_dirs:  # innermost first; only folders left empty
@@ -342,7 +352,8 @@ class Recording:
                     styles[p.entity] = plot_style(
                         t, y, y.shape[1], p.share, clearance=p.clearance, legend=p.legend
                     )
-        bp = BlueprintBatch(region, self.panels, self._playback_speed, styles)
+        latest = tuple(sorted(self.latest))
+        bp = BlueprintBatch(region, self.panels, self._playback_speed, styles, latest)
         self._rec.send_blueprint(bp, make_active=False, make_default=True)
 
     def discard(self) -> None:

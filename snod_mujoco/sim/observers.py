@@ -25,6 +25,7 @@ from snod_mujoco.sim.tracking_audit import TrackingWatch, audit
 from snod_mujoco.task.goal import GoalTask, TaskStatus
 
 if TYPE_CHECKING:
+    from snod_mujoco.perception.base import Perception
     from snod_mujoco.scenario.load import Scenario
     from snod_mujoco.sim.proximity import Proximity
     from snod_mujoco.world.contacts import ContactMonitor
@@ -76,6 +77,7 @@ class EpisodeView(Protocol):
     task: GoalTask  # the task's decisions (`task.status`: this period's)
     humans: MoverDriver
     sensors: Sensors  # the robots' sensors (their scanner, if the perception scans)
+    perception: Perception  # what turns the readings into observations
     contacts: ContactMonitor
     proximity: Proximity
     seed: int
