@@ -61,7 +61,6 @@ class RecordingObserver:
             scene = episode.scene
             adr = np.asarray(scene.human_pos_adr, dtype=np.intp)
             self._human_idx = np.stack((adr, adr + 1), axis=-1)
-            self._human_geoms = np.asarray(scene.human_geom_ids)
             self._truth = scene.data.sensordata[self._human_idx].copy()
 
     def step(self, episode: EpisodeView, info: StepInfo) -> None:
@@ -99,8 +98,7 @@ class RecordingObserver:
         sc, obs = self._scanner, info.obs
         visible = None
         if sc.cast_time is not None and abs(sc.cast_time - obs.time) < 1e-9:
-            visible = np.array([np.isin(self._human_geoms, h) for h in sc.hits], dtype=bool)
-            visible = visible.reshape(len(sc.hits), len(self._human_geoms))
+            visible = sc.visible()
         rec = self.recording
         assert rec is not None
         log_perceived(

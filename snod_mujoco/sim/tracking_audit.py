@@ -59,7 +59,6 @@ class TrackingWatch:
         self._sd = scene.data.sensordata
         adr = np.asarray(scene.human_pos_adr, dtype=np.intp)
         self._idx = np.stack((adr, adr + 1), axis=-1)  # (M, 2): x, y of each human
-        self._bodies = np.asarray(scene.human_geom_ids)
         self._scanner = scanner
         self._n_r, self._n_h = scene.n_robots, scene.n_humans
         self.record = TrackingRecord()
@@ -70,12 +69,8 @@ class TrackingWatch:
         rec, sc = self.record, self._scanner
         rec.times.append(float(obs.time))
         rec.truth.append(self._truth)
-        visible = np.zeros((self._n_r, self._n_h), dtype=bool)
-        if sc.cast_time is not None and abs(sc.cast_time - obs.time) < 1e-9:
-            for i, hits in enumerate(sc.hits):
-                if hits is not None:
-                    visible[i] = np.isin(self._bodies, hits)
-        rec.visible.append(visible)
+        cast_now = sc.cast_time is not None and abs(sc.cast_time - obs.time) < 1e-9
+        rec.visible.append(sc.visible() if cast_now else np.zeros((self._n_r, self._n_h), bool))
         rec.tracks.append(
             [
                 [(tid, p[0], p[1], v[0], v[1]) for tid, p, v in zip(ids, pos, vel, strict=True)]

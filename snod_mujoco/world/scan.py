@@ -93,6 +93,11 @@ class Scanner:
         self.params = params
         self._sites = sites
         self._bodies = [int(b) for b in scene.robot_body_ids]
+        # Which human each geom is (-1: none), and a last entry for a beam that hit nothing
+        # (geomid -1 indexes it): who a beam hit is one lookup (`visible`).
+        self._who = np.full(scene.model.ngeom + 1, -1, dtype=np.intp)
+        self._who[np.asarray(scene.human_geom_ids, dtype=np.intp)] = np.arange(scene.n_humans)
+        self._n_humans = scene.n_humans
         self._bearings = [p.bearings if p is not None else None for p in params]
         # Each beam's unit direction in the robot frame (beams, 3), z = 0: a horizontal scan.
         self._dirs = [
@@ -126,6 +131,17 @@ class Scanner:
         # cast [s], and the geom each beam returned from (-1: none).
         self.cast_time: float | None = None
         self.hits: list[np.ndarray | None] = [None] * len(self.params)
+
+    def visible(self) -> np.ndarray:
+        """(R, M) bool: which humans each robot's last scan returned from (the ground truth of
+        what it could see, for an audit or a recording; never for a perception); all False
+        before the first scan and for a robot without a scanner."""
+        out = np.zeros((len(self.params), self._n_humans), dtype=bool)
+        for i, hits in enumerate(self.hits):
+            if hits is not None:
+                who = self._who[hits]
+                out[i, who[who >= 0]] = True
+        return out
 
     def due(self, t: float) -> bool:
         """Whether a scan is due at time t [s] (the scanners share one clock)."""
