@@ -22,7 +22,7 @@ from snod_mujoco.core import limits
 from snod_mujoco.core.errors import InputError, SnodError
 from snod_mujoco.humans.scripts import ConstantVelocityWalker, WaypointWalker
 from snod_mujoco.perception.scan_features import FeatureParams
-from snod_mujoco.perception.sensed import SensedParams
+from snod_mujoco.perception.sensed import ScanSettings, SensedParams
 from snod_mujoco.perception.tracking import TrackerParams
 from snod_mujoco.scenario.expect import Expectation
 from snod_mujoco.scenario.load import Physics, RobotPlacement, load_scenario, scenario_notes
@@ -69,6 +69,7 @@ SENSED_TABLES = [
     ("perception", _names_of(SensedParams)),
     ("perception.features", _names_of(FeatureParams)),
     ("perception.tracking", _names_of(TrackerParams)),
+    ("perception.scan", _names_of(ScanSettings)),
 ]
 TOP = ["description", "world", "duration", "seed", "controller", "physics", "controller_params",
        "controllers", "network", "robots", "humans", "expect"]  # fmt: skip

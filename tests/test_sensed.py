@@ -277,3 +277,38 @@ def test_a_bad_variant_perception_names_its_table(tmp_path: Path, table: str, fi
     path.write_text(peer)
     with pytest.raises(InputError, match="own loop"):
         load_campaign(path)
+
+
+BEHIND = """
+[[humans]]
+type = "walker"
+start = [-8.0, 0.5]
+speed = 0.0
+
+[[humans]]
+type = "walker"
+start = [-4.0, -0.5]
+speed = 0.0
+"""
+
+
+def test_the_perception_sets_the_robots_scanners(tmp_path: Path) -> None:
+    # A 90 deg field of view ahead: the human 2 m behind the robot is not perceived, the one
+    # 2 m ahead is; with the model's 360 deg scanner both are.
+    seen = {}
+    for label, table in (("model", ""), ("narrow", "[perception.scan]\nfov = 90.0\nbeams = 90")):
+        ep = _episode(tmp_path, label, perception=table, humans=BEHIND)
+        ep.reset()
+        for _ in range(5):
+            obs = ep.step().obs
+        seen[label] = sorted(round(p[0]) for p in obs.human_position[0])
+        if label == "narrow":
+            assert [p.beams for p in ep.sensors.scanner.params] == [90]
+            assert [p.fov for p in ep.sensors.scanner.params] == [90.0]
+    assert seen == {"model": [-8, -4], "narrow": [-4]}
+
+
+def test_scanner_settings_the_scanner_refuses_name_the_field(tmp_path: Path) -> None:
+    with pytest.raises(InputError) as err:
+        _episode(tmp_path, perception="[perception.scan]\nrange = 0.01")  # below min_range
+    assert err.value.field == "perception.scan.min_range" and "range 0.01" in err.value.what

@@ -130,8 +130,8 @@ def _split(points: np.ndarray, tolerance: float) -> list[tuple[int, int]]:
 
 
 def _person_centre(
-    ranges: list[float],
-    angles: list[float],
+    ranges: np.ndarray,
+    angles: np.ndarray,
     run: list[int],
     origin: tuple[float, float],
     radius: float,
@@ -143,10 +143,10 @@ def _person_centre(
     (up to) three middle beams, not the nearest return, whose noise is biased towards the
     scanner: at 2 m, 1 deg beams land 3.5 cm apart, 1 mm farther than the nearest point.
     """
-    a0, a1 = angles[run[0]], angles[run[-1]]
+    a0, a1 = float(angles[run[0]]), float(angles[run[-1]])
     mid = math.atan2(math.sin(a0) + math.sin(a1), math.cos(a0) + math.cos(a1))
     k = len(run) // 2
-    middle = sorted(ranges[b] for b in run[max(k - 1, 0) : k + 2])
+    middle = sorted(ranges[run[max(k - 1, 0) : k + 2]].tolist())
     near = middle[len(middle) // 2] + radius
     return origin[0] + near * math.cos(mid), origin[1] + near * math.sin(mid)
 
@@ -195,16 +195,15 @@ def scan_features(
     before = np.empty_like(safe)  # the range of the beam before each
     before[1:], before[0] = safe[:-1], safe[-1]
     gap = np.maximum(p.cluster_gap, before * (math.sin(dphi) / math.sin(max(lam - dphi, 1e-6))))
-    xs, ys = points[:, 0].tolist(), points[:, 1].tolist()
+    xs, ys = points.T.tolist()
     hypot, min_points, wide = math.hypot, p.min_points, p.person_width
-    r_list, angle_list = r.tolist(), angles.tolist()
     for run in _clusters(points, valid, gap, closed):
         i, j = run[0], run[-1]
         small = hypot(xs[j] - xs[i], ys[j] - ys[i]) <= wide
         if len(run) < min_points and small:
             continue  # too few returns to say what it is
         if small and len(run) > 2 and _curved(xs, ys, run, p.line_tolerance):
-            people.append(_person_centre(r_list, angle_list, run, (x, y), p.person_radius))
+            people.append(_person_centre(r, angles, run, (x, y), p.person_radius))
             continue
         pts = points[run]
         for a, c in _split(pts, p.line_tolerance):

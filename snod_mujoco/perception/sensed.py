@@ -47,6 +47,31 @@ _new_tuple = tuple.__new__  # builds a NamedTuple from all its fields, skipping 
 
 
 @dataclass(frozen=True)
+class ScanSettings:
+    """The robots' scanners as this perception sets them (`[perception.scan]`): a field left
+    out keeps each robot model's own (its robot.toml `[scan]`, `world.scan.ScanParams`, whose
+    ranges apply to the result: a min_range at or above the range is refused there)."""
+
+    beams: int | None = param(None, ge=1, le=4096, doc="rays per scan (default: the model's)")
+    fov: float | None = param(
+        None, gt=0, le=360, unit="deg", doc="field of view, centred on the heading"
+    )
+    range: float | None = param(None, gt=0, le=100, unit="m", doc="farthest return")
+    rate: float | None = param(None, gt=0, le=100, unit="Hz", doc="scans per second")
+    noise: float | None = param(
+        None, ge=0, le=1, unit="m", doc="standard deviation of the range noise"
+    )
+    dropout: float | None = param(None, ge=0, lt=1, doc="probability that a beam returns nothing")
+
+    def __post_init__(self) -> None:
+        check_ranges(self)
+
+    def changes(self) -> dict[str, float | int]:
+        """The fields set, by name (what to replace in each robot's `ScanParams`)."""
+        return {k: v for k, v in vars(self).items() if v is not None}
+
+
+@dataclass(frozen=True)
 class SensedParams:
     """The sensed perception: the scan's features (`[perception.features]`), the tracker
     (`[perception.tracking]`), and how the two reach the controllers."""
@@ -58,6 +83,10 @@ class SensedParams:
     tracking: TrackerParams = field(
         default_factory=TrackerParams,
         metadata={"doc": ("", "the tracker: `[perception.tracking]`")},
+    )
+    scan: ScanSettings = field(
+        default_factory=ScanSettings,
+        metadata={"doc": ("", "the robots' scanners, over their models': `[perception.scan]`")},
     )
     latency: float = param(
         0.0, ge=0, le=2, unit="s", doc="a scan reaches the tracker this long after it was cast"

@@ -22,6 +22,7 @@ freshly built one give bit-identical runs (tested).
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import time
 from collections.abc import Sequence
@@ -31,7 +32,7 @@ import numpy as np
 
 from snod_mujoco.control import make_controller
 from snod_mujoco.core.contracts import ControlOutput
-from snod_mujoco.core.errors import InputError, SimulationError, SnodError
+from snod_mujoco.core.errors import FieldError, InputError, SimulationError, SnodError
 from snod_mujoco.core.events import CollisionEvent
 from snod_mujoco.core.limits import check_seed
 from snod_mujoco.io import interrupt
@@ -203,19 +204,29 @@ class Episode:
 
     def _scanner(self, scenario: Scenario) -> Scanner | None:
         """The robots' range scanners when the perception reads scans (its class's `scans`),
-        else None: no ray is cast. InputError for a robot whose model has no `[scan]`."""
+        else None: no ray is cast. Each robot's is its model's `[scan]`, with the fields the
+        perception's `scan` table sets (`[perception.scan]`). InputError for a robot whose model
+        has no `[scan]`, or settings its scanner refuses (field `perception.scan.<name>`)."""
         kind = perception_of(scenario.perception)
         if not getattr(kind, "scans", False):
             return None
-        for i, r in enumerate(self.scene.robots):
-            if r.scan is None:
+        source = scenario.source or scenario.name
+        settings = getattr(scenario.perception, "scan", None)
+        changes = settings.changes() if settings is not None else {}
+        scanner = Scanner.of_scene(self.scene)
+        for i, (r, p) in enumerate(zip(self.scene.robots, scanner.params, strict=True)):
+            if r.scan is None or p is None:
                 what = f"perception {kind.name!r} scans, but robots[{i}]'s model"
                 raise InputError(
-                    scenario.source or scenario.name,
-                    "perception.type",
-                    f"{what} declares no [scan] in its robot.toml",
+                    source, "perception.type", f"{what} declares no [scan] in its robot.toml"
                 )
-        return Scanner.of_scene(self.scene)
+        if changes:
+            try:
+                params = [dataclasses.replace(p, **changes) for p in scanner.params]
+            except FieldError as err:
+                raise InputError(source, f"perception.scan.{err.field}", err.what) from None
+            scanner = Scanner(self.scene, params, scanner.sites)
+        return scanner
 
     def _perceive_for(self, observers: Sequence[Observer]) -> None:
         """A perception computing the fields that the controller and the caller's observers

@@ -91,7 +91,7 @@ class Scanner:
         self._multi_ray = mujoco.mj_multiRay
         self._model, self._data = scene.model, scene.data
         self.params = params
-        self._sites = sites
+        self.sites = self._sites = sites
         self._bodies = [int(b) for b in scene.robot_body_ids]
         # Which human each geom is (-1: none), and a last entry for a beam that hit nothing
         # (geomid -1 indexes it): who a beam hit is one lookup (`visible`).
