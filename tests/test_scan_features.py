@@ -108,3 +108,43 @@ def test_a_flat_narrow_face_is_an_edge_and_stray_points_are_dropped() -> None:
     assert f.people == []
     (edge,) = f.edges
     assert abs(edge[0] - 2.0) < 1e-9 and abs(edge[2] - 2.0) < 1e-9
+
+
+PAIR = """
+description = "two people side by side"
+world = "open"
+duration = 2.0
+
+[[robots]]
+start = [0.0, 0.0]
+heading = 0.0
+goal = [0.1, 0.0]
+
+[[humans]]
+type = "walker"
+start = [3.3, 0.21]
+speed = 0.0
+
+[[humans]]
+type = "walker"
+start = [3.3, -0.24]
+speed = 0.0
+"""
+
+
+def test_two_people_side_by_side_are_two_detections(tmp_path) -> None:
+    # 0.45 m apart, centre to centre (their bodies 0.5 m wide overlap as the robot sees
+    # them): one cluster 0.9 m wide, wider than a person; the dip between them splits it.
+    path = tmp_path / "pair.toml"
+    path.write_text(PAIR)
+    ep = Episode(load_scenario(path), "goal")
+    ep.reset()
+    mujoco.mj_forward(ep.scene.model, ep.scene.data)
+    scanner = Scanner.of_scene(ep.scene, seed=2)
+    for k in range(20):
+        (scan,) = scanner.scan(0.1 * k)
+        f = scan_features(scan.ranges, scan.bearings, scan.pose, FeatureParams())
+        assert len(f.people) == 2, f
+        for centre in ((3.3, 0.21), (3.3, -0.24)):
+            assert min(math.dist(p, centre) for p in f.people) < 0.06
+        assert not f.edges  # nothing else in the open

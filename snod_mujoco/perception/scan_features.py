@@ -10,9 +10,12 @@ world frame. No MuJoCo: ranges and the robot's pose in, segments and detections 
    beams dphi apart, the larger of `cluster_gap` and r sin(dphi) / sin(lambda - dphi), the
    spacing of returns from a surface seen at `breakpoint_angle` lambda off grazing; so a wall
    seen far along it stays one cluster instead of a row of single points;
-3. each cluster is split into straight pieces (split-and-merge: split at the point farthest from
+3. a cluster wider than a person is cut where its range profile peaks by `split_depth`
+   between two dips (`scipy.signal.find_peaks`): two people side by side, whose near sides
+   are two dips in range, come apart; a wall (one dip) does not;
+4. each cluster is split into straight pieces (split-and-merge: split at the point farthest from
    the chord while it is farther than `line_tolerance` [m]);
-4. a cluster of at least `min_points` returns, at most `person_width` [m] across, whose points
+5. a cluster of at least `min_points` returns, at most `person_width` [m] across, whose points
    do not all lie on one straight piece is a *person detection*: a cylinder seen from one
    side, its centre `person_radius` [m] beyond the median range of its middle beams, along the
    bearing halfway between its two ends; anything else of at least `min_points` returns is
@@ -35,6 +38,7 @@ from dataclasses import dataclass
 from typing import NamedTuple
 
 import numpy as np
+from scipy.signal import find_peaks
 
 from snod_mujoco.core.fields import check_ranges, param
 from snod_mujoco.core.segments import Segment
@@ -67,6 +71,13 @@ class FeatureParams:
         10.0, gt=1, lt=90, unit="deg", doc="incidence off grazing below which a surface breaks up"
     )
     min_points: int = param(3, ge=1, le=100, doc="fewest returns a person detection is made of")
+    split_depth: float = param(
+        0.05,
+        gt=0,
+        le=5,
+        unit="m",
+        doc="a wide cluster whose ranges rise this much between two dips is split there",
+    )
 
     def __post_init__(self) -> None:
         check_ranges(self)
@@ -151,6 +162,20 @@ def _person_centre(
     return origin[0] + near * math.cos(mid), origin[1] + near * math.sin(mid)
 
 
+def _parts(run: list[int], ranges: np.ndarray, width: float, p: FeatureParams) -> list[list[int]]:
+    """A cluster cut where its range profile peaks by `split_depth` between two dips: people
+    side by side (their near sides two dips in range, the gap between them a peak) come apart
+    into one cluster each; a wall's profile (one dip, at the foot of the perpendicular) and a
+    cluster no wider than a person stay whole. Peaks by `scipy.signal.find_peaks`' prominence."""
+    if width <= p.person_width or len(run) < 2 * p.min_points:
+        return [run]
+    peaks, _ = find_peaks(ranges[run], prominence=p.split_depth)
+    if not len(peaks):
+        return [run]
+    cuts = [0, *(int(k) for k in peaks), len(run)]
+    return [run[a:b] for a, b in itertools.pairwise(cuts) if b > a]
+
+
 def _curved(xs: list[float], ys: list[float], run: list[int], tolerance: float) -> bool:
     """Whether some point of the run lies farther than `tolerance` [m] from the chord of its
     ends (a blob that is no straight piece: the first split of `_split`, all a person test
@@ -197,17 +222,20 @@ def scan_features(
     gap = np.maximum(p.cluster_gap, before * (math.sin(dphi) / math.sin(max(lam - dphi, 1e-6))))
     xs, ys = points.T.tolist()
     hypot, min_points, wide = math.hypot, p.min_points, p.person_width
-    for run in _clusters(points, valid, gap, closed):
-        i, j = run[0], run[-1]
-        small = hypot(xs[j] - xs[i], ys[j] - ys[i]) <= wide
-        if len(run) < min_points and small:
-            continue  # too few returns to say what it is
-        if small and len(run) > 2 and _curved(xs, ys, run, p.line_tolerance):
-            people.append(_person_centre(r, angles, run, (x, y), p.person_radius))
-            continue
-        pts = points[run]
-        for a, c in _split(pts, p.line_tolerance):
-            x1, y1, x2, y2 = pts[a, 0], pts[a, 1], pts[c, 0], pts[c, 1]
-            if hypot(x2 - x1, y2 - y1) >= p.min_edge:
-                edges.append((float(x1), float(y1), float(x2), float(y2)))
+    for cluster in _clusters(points, valid, gap, closed):
+        i, j = cluster[0], cluster[-1]
+        width = hypot(xs[j] - xs[i], ys[j] - ys[i])
+        for run in _parts(cluster, r, width, p) if width > wide else (cluster,):
+            i, j = run[0], run[-1]
+            small = hypot(xs[j] - xs[i], ys[j] - ys[i]) <= wide
+            if len(run) < min_points and small:
+                continue  # too few returns to say what it is
+            if small and len(run) > 2 and _curved(xs, ys, run, p.line_tolerance):
+                people.append(_person_centre(r, angles, run, (x, y), p.person_radius))
+                continue
+            pts = points[run]
+            for a, c in _split(pts, p.line_tolerance):
+                x1, y1, x2, y2 = pts[a, 0], pts[a, 1], pts[c, 0], pts[c, 1]
+                if hypot(x2 - x1, y2 - y1) >= p.min_edge:
+                    edges.append((float(x1), float(y1), float(x2), float(y2)))
     return ScanFeatures(edges, people)
