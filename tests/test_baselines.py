@@ -169,8 +169,41 @@ def test_the_peers_see_the_walls_as_line_obstacles(tmp_path, peer: str) -> None:
     gap = edge_distances(run.robots[:, 0], geometry(scenario).wall_edges)[0].min(axis=1) - 0.2
     assert gap.min() > -1e-3, gap.min()
     assert run.metrics["robots"][0]["collisions"]["wall"] == 0
+    # Never touching a wall, never pinned; reported as for our robots in a walled world.
+    assert run.metrics["robots"][0]["time_pinned"] == 0.0
+    assert run.metrics["aggregate"]["time_pinned"] == 0.0
     if peer == "navground_hl":
         assert run.metrics["success"]
+
+
+def test_a_peer_pushing_into_a_wall_is_pinned(tmp_path) -> None:
+    """The judge's time_pinned counts the periods that end with a peer's disc on a wall while
+    it commands motion: HL's real path in the corridor never; the same path moved onto the
+    wall's face, every period while commanding 1 m/s and none while standing."""
+    from snod_mujoco.baselines.judging import judge
+
+    path = tmp_path / "walled.toml"
+    path.write_text(WALLED)
+    scenario = load_scenario(path)
+    run = simulate(scenario, "navground_hl")
+    geo = geometry(scenario)
+    n = scenario.physics.substeps
+    periods = len(run.commands)
+    reached = np.zeros((periods, 1), dtype=bool)
+    # The same recorded path judged with every period commanding 1 m/s, and with none: only
+    # periods ending within the disc's radius of a wall could count, and this path has none.
+    for speed in (1.0, 0.0):
+        speeds = np.full((periods, 1), speed)
+        out = judge(scenario, "navground_hl", geo, run.robots, run.humans, reached, [], n, speeds)
+        assert out["robots"][0]["time_pinned"] == 0.0
+    # Moved onto the wall's face (y = 2 - 0.1: the disc of radius 0.2 over it) for the whole
+    # run: every period pinned while it commands motion, none while it stands.
+    pressed = run.robots.copy()
+    pressed[:, 0, 1] = 1.9
+    for speed, expect in ((1.0, periods * scenario.physics.control_period), (0.0, 0.0)):
+        speeds = np.full((periods, 1), speed)
+        out = judge(scenario, "navground_hl", geo, pressed, run.humans, reached, [], n, speeds)
+        assert out["robots"][0]["time_pinned"] == pytest.approx(expect)
 
 
 def test_a_peer_robot_touching_a_wall_is_a_wall_contact_onset() -> None:

@@ -15,6 +15,7 @@ from snod_mujoco.core.events import CollisionEvent
 from snod_mujoco.core.segments import edge_distances
 from snod_mujoco.scenario.load import Scenario
 from snod_mujoco.sim.metrics import SocialInputs, metrics_json, robot_metrics
+from snod_mujoco.sim.observers import PINNED_SPEED
 from snod_mujoco.sim.proximity import INTIMATE_ZONE, PERSONAL_ZONE
 
 
@@ -60,11 +61,14 @@ def judge(
     reached: np.ndarray,
     events: list[CollisionEvent],
     substeps: int,
+    speeds: np.ndarray | None = None,
 ) -> dict[str, Any]:
     """The metrics JSON object of a run (without `steps` and `wall_time`, set by the caller).
 
     states, humans: robot and human centres before every step and after the last
-    (N + 1, R, 2), (N + 1, M, 2) [m]; reached: goal flags of every period (K, R).
+    (N + 1, R, 2), (N + 1, M, 2) [m]; reached: goal flags of every period (K, R); speeds:
+    each robot's commanded forward speed of every period (K, R) [m/s], for `time_pinned` in a
+    world with walls (None: not reported).
     """
     physics, params = scenario.physics, scenario.controller_params.task
     dt, periods = physics.timestep, len(reached)
@@ -123,6 +127,13 @@ def judge(
         sorted(events, key=lambda e: e.time),
         social,
     )
+    if geo.wall_edges and speeds is not None:
+        # As for our robots (`sim.observers.PINNED_SPEED`): periods ending with the disc
+        # touching a wall's footprint edge while the command asks for motion.
+        touching = edge_distances(states[index[1:]], geo.wall_edges)[0].min(axis=2)
+        pinned = (touching < geo.robot_radius[None, :]) & (np.abs(speeds) > PINNED_SPEED)
+        for robot, periods_pinned in zip(robots, pinned.sum(axis=0), strict=True):
+            robot["time_pinned"] = int(periods_pinned) * physics.control_period
     metrics = metrics_json(
         robots,
         scenario=scenario.name,

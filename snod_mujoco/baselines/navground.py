@@ -262,6 +262,7 @@ def simulate(scenario: Scenario, peer: str, *, stop_at_goal: bool = False) -> Pe
         reached[:done],
         events,
         n,
+        speeds=commands[:done, :, 0],
     )
     out.update(steps=steps, wall_time=wall_time)
     head = {key: out.pop(key) for key in ("scenario", "controller")}
