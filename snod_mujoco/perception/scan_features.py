@@ -10,9 +10,9 @@ world frame. No MuJoCo: ranges and the robot's pose in, segments and detections 
    beams dphi apart, the larger of `cluster_gap` and r sin(dphi) / sin(lambda - dphi), the
    spacing of returns from a surface seen at `breakpoint_angle` lambda off grazing; so a wall
    seen far along it stays one cluster instead of a row of single points;
-3. a cluster wider than a person is cut where its range profile peaks by `split_depth`
-   between two dips (`scipy.signal.find_peaks`): two people side by side, whose near sides
-   are two dips in range, come apart; a wall (one dip) does not;
+3. a cluster wider than a person (and no wider than `GROUP` of them) is cut where its range
+   profile peaks by `split_depth` between two dips (`scipy.signal.find_peaks`): two people
+   side by side, whose near sides are two dips in range, come apart; a wall (one dip) does not;
 4. each cluster is split into straight pieces (split-and-merge: split at the point farthest from
    the chord while it is farther than `line_tolerance` [m]);
 5. a cluster of at least `min_points` returns, at most `person_width` [m] across, whose points
@@ -42,6 +42,8 @@ from scipy.signal import find_peaks
 
 from snod_mujoco.core.fields import check_ranges, param
 from snod_mujoco.core.segments import Segment
+
+GROUP = 4  # the most people side by side one cluster is searched for (wider: a wall)
 
 
 @dataclass(frozen=True)
@@ -166,8 +168,10 @@ def _parts(run: list[int], ranges: np.ndarray, width: float, p: FeatureParams) -
     """A cluster cut where its range profile peaks by `split_depth` between two dips: people
     side by side (their near sides two dips in range, the gap between them a peak) come apart
     into one cluster each; a wall's profile (one dip, at the foot of the perpendicular) and a
-    cluster no wider than a person stay whole. Peaks by `scipy.signal.find_peaks`' prominence."""
-    if width <= p.person_width or len(run) < 2 * p.min_points:
+    cluster no wider than a person stay whole, and so does one wider than `GROUP` people side by
+    side (a wall: the search would cost more than the rest of the scan). Peaks by
+    `scipy.signal.find_peaks`' prominence."""
+    if not p.person_width < width <= GROUP * p.person_width or len(run) < 2 * p.min_points:
         return [run]
     peaks, _ = find_peaks(ranges[run], prominence=p.split_depth)
     if not len(peaks):
@@ -233,7 +237,10 @@ def scan_features(
             if small and len(run) > 2 and _curved(xs, ys, run, p.line_tolerance):
                 people.append(_person_centre(r, angles, run, (x, y), p.person_radius))
                 continue
-            pts = points[run]
+            first, last = run[0], run[-1]
+            # A run is consecutive beams (a slice: a view) but for the one across beam 0.
+            contiguous = last - first + 1 == len(run)
+            pts = points[first : last + 1] if contiguous else points[run]
             for a, c in _split(pts, p.line_tolerance):
                 x1, y1, x2, y2 = pts[a, 0], pts[a, 1], pts[c, 0], pts[c, 1]
                 if hypot(x2 - x1, y2 - y1) >= p.min_edge:
