@@ -51,8 +51,9 @@ from snod_mujoco.control import ControllerParams
 from snod_mujoco.core.errors import FieldError, InputError
 from snod_mujoco.core.limits import check_rk4_steps, run_periods
 from snod_mujoco.scenario.controller_tables import read_tables
-from snod_mujoco.scenario.load import DEFAULT_CONTROLLER, Physics
+from snod_mujoco.scenario.load import DEFAULT_CONTROLLER, Physics, parse_world
 from snod_mujoco.scenario.write import key
+from snod_mujoco.world.worlds import world_label
 
 _TIMING = ("physics.timestep", "physics.control_period", "duration", "controller_params.ode_dt")
 _COMBINATIONS = 100_000  # timing combinations checked at most (choices of a 4 MiB file)
@@ -192,9 +193,7 @@ def _timing(
 
 
 @functools.cache
-def floor_of(world: str) -> tuple[float, float, float, float] | None:
-    """(x_min, x_max, y_min, y_max) [m] of a shipped world's floor (`placement.floor_extent` of
-    the world compiled alone), or None when it has no floor of finite size."""
+def _shipped_floor(world: str) -> tuple[float, float, float, float] | None:
     import mujoco
 
     from snod_mujoco.world.extent import floor_extent
@@ -204,6 +203,15 @@ def floor_of(world: str) -> tuple[float, float, float, float] | None:
     return floor_extent(types.SimpleNamespace(model=model))  # it reads the model only
 
 
+def floor_of(world: Any, file: str = "") -> tuple[float, float, float, float] | None:
+    """(x_min, x_max, y_min, y_max) [m] of a world's floor: a shipped world's (`placement.
+    floor_extent` of the world compiled alone; None when it has no floor of finite size), or a
+    `[world]` table's (its world type's layout, no MuJoCo)."""
+    if isinstance(world, Mapping):
+        return parse_world(world, file).layout().floor  # type: ignore[no-any-return]
+    return _shipped_floor(str(world))
+
+
 def _floor(randomize: Sequence[Randomized], base: Mapping[str, Any], file: str) -> None:
     """Robot starts and goals drawn within the floor of every world a sample may have."""
     placed = [r for r in randomize if r.keys[0] == "robots" and r.keys[2] in ("start", "goal")]
@@ -211,8 +219,8 @@ def _floor(randomize: Sequence[Randomized], base: Mapping[str, Any], file: str) 
         return
     chosen = next((r.dist for r in randomize if r.path == "world"), None)
     worlds = chosen.support() if chosen else (base.get("world"),)
-    for world in map(str, filter(None, worlds)):
-        extent = floor_of(world)
+    for world in filter(None, worlds):
+        extent = floor_of(world, file)
         if extent is None:
             continue
         for r in placed:
@@ -225,5 +233,5 @@ def _floor(randomize: Sequence[Randomized], base: Mapping[str, Any], file: str) 
                     file,
                     r.where,
                     f"draws {c} = {drawn} m, off the floor of world "
-                    f"{world!r}: {c} in [{lo:g}, {hi:g}] m",
+                    f"{world_label(world)!r}: {c} in [{lo:g}, {hi:g}] m",
                 )

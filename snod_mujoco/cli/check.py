@@ -14,6 +14,7 @@ import math
 
 from snod_mujoco.scenario.load import Scenario, load_scenario
 from snod_mujoco.scenario.write import scenario_toml
+from snod_mujoco.world.worlds import world_label
 
 # Angles [rad] beyond this are probably degrees: 2 pi, one full turn.
 _FULL_TURN = 2.0 * math.pi
@@ -46,7 +47,7 @@ def check_report(file: str) -> str:
     s = load_scenario(file)
     head = [
         f"# {s.source}: valid scenario {s.name!r}: {len(s.robots)} robot(s), "
-        f"{len(s.humans)} human(s), {s.duration:g} s in world {s.world!r}.",
+        f"{len(s.humans)} human(s), {s.duration:g} s in world {world_label(s.world)!r}.",
         "# Resolved: every field, defaults filled in (docs/scenarios.md describes each).",
     ]
     head += [f"# warning: {w}" for w in warnings(s)]

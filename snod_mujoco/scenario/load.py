@@ -53,6 +53,7 @@ from snod_mujoco.perception import (
 from snod_mujoco.scenario.controller_tables import read_tables
 from snod_mujoco.scenario.expect import Expectation
 from snod_mujoco.scenario.tables import build, coerce
+from snod_mujoco.world.layouts import layout_class, layout_names
 from snod_mujoco.world.robots import DEFAULT_ROBOT, robot_folder
 from snod_mujoco.world.worlds import world_names
 
@@ -126,7 +127,9 @@ class Scenario:
 
     name: str
     description: str
-    world: str
+    # A shipped world's name ("corridor": models/worlds/corridor.xml), or an instance of a world
+    # type (`world.layouts`: the `[world]` table), a frozen dataclass: equal worlds compare equal.
+    world: Any
     duration: float  # [s]
     seed: int
     controller: str
@@ -187,6 +190,25 @@ def _perception(raw: Any, file: str) -> Any:
     return build(perception_class(kind).Params, rest, file, "perception")
 
 
+def parse_world(raw: Any, file: str) -> Any:
+    """`world`: a shipped world's name, or a `[world]` table: `type` (a registered world type,
+    `world.layouts`) and that type's fields, checked by the type (no floor left: an error)."""
+    if not isinstance(raw, Mapping):
+        world = coerce(raw, str, file, "world")
+        if world not in world_names():
+            valid = ", ".join(world_names())
+            what = f"unknown world {world!r} (valid: {valid}; or a [world] table with a type)"
+            raise InputError(file, "world", what)
+        return world
+    kind, names = raw.get("type"), layout_names()
+    if not isinstance(kind, str) or kind not in names:
+        valid = ", ".join(repr(k) for k in names)
+        if "type" not in raw:
+            raise InputError(file, "world.type", f"missing required field (one of {valid})")
+        raise InputError(file, "world.type", f"{kind!r} is not one of {valid}")
+    return build(layout_class(kind), {k: v for k, v in raw.items() if k != "type"}, file, "world")
+
+
 def parse_scenario(data: Mapping[str, Any], file: str, name: str) -> Scenario:
     """Validate a parsed TOML document into a Scenario."""
     for key in data:
@@ -196,10 +218,7 @@ def parse_scenario(data: Mapping[str, Any], file: str, name: str) -> Scenario:
     for key in ("world", "duration", "robots"):
         if key not in data:
             raise InputError(file, key, "missing required field")
-    world = coerce(data["world"], str, file, "world")
-    if world not in world_names():
-        valid = ", ".join(world_names())
-        raise InputError(file, "world", f"unknown world {world!r} (valid: {valid})")
+    world = parse_world(data["world"], file)
     duration = coerce(data["duration"], float, file, "duration")
     if duration <= 0:
         raise InputError(file, "duration", f"{duration!r} is out of range: must be > 0")

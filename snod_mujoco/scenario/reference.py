@@ -30,6 +30,7 @@ from snod_mujoco.scenario.controller_tables import LEGACY_FIELDS, owners
 from snod_mujoco.scenario.expect import Expectation
 from snod_mujoco.scenario.load import Physics, RobotPlacement, parse_scenario
 from snod_mujoco.scenario.reference_text import COMPONENT_TITLES, DOC, EXAMPLE, INTRO, TOP_LEVEL
+from snod_mujoco.world.layouts import layout_class, layout_names
 from snod_mujoco.world.robots import robot_models
 from snod_mujoco.world.worlds import world_names, world_path
 
@@ -95,10 +96,33 @@ def perception_tables() -> list[tuple[str, str, type, str]]:
     return out
 
 
+def _box(e: tuple[float, float, float, float] | None) -> str:
+    return "unbounded" if e is None else f"x in [{e[0]:g}, {e[1]:g}], y in [{e[2]:g}, {e[3]:g}]"
+
+
+def world_tables() -> list[tuple[str, str, type, str]]:
+    """(heading, TOML form, dataclass, note) of every registered world type, with its extent at
+    its defaults."""
+    out = []
+    for name in layout_names():
+        cls = layout_class(name)
+        layout = cls().layout()
+        regions = "; ".join(_box(r) for r in layout.regions)
+        note = (
+            f'Instead of `world = "..."`, one table `[world]` with `type = "{name}"`. '
+            f"{_doc_note(sys.modules[cls.__module__])} Geoms and usable extent: "
+            f"{_doc_note(cls.layout)} At the defaults: floor {_box(layout.floor)}, starts and "
+            f"goals {_box(layout.usable)}" + (f" (in {regions})" if regions else "") + " [m]."
+        )
+        out.append((f'World, `type = "{name}"`', "[world]", cls, note))
+    return out
+
+
 def tables() -> list[tuple[str, str, type, str]]:
     """(heading, TOML form, dataclass, note) of every table, in the order of the reference; the
     controllers' from the registry, so that a registered controller's own table is listed."""
     return [
+        *world_tables(),
         (
             "Physics",
             "[physics]",
@@ -229,6 +253,8 @@ def _top_level() -> list[str]:
     for key, (tp, unit, meaning) in TOP_LEVEL.items():
         default = f"`{_toml(defaults[key])}`" if key in defaults else "required"
         rng = "one of " + ", ".join(f'`"{c}"`' for c in choices[key]) if key in choices else ""
+        if key == "world":
+            rng += ", or a `[world]` table"
         if key == "duration":
             rng = "> 0"
         rows.append(f"| `{key}` | {tp} | {unit or '-'} | {default} | {rng or '-'} | {meaning} |")
@@ -243,9 +269,7 @@ def _worlds() -> list[str]:
 
     from snod_mujoco.world.extent import floor_extent, usable_extent
 
-    def box(e: tuple[float, float, float, float] | None) -> str:
-        return "unbounded" if e is None else f"x in [{e[0]:g}, {e[1]:g}], y in [{e[2]:g}, {e[3]:g}]"
-
+    box = _box
     rows = [
         "| world | floor [m] | robot starts and goals [m] | walls and obstacles |",
         "|---|---|---|---|",
@@ -263,10 +287,21 @@ def _worlds() -> list[str]:
         where = box(usable) + " (its `usable_extent`)" if usable is not None else "the floor"
         listed = ", ".join(f"`{n}`" for n in walls) if walls else "none"
         rows.append(f"| `{w}` | {box(floor)} | {where} | {listed} |")
+    for name in layout_names():
+        layout = layout_class(name)().layout()
+        listed = ", ".join(f"`{s.name}`" for s in layout.shapes) or "none"
+        where = box(layout.usable) + " (its `usable_extent`)"
+        if layout.regions:
+            where += ", in " + "; ".join(box(r) for r in layout.regions)
+        rows.append(f'| `[world] type = "{name}"` (defaults) | {box(layout.floor)} | {where} '
+                    f"| {listed} |")  # fmt: skip
     rows += [
         "",
         "A start or goal outside these is refused (`sim/placement.py`), and so is a scripted "
-        "human whose path runs into a wall or obstacle.",
+        "human whose path runs into a wall or obstacle, a robot inside one, and a generated "
+        "world whose narrowest passage (a corridor's or a door's width) is narrower than a "
+        "robot's chassis plus 5 cm. A generated world's extent follows its parameters (its "
+        "section below); the same parameters give the same world, bit for bit.",
     ]
     return rows
 
@@ -284,7 +319,7 @@ def reference() -> str:
         + ".",
         "",
     ]
-    out += ["## Worlds (`models/worlds/*.xml`)", "", *_worlds(), ""]
+    out += ["## Worlds (`models/worlds/*.xml`, `[world]`)", "", *_worlds(), ""]
     for heading, form, cls, note in tables():
         out += [f"## {heading} (`{form}`)", "", note, "", *field_rows(cls), ""]
     return "\n".join(out)

@@ -97,7 +97,12 @@ collides = false
 # its file name without `.toml`, and its source the file's path.
 TOP_LEVEL = {
     "description": ("string", "", "one line, shown by `snod list` and in the recording"),
-    "world": ("string", "", "the static environment: a file of `models/worlds/` without `.xml`"),
+    "world": (
+        "string or table",
+        "",
+        "the static environment: a file of `models/worlds/` without `.xml`, or a `[world]` "
+        "table: a world generated from parameters (`type` and its fields, below)",
+    ),
     "duration": ("number", "s", "simulated time of a run (`snod run --duration` overrides it)"),
     "seed": (
         "integer",

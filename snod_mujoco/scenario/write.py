@@ -92,7 +92,7 @@ def scenario_document(s: Scenario) -> dict[str, Any]:
     }
     doc: dict[str, Any] = {
         "description": s.description,
-        "world": s.world,
+        "world": s.world if isinstance(s.world, str) else {"type": s.world.name, **table(s.world)},
         "duration": s.duration,
         "seed": s.seed,
         "controller": s.controller,

@@ -7,6 +7,9 @@
   (x_min x_max y_min y_max [m]) when the world declares one (the corridor: between its walls,
   along their length; a goal past the walls' end is almost certainly a mistake), else its
   floor (the extent of its plane geoms; a world without a finite floor has no extent to check);
+  and outside every free rectangle when the world names them (`usable_regions`: a corner's arms);
+- a generated world (`world.layouts`) whose narrowest passage (a corridor's or a door's width)
+  is narrower than a robot's chassis plus 5 cm (named at `world.<field>`);
 - two robots whose chassis overlap at the start (centres closer than the two radii);
 - a robot that starts inside a wall (MuJoCo's signed distance from its chassis to a wall geom
   below -1 mm);
@@ -34,9 +37,11 @@ import numpy as np
 from snod_mujoco.core.errors import InputError
 from snod_mujoco.core.segments import edge_distances
 from snod_mujoco.humans.base import is_scripted
-from snod_mujoco.world.extent import floor_extent, usable_extent
+from snod_mujoco.world.extent import floor_extent, usable_extent, usable_regions
+from snod_mujoco.world.layouts import is_layout
 from snod_mujoco.world.scene import Scene
 from snod_mujoco.world.statics import static_segments
+from snod_mujoco.world.worlds import world_label
 
 if TYPE_CHECKING:
     from snod_mujoco.scenario.load import Scenario
@@ -47,6 +52,7 @@ _FAR = 1.0  # [m]: distances beyond this are not computed exactly (mj_geomDistan
 # a human may walk) it moves 5 cm in between, a fifth of its 0.25 m radius, so it cannot cross
 # a wall between two samples.
 PATH_SAMPLE = 0.02
+PASSAGE_SLACK = 0.05  # [m]: a passage must be this much wider than a robot's chassis
 
 
 def _wall_name(m: mujoco.MjModel, g: int) -> str:
@@ -70,6 +76,16 @@ def check_placements(scene: Scene, scenario: Scenario) -> None:
     docstring). Reads the scene's model only: its data may be anywhere in a run."""
     file, m = scenario.source, scene.model
     radius = scene.robot_radius.tolist()
+    if is_layout(scene.world) and radius:
+        passage = scene.world.layout().passage
+        need = 2 * max(radius) + PASSAGE_SLACK
+        if passage is not None and passage[1] < need:
+            raise InputError(
+                file,
+                f"world.{passage[0]}",
+                f"{passage[1]:g} m is narrower than a robot ({2 * max(radius):g} m wide, "
+                f"{need:g} m with room to pass)",
+            )
     for i, k in itertools.combinations(range(len(scenario.robots)), 2):
         gap = math.dist(scenario.robots[i].start, scenario.robots[k].start)
         if gap < radius[i] + radius[k]:
@@ -109,7 +125,7 @@ def check_placements(scene: Scene, scenario: Scenario) -> None:
                 )
     # After the walls: a goal inside a wall is named as such, not as outside the extent.
     extent = usable_extent(scene)
-    where = f"{scenario.world} world's usable extent"
+    where = f"{world_label(scenario.world)} world's usable extent"
     if extent is None:
         extent, where = floor_extent(scene), "world's floor"
     for i, r in enumerate(scenario.robots):
@@ -124,6 +140,19 @@ def check_placements(scene: Scene, scenario: Scenario) -> None:
                     f"({x:g}, {y:g}) is outside the "
                     f"{where}, x in [{extent[0]:g}, {extent[1]:g}] m, "
                     f"y in [{extent[2]:g}, {extent[3]:g}] m",
+                )
+    regions = usable_regions(scene)
+    for i, r in enumerate(scenario.robots):
+        for name in ("start", "goal"):
+            x, y = getattr(r, name)
+            if regions and not any(a <= x <= b and c <= y <= d for a, b, c, d in regions):
+                shown = "; ".join(f"x in [{a:g}, {b:g}], y in [{c:g}, {d:g}]" for a, b, c, d in
+                                  regions)  # fmt: skip
+                raise InputError(
+                    file,
+                    f"robots[{i}].{name}",
+                    f"({x:g}, {y:g}) is behind the walls of the {world_label(scenario.world)} "
+                    f"world: starts and goals lie in its free parts, {shown} m",
                 )
     if len(walls):
         _check_paths(scene, scenario)

@@ -2,7 +2,8 @@
 
 `floor_extent(scene)` and `usable_extent(scene)` (x_min, x_max, y_min, y_max) [m], read from the
 MJCF: `sim.placement` checks a scenario's starts and goals against them, and campaign samples are
-drawn inside them (`campaign.randomize`).
+drawn inside them (`campaign.randomize`). A world may also name the free rectangles inside its
+usable extent (`usable_regions`: a corner's two arms), where starts and goals must then lie.
 """
 
 from __future__ import annotations
@@ -10,8 +11,9 @@ from __future__ import annotations
 import mujoco
 
 from snod_mujoco.core.errors import InputError
+from snod_mujoco.world.generate import USABLE_REGIONS
 from snod_mujoco.world.scene import Scene
-from snod_mujoco.world.worlds import world_path
+from snod_mujoco.world.worlds import world_source
 
 
 def floor_extent(scene: Scene) -> tuple[float, float, float, float] | None:
@@ -58,5 +60,23 @@ def usable_extent(scene: Scene) -> tuple[float, float, float, float] | None:
     data = [float(v) for v in m.numeric(USABLE_EXTENT).data]
     if len(data) != 4 or not (data[0] < data[1] and data[2] < data[3]):
         what = f"{data} is not x_min x_max y_min y_max [m], x_min < x_max and y_min < y_max"
-        raise InputError(str(world_path(scene.world)), USABLE_EXTENT, what)
+        raise InputError(world_source(scene.world), USABLE_EXTENT, what)
     return data[0], data[1], data[2], data[3]
+
+
+def usable_regions(scene: Scene) -> list[tuple[float, float, float, float]]:
+    """The rectangles (x_min, x_max, y_min, y_max) [m] of the world's custom numeric
+    `usable_regions` (four numbers each), or [] when it declares none (all of the extent).
+
+    Raises:
+        InputError: not a whole number of rectangles, or one with min >= max.
+    """
+    m = scene.model
+    if USABLE_REGIONS not in [m.numeric(i).name for i in range(m.nnumeric)]:
+        return []
+    data = [float(v) for v in m.numeric(USABLE_REGIONS).data]
+    rects = [tuple(data[k : k + 4]) for k in range(0, len(data), 4)]
+    if len(data) % 4 or not all(r[0] < r[1] and r[2] < r[3] for r in rects):
+        what = f"{data} is not x_min x_max y_min y_max [m] per rectangle, min < max"
+        raise InputError(world_source(scene.world), USABLE_REGIONS, what)
+    return rects  # type: ignore[return-value]
