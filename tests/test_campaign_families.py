@@ -47,7 +47,7 @@ ROOT = Path(__file__).resolve().parent.parent
 CAMPAIGNS = ROOT / "scenarios" / "campaigns"
 FAMILY_NAMES = (
     "sharp_turn", "head_on", "crossing", "double_turn", "late_turn", "crowd", "cut_in",
-    "fast_head_on", "corridor",
+    "fast_head_on", "corridor", "doorway", "blind_corner", "cluttered",
 )  # fmt: skip
 CRUISE = 0.8  # [m/s]: the default cruise_speed the families time their geometry with
 BOX = 18.0  # [m]
@@ -536,7 +536,7 @@ def test_problems_found_per_sample_name_the_file_and_the_field(tmp_path: Path) -
     assert caught.value.field == "variants[0].params.z_off"
     with pytest.raises(InputError, match="index"):
         sample(campaign, -1)
-    shipped = "no shipped campaign of that name \\(shipped: corridor, crossing, "
+    shipped = "no shipped campaign of that name \\(shipped: blind_corner, cluttered, corridor, "
     with pytest.raises(InputError, match=shipped):
         load_campaign("no_such_campaign")
     assert parse_campaign(tomllib.loads(HEAD + ONE_VARIANT), "x.toml", "x").name == "x"

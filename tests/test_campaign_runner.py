@@ -517,7 +517,7 @@ def test_cli_bad_files_are_one_line_errors(tmp_path, capsys) -> None:
     assert snod(["campaign", str(tmp_path / "none.toml")]) == 2
     err = capsys.readouterr().err
     assert err.startswith(f"error: {tmp_path / 'none.toml'}: campaign: no such file, and no ")
-    assert err.count("\n") == 1 and "(shipped: corridor, crossing, crowd, " in err
+    assert err.count("\n") == 1 and "(shipped: blind_corner, cluttered, corridor, crossing, " in err
     assert snod(["campaign", "summary", str(tmp_path)]) == 2
     assert "holds no campaign results" in capsys.readouterr().err
 

@@ -324,5 +324,6 @@ def crowd(d: Draws) -> Document:
     }
 
 
-# The families between walls (a module of their own), registered with these.
+# The families between walls and in generated worlds (modules of their own), registered here.
+from snod_mujoco.campaign import families_obstacles as _families_obstacles  # noqa: E402, F401
 from snod_mujoco.campaign import families_walls as _families_walls  # noqa: E402, F401
