@@ -146,7 +146,8 @@ def doorway(d: Draws) -> Document:
         "door_y": door_y,
     }
     n, team = d("n_robots"), d("team")
-    robots = []
+    robots: list[dict[str, Any]] = []
+    first = (0.0, 0.0)
     per_robot = ("robot_x", "goal_x", "cross", "slope")
     for i in range(d.most("n_robots")):
         if i >= n:
@@ -155,8 +156,10 @@ def doorway(d: Draws) -> Document:
         sx, gx, cross, slope = (d(name, i) for name in per_robot)
         cy = door_y + cross * (door_w / 2 - DOOR_SLACK)
         sign = -1.0 if (i == 1 and team == "opposite") else 1.0
-        behind = 2.0 if (i == 1 and team == "same") else 0.0  # behind the first, not beside
-        robots.append(_door_line(cy, slope, sign * -(sx + behind), sign * (gx + behind)))
+        if i == 1 and team == "same":  # behind the first (1.5 m at least), not beside it
+            sx, gx = max(sx, first[0] + 1.5), max(gx, first[1] + 1.5)
+        first = (sx, gx)
+        robots.append(_door_line(cy, slope, -sign * sx, sign * gx))
     humans = []
     per_human = (
         "human_dir",
