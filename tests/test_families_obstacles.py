@@ -76,9 +76,9 @@ def test_doorway_robots_drive_through_the_door_and_humans_walk_through_it(built)
     assert ways == {True, False}  # both ways
 
 
-def test_blind_corner_robot_passes_or_cuts_the_corner_and_the_human_is_hidden(built) -> None:
+def test_blind_corner_robot_passes_or_cuts_the_corner_and_the_human_is_hidden(built, drawn) -> None:
     shapes, hidden = set(), []
-    for episode in built["blind_corner"]:
+    for episode, drawn_sample in zip(built["blind_corner"], drawn["blind_corner"], strict=True):
         s, edges = episode.scenario, _edges(episode)
         robot, human = s.robots[0], s.humans[0]
         shapes.add(s.world.shape)
@@ -90,12 +90,12 @@ def test_blind_corner_robot_passes_or_cuts_the_corner_and_the_human_is_hidden(bu
         # human by the branch's far wall is in sight of a robot by the corridor's near one).
         sight = (*robot.start, *human.start)
         hidden.append(any(segments_cross(sight, e) for e in edges))
-        # It steps out of the branch (y = width / 2) about when the robot is `ahead` of the
-        # junction (at cruise speed), or at once when that is sooner than it can walk out.
-        w = s.world.width / 2
-        speed = human.speeds[0]
+        # It steps out of the branch (y = width / 2) when the robot, driving at cruise speed
+        # (0.8 m/s), is `ahead` of the junction (x = 0), or as soon as it can walk 0.3 m out.
+        w, speed = s.world.width / 2, human.speeds[0]
         t_out = human.delay + (human.start[1] - w) / speed
-        assert t_out <= 12.0
+        due = max(0.0, (-robot.start[0] - drawn_sample.params["ahead"]) / 0.8)
+        assert t_out == pytest.approx(max(due, 0.3 / speed))
     assert shapes == {"T", "L"} and sum(hidden) >= 0.75 * len(hidden)
 
 

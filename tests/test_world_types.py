@@ -7,9 +7,11 @@ the same parameters give the same model bit for bit, and the shipped string worl
 from __future__ import annotations
 
 import contextlib
+import dataclasses
 import io
 import math
 from pathlib import Path
+from typing import ClassVar
 
 import mujoco
 import numpy as np
@@ -17,13 +19,16 @@ import pytest
 
 from snod_mujoco import cli
 from snod_mujoco.core.errors import InputError
+from snod_mujoco.core.fields import check_ranges, param
 from snod_mujoco.core.segments import point_distance
 from snod_mujoco.scenario.load import RobotPlacement, load_scenario, parse_scenario
 from snod_mujoco.scenario.write import scenario_toml
 from snod_mujoco.sim import Episode
+from snod_mujoco.world import layouts
 from snod_mujoco.world.extent import floor_extent, usable_extent, usable_regions
 from snod_mujoco.world.generate import world_spec
 from snod_mujoco.world.layouts import layout_class, layout_names
+from snod_mujoco.world.layouts.base import Box, Layout
 from snod_mujoco.world.scene import build_scene
 from snod_mujoco.world.sensors import Sensors
 from snod_mujoco.world.statics import static_segments
@@ -271,3 +276,39 @@ def test_the_shipped_string_worlds_still_load_as_names() -> None:
     assert load_scenario("corridor").world == "corridor"
     assert load_scenario("sharp_turn").world == "open"
     assert build_scene("corridor").world == "corridor"
+
+
+@dataclasses.dataclass(frozen=True)
+class _OnePillar:
+    """A test-only world type: one square pillar of half side `size` at the origin."""
+
+    name: ClassVar[str] = "test_pillar"
+    summary: ClassVar[str] = "test only: one pillar"
+    size: float = param(0.5, gt=0.0, le=5.0, unit="m", doc="half side of the pillar")
+
+    def __post_init__(self) -> None:
+        check_ranges(self)
+
+    def layout(self) -> Layout:
+        return Layout("test_pillar", (-8.0, 8.0, -8.0, 8.0), (-6.0, 6.0, -6.0, 6.0),
+                      (Box("pillar", 0.0, 0.0, self.size, self.size),))  # fmt: skip
+
+
+@pytest.fixture
+def one_pillar():
+    layouts.register(_OnePillar)
+    yield _OnePillar.name
+    layouts._REGISTRY.pop(_OnePillar.name)
+
+
+def test_a_registered_world_type_is_a_scenario_world_with_no_other_edit(one_pillar, tmp_path):
+    world = f'[world]\ntype = "{one_pillar}"\nsize = 0.4\n'
+    s = load_scenario(_scenario(tmp_path, world, _robot((-4.0, 0.0), (4.0, 0.0))))
+    assert s.world == _OnePillar(size=0.4)
+    episode = Episode(s)
+    assert [episode.scene.model.geom(int(g)).name for g in episode.scene.wall_geom_ids] == [
+        "pillar"
+    ]
+    inside = _scenario(tmp_path, world, _robot((0.1, 0.0), (4.0, 0.0)), name="in")
+    with pytest.raises(InputError, match="inside the wall 'pillar'"):
+        Episode(load_scenario(inside))
