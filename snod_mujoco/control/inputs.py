@@ -122,6 +122,7 @@ def opinion_inputs(
     law: SpeedParams,
     task: TaskParams,
     status: TaskStatus,
+    aim: list[float] | None = None,
 ) -> OpinionInputs:
     """Attention, proxy, evidence and speed factor of every robot from its observations, with
     the speed law `law`, the task's cruise speed and the task's decisions of this period
@@ -148,7 +149,8 @@ def opinion_inputs(
         if standing:
             tg, t_goal = th, 0.0  # it stands: its "goal line" is its heading
         else:
-            tg = math.atan2(goals[i][1] - yi, goals[i][0] - xi)
+            # The lanes run along the heading it aims by (`control.route`), else the goal's.
+            tg = math.atan2(goals[i][1] - yi, goals[i][0] - xi) if aim is None else aim[i]
             t_goal = dist / cruise  # [s] to the goal, where the robot will stop
         worst, worst_j, evidence = 0.0, -1, 0.0
         movers = []

@@ -23,6 +23,7 @@ perception-to-opinion map, the steering, the speed law and the task.
 from __future__ import annotations
 
 import dataclasses
+import math
 from typing import Any, ClassVar
 
 import numpy as np
@@ -31,6 +32,7 @@ from snod_mujoco.control.base import OpinionState
 from snod_mujoco.control.inputs import opinion_inputs
 from snod_mujoco.control.network import NetworkParams, adjacency
 from snod_mujoco.control.params import ControllerParams
+from snod_mujoco.control.route import route_heading
 from snod_mujoco.control.steering import steer
 from snod_mujoco.core.contracts import (
     Command,
@@ -124,6 +126,19 @@ class OpinionController:
         """The S-NOD constants this controller integrates (None: no opinion, z = 0)."""
         raise NotImplementedError
 
+    def _aim(self, obs: Observations) -> list[float] | None:
+        """The heading each robot aims for its goal by among the edges it perceives
+        (`control.route`); None where no robot perceives any (the goals' bearings)."""
+        walls = obs.obstacles
+        if not walls or not any(walls):
+            return None
+        p = self.steering
+        step = math.radians(p.route_step)
+        return [
+            route_heading(x, y, g[0], g[1], r, w, p.route_lookahead, p.route_margin, step)
+            for (x, y), g, r, w in zip(obs.position, self._goals, obs.radius, walls, strict=True)
+        ]
+
     def reset(self, seed: int) -> None:
         """Neutral opinions and a fresh noise stream seeded with `seed`."""
         self.state = OpinionState.initial(self.n, self.opinion, seed)
@@ -138,7 +153,8 @@ class OpinionController:
                 is on alert from the attention computed here.
         """
         s, model, status = self.state, self.model, task.status
-        u, h, b, speed = opinion_inputs(obs, self.inputs, self.speed, self.task, status)
+        aim = self._aim(obs)
+        u, h, b, speed = opinion_inputs(obs, self.inputs, self.speed, self.task, status, aim)
         if model is not None:
             A = adjacency(obs.robot_dist, self.network, self.opinion.a_self)
             for _ in range(self._ode_steps):
@@ -162,6 +178,7 @@ class OpinionController:
             alert,
             obs.obstacles,
             obs.radius,
+            aim,
         )
         Ku = model.Ku if model is not None else 0.0
         gain = [u[i] - s.us[i] + Ku * s.z[i] * s.z[i] for i in range(self.n)]

@@ -69,6 +69,20 @@ class SteeringParams:
         doc="a turn toward a wall or obstacle is limited once the heading it reaches has less "
         "free travel than this",
     )
+    route_lookahead: float = param(
+        2.0,
+        ge=0,
+        le=50,
+        unit="m",
+        doc="the goal's heading is kept while this much of the way along it is free, else the "
+        "free heading nearest it is aimed at (control.route; 0: always the goal's heading)",
+    )
+    route_margin: float = param(
+        0.1, ge=0, le=2, unit="m", doc="the footprint grows by this when the way is judged free"
+    )
+    route_step: float = param(
+        5.0, gt=0, le=90, unit="deg", doc="headings tried either side of the goal's, this apart"
+    )
 
     def __post_init__(self) -> None:
         check_ranges(self)
@@ -110,6 +124,7 @@ def steer(
     alert: list[bool] | None = None,
     obstacles: list[list[Segment]] | None = None,
     robot_radius: list[float] | None = None,
+    aim: list[float] | None = None,
 ) -> tuple[list[float], list[float]]:
     """Forward speeds v [m/s] and yaw rates omega [rad/s] of R robots.
 
@@ -123,6 +138,8 @@ def steer(
         alert: robots on alert (R,, `task.GoalTask.alert`); None: none.
         obstacles: the static edges each robot perceives (R,, `Observations.obstacles`) and
             robot_radius its footprint radius (R,) [m]; None: no walls limit the turns.
+        aim: the heading each robot aims for its goal by (R,) [rad] (`control.route`); None:
+            the goal's bearing.
     """
     n = len(z)
     v, omega = [0.0] * n, [0.0] * n
@@ -141,7 +158,7 @@ def steer(
                         omega[i], x, y, heading[i], robot_radius[i], obstacles[i], p
                     )
             continue  # else parked
-        error = wrap_angle(heading[i] - math.atan2(dy, dx))
+        error = wrap_angle(heading[i] - (math.atan2(dy, dx) if aim is None else aim[i]))
         omega[i] = p.k_z * z[i] - p.k_theta * error
         if obstacles is not None and obstacles[i] and robot_radius is not None:
             x, y = position[i]
