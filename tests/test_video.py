@@ -110,3 +110,32 @@ def test_the_observer_rejects_a_bad_path_before_the_run(tmp_path: Path) -> None:
     with pytest.raises(InputError) as err:
         VideoObserver(tmp_path / "v.webm")
     assert err.value.field == "video"
+
+
+def _yellow_pixels(frame: np.ndarray) -> int:
+    """Pixels of a track's disc (translucent yellow (0.94, 0.78, 0.16) over the grey floor or
+    a body: red and green well above blue), which nothing else in a scene of robots and
+    humans has: the human's brown torso (0.8, 0.4, 0.2) has green at most 0.2 x 255 = 51 above
+    blue."""
+    rgb = frame.astype(int)
+    return int(np.sum((rgb[..., 0] - rgb[..., 2] > 70) & (rgb[..., 1] - rgb[..., 2] > 70)))
+
+
+def test_under_the_sensed_perception_the_video_shows_the_tracks(tmp_path: Path) -> None:
+    import dataclasses
+
+    from snod_mujoco.perception.sensed import SensedParams
+
+    scenario = load_scenario("head_on")
+    frames = {}
+    for label, perception in (("oracle", scenario.perception), ("sensed", SensedParams())):
+        path = tmp_path / f"{label}.mp4"
+        sc = dataclasses.replace(scenario, perception=perception)
+        result = Episode(sc).run(duration=DURATION, observers=[VideoObserver(path, size=SIZE)])
+        frames[label] = _mp4_frames(path)[1]
+        if label == "sensed":  # drawn, not perceived: the run is the one without a video
+            assert result.metrics["robots"] == Episode(sc).run(duration=DURATION).metrics["robots"]
+    # The human is tracked from its third scan: its disc shows in the last frames, under the
+    # sensed perception only.
+    assert _yellow_pixels(frames["sensed"][-1]) > 5
+    assert _yellow_pixels(frames["oracle"][-1]) == 0

@@ -30,6 +30,7 @@ from typing import TYPE_CHECKING, Any
 import mujoco
 import numpy as np
 
+from snod_mujoco.cli.video_perceived import add_perceived
 from snod_mujoco.core.errors import InputError, install_hint
 from snod_mujoco.io.outputs import output_path_problem
 from snod_mujoco.recording.framing import Region, planned_region, widened
@@ -217,7 +218,7 @@ class VideoObserver:
         finally:
             vis.offwidth, vis.offheight = old
         mujoco.mjr_setBuffer(mujoco.mjtFramebuffer.mjFB_OFFSCREEN, self._con)
-        self._scn = mujoco.MjvScene(model, maxgeom=4000)
+        self._scn = mujoco.MjvScene(model, maxgeom=6000)
         # Shadows and reflections cost 5x the rest with a software rasteriser; a floor plan
         # does not need them.
         self._scn.flags[mujoco.mjtRndFlag.mjRND_SHADOW] = 0
@@ -236,6 +237,11 @@ class VideoObserver:
         }
         self._agents = [*scene.robot_body_ids, *scene.human_body_ids]
         self._trail: list[np.ndarray] = []
+        # Under a perception that scans: what each robot saw (`cli.video_perceived`).
+        self._scanner = episode.sensors.scanner
+        adr = np.asarray(scene.human_pos_adr, dtype=np.intp)
+        self._human_idx = np.stack((adr, adr + 1), axis=-1)
+        self._obs: Any = None
         fps = self.speed / (episode.dt * self.every)
         self.path.parent.mkdir(parents=True, exist_ok=True)
         self._writer = _Writer(self.path, self.size, fps)
@@ -262,6 +268,7 @@ class VideoObserver:
             # The chassis is coloured by the opinion z where the controller reports one.
             report = info.output.report
             z = getattr(report, "z", None)
+            self._obs = info.obs
             self._frame(episode, info.t, [0.0] * episode.scene.n_robots if z is None else z)
 
     def _frame(self, episode: Episode, t: float, z: Any) -> None:
@@ -289,6 +296,12 @@ class VideoObserver:
         self._add_trails(scn, scene.n_robots)
         for i, b in enumerate(scene.robot_body_ids):
             self._add_arrow(scn, xpos[b], scene.data.xmat[b], float(z[i]))
+        sc, obs = self._scanner, self._obs
+        if sc is not None and obs is not None:
+            cast_now = sc.cast_time is not None and abs(sc.cast_time - obs.time) < 1e-9
+            humans = scene.data.sensordata[self._human_idx]
+            visible = sc.visible() if cast_now else None
+            add_perceived(scn, episode.perception, obs, visible, humans, t - obs.time)
         mujoco.mjr_render(self._rect, scn, con)
         names = "\n".join(scene.robot_names)
         values = "\n".join(f"z = {v:+.2f} {_side(v)}" for v in z)
