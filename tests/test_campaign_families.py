@@ -55,6 +55,9 @@ EPS = 1e-9
 NOD = [("nod_Ku0.4", 0.4), ("nod_Ku0.6", 0.6), ("nod_Ku1.2", 1.2), ("nod_Ku2.3", 2.3)]
 VARIANTS = [("snod", "snod", {}), ("goal", "goal", {})]
 VARIANTS += [(name, "nod", {"nod_Ku": ku}) for name, ku in NOD]
+WALLED = ("corridor", "doorway", "blind_corner", "cluttered")
+SENSED_VARIANTS = [("snod_sensed", "snod", {}), ("goal_sensed", "goal", {})]
+SENSED_VARIANTS += [(f"nod_sensed_Ku{ku}", "nod", {"Ku": ku}) for _, ku in NOD]
 PEERS_AND_ABLATIONS = [
     ("navground_hl", "navground_hl", {}),
     ("navground_orca", "navground_orca", {}),
@@ -106,8 +109,14 @@ def test_every_shipped_campaign_loads_and_expands_its_variants(name: str) -> Non
     if name == "sharp_turn":
         expected += [("snod_Kus6", "snod", {"Kus": 6.0}), ("snod_Kus16", "snod", {"Kus": 16.0})]
     expected += PEERS_AND_ABLATIONS
+    if name in WALLED:  # after the peers: the same controllers under the sensed perception
+        at = expected.index(("navground_orca", "navground_orca", {})) + 1
+        expected[at:at] = SENSED_VARIANTS
     got = [(v.name, v.controller, v.params) for v in campaign.variants]
     assert got == expected
+    for v in campaign.variants:  # only those see with the sensed perception
+        sensed = v.perception is not None and type(v.perception).__name__ == "SensedParams"
+        assert sensed == ("_sensed" in v.name), v.name
     assert load_campaign(name) == campaign  # a shipped campaign by name
 
 
