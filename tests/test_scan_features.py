@@ -97,17 +97,19 @@ def test_people_are_detected_at_their_centres_and_hidden_ones_not(scene_and_scan
             assert min(math.dist(p, q) for q in [*humans, robot1]) < 0.15, p
 
 
-def test_a_flat_narrow_face_is_an_edge_and_stray_points_are_dropped() -> None:
-    # A synthetic scan: a 0.5 m flat face 2 m ahead (a box end) and one stray return.
+def test_a_flat_narrow_face_is_an_edge_and_a_lone_return_a_point() -> None:
+    # A synthetic scan: a 0.5 m flat face 2 m ahead (a box end) and one lone return 5 m to
+    # the left (too few returns for a person: something static all the same).
     bearings = np.radians(np.arange(-180, 180, 1.0) + 0.5)
     ranges = np.full(len(bearings), np.inf)
     ahead = np.abs(bearings) < math.atan(0.25 / 2.0)
     ranges[ahead] = 2.0 / np.cos(bearings[ahead])
-    ranges[90] = 5.0
+    ranges[270] = 5.0  # bearing 90.5 deg
     f = scan_features(ranges, bearings, (0.0, 0.0, 0.0))
     assert f.people == []
-    (edge,) = f.edges
-    assert abs(edge[0] - 2.0) < 1e-9 and abs(edge[2] - 2.0) < 1e-9
+    point, face = sorted(f.edges, key=lambda e: math.dist(e[:2], e[2:]))
+    assert abs(face[0] - 2.0) < 1e-9 and abs(face[2] - 2.0) < 1e-9
+    assert point[:2] == point[2:] and math.dist(point[:2], (0.0, 5.0)) < 0.05
 
 
 PAIR = """

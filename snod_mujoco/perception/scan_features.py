@@ -18,9 +18,9 @@ world frame. No MuJoCo: ranges and the robot's pose in, segments and detections 
 5. a cluster of at least `min_points` returns, at most `person_width` [m] across, whose points
    do not all lie on one straight piece is a *person detection*: a cylinder seen from one
    side, its centre `person_radius` [m] beyond the median range of its middle beams, along the
-   bearing halfway between its two ends; anything else of at least `min_points` returns is
-   *edges*: its straight pieces longer than `min_edge` [m] (walls, box sides, a pillar's
-   faces). Smaller clusters are dropped.
+   bearing halfway between its two ends; anything else is *edges*: its straight pieces at
+   least `min_edge` [m] long (walls, box sides, a pillar's faces, a door's jamb; a lone return
+   is an edge of no length, a point the footprint must keep off).
 
 A flat face narrower than `person_width` (a box end, a pillar's face seen square on) is an edge,
 not a person; a person pressed against a wall is split from it by the range jump at its sides,
@@ -67,7 +67,7 @@ class FeatureParams:
         doc="a person's centre lies this far behind the middle of its returns",
     )
     min_edge: float = param(
-        0.1, ge=0, le=5, unit="m", doc="shortest straight piece kept as an edge"
+        0.0, ge=0, le=5, unit="m", doc="shortest straight piece kept as an edge (0: all)"
     )
     breakpoint_angle: float = param(
         10.0, gt=1, lt=90, unit="deg", doc="incidence off grazing below which a surface breaks up"
@@ -232,9 +232,10 @@ def scan_features(
         for run in _parts(cluster, r, width, p) if width > wide else (cluster,):
             i, j = run[0], run[-1]
             small = hypot(xs[j] - xs[i], ys[j] - ys[i]) <= wide
-            if len(run) < min_points and small:
-                continue  # too few returns to say what it is
-            if small and len(run) > 2 and _curved(xs, ys, run, p.line_tolerance):
+            # Too few returns for a person: they are something static all the same (a door's
+            # jamb seen from inside the door, a pillar's edge), kept as edges.
+            person = small and len(run) >= min_points and len(run) > 2
+            if person and _curved(xs, ys, run, p.line_tolerance):
                 people.append(_person_centre(r, angles, run, (x, y), p.person_radius))
                 continue
             first, last = run[0], run[-1]
