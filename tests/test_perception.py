@@ -311,7 +311,7 @@ def counting_type(monkeypatch: pytest.MonkeyPatch) -> type:
     from dataclasses import dataclass
 
     perception.perception_names()  # the shipped types first
-    monkeypatch.setattr(perception, "_REGISTRY", dict(perception._REGISTRY))
+    monkeypatch.setattr(perception._TYPES, "_types", dict(perception._TYPES._types))
 
     @dataclass(frozen=True)
     class CountingParams:

@@ -98,7 +98,7 @@ speed = 1.0
 def stop_near_robot(monkeypatch: pytest.MonkeyPatch) -> type:
     """The toy registered as a mover type for this test only (a copy of the registry)."""
     humans.mover_names()  # the shipped types first
-    monkeypatch.setattr(humans, "_REGISTRY", dict(humans._REGISTRY))
+    monkeypatch.setattr(humans._TYPES, "_types", dict(humans._TYPES._types))
     return humans.register(StopNearRobot)
 
 

@@ -298,7 +298,7 @@ class _OnePillar:
 def one_pillar():
     layouts.register(_OnePillar)
     yield _OnePillar.name
-    layouts._REGISTRY.pop(_OnePillar.name)
+    layouts._TYPES.unregister(_OnePillar.name)
 
 
 def test_a_registered_world_type_is_a_scenario_world_with_no_other_edit(one_pillar, tmp_path):

@@ -11,44 +11,19 @@ it from here). Shipped: the scripts of `humans.scripts`, pure functions of time.
 
 from __future__ import annotations
 
-import importlib
-import pkgutil
-from typing import TypeVar
+from snod_mujoco.core.registry import Registry
 
 __all__ = ["mover_class", "mover_names", "register"]
 
-_REGISTRY: dict[str, type] = {}
-_DISCOVERED = [False]  # this folder's modules have been imported
-_M = TypeVar("_M", bound=type)
-
-
-def register(cls: _M) -> _M:
-    """Class decorator: make a mover type available as `[[humans]] type = cls.name`."""
-    name = getattr(cls, "name", "")
-    if not isinstance(name, str) or not name:
-        raise ValueError(f"{cls.__name__}: a mover type needs a non-empty `name`")
-    if name in _REGISTRY and _REGISTRY[name] is not cls:
-        raise ValueError(f"mover type {name!r} registered twice")
-    _REGISTRY[name] = cls
-    return cls
-
-
-def _discover() -> None:
-    """Import every module of this folder once (each registers its types)."""
-    if _DISCOVERED[0]:
-        return
-    _DISCOVERED[0] = True
-    for info in pkgutil.iter_modules(__path__):
-        importlib.import_module(f"{__name__}.{info.name}")
+_TYPES = Registry(__name__, __path__, "mover type")
+register = _TYPES.register  # class decorator: `[[humans]] type = cls.name`
 
 
 def mover_names() -> tuple[str, ...]:
     """Every registered mover type's name, in listing order (rank, then name)."""
-    _discover()
-    return tuple(sorted(_REGISTRY, key=lambda n: (getattr(_REGISTRY[n], "rank", 100), n)))
+    return _TYPES.names()
 
 
 def mover_class(name: str) -> type:
     """The mover type registered as `name` (KeyError if there is none: see `mover_names`)."""
-    _discover()
-    return _REGISTRY[name]
+    return _TYPES.get(name)

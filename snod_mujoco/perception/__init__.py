@@ -13,13 +13,12 @@ and through walls (`perception.oracle`). Pure Python: this package never imports
 
 from __future__ import annotations
 
-import importlib
-import pkgutil
 from collections.abc import Iterable
-from typing import Any, TypeVar
+from typing import Any
 
 from snod_mujoco.core.errors import InputError
 from snod_mujoco.core.readings import Known
+from snod_mujoco.core.registry import Registry
 from snod_mujoco.perception.base import Perception
 
 __all__ = [
@@ -35,42 +34,24 @@ __all__ = [
 
 DEFAULT_PERCEPTION = "oracle"  # a scenario's perception when it has no [perception] table
 
-_REGISTRY: dict[str, type] = {}
-_DISCOVERED = [False]  # this folder's modules have been imported
-_P = TypeVar("_P", bound=type)
 
-
-def register(cls: _P) -> _P:
-    """Class decorator: make a perception type available as `[perception] type = cls.name`
-    (ValueError: no name, a name taken, or a `Params` that another type registered)."""
-    name = getattr(cls, "name", "")
-    if not isinstance(name, str) or not name:
-        raise ValueError(f"{cls.__name__}: a perception type needs a non-empty `name`")
+def _check(cls: type, types: dict[str, type]) -> None:
+    """A perception type needs its own `Params` (the scenario's parameters name their type)."""
     params = getattr(cls, "Params", None)
     if params is None:
         raise ValueError(f"{cls.__name__}: a perception type needs `Params` (a dataclass)")
-    if name in _REGISTRY and _REGISTRY[name] is not cls:
-        raise ValueError(f"perception type {name!r} registered twice")
-    for other in _REGISTRY.values():
+    for other in types.values():
         if other is not cls and other.Params is params:
             raise ValueError(f"{cls.__name__}: its Params is {other.name!r}'s already")
-    _REGISTRY[name] = cls
-    return cls
 
 
-def _discover() -> None:
-    """Import every module of this folder once (each registers its types)."""
-    if _DISCOVERED[0]:
-        return
-    _DISCOVERED[0] = True
-    for info in pkgutil.iter_modules(__path__):
-        importlib.import_module(f"{__name__}.{info.name}")
+_TYPES = Registry(__name__, __path__, "perception type", _check)
+register = _TYPES.register  # class decorator: `[perception] type = cls.name`
 
 
 def perception_names() -> tuple[str, ...]:
     """Every registered perception type's name, in listing order (rank, then name)."""
-    _discover()
-    return tuple(sorted(_REGISTRY, key=lambda n: (getattr(_REGISTRY[n], "rank", 100), n)))
+    return _TYPES.names()
 
 
 def perception_class(name: str) -> type:
@@ -80,16 +61,15 @@ def perception_class(name: str) -> type:
         InputError: no such type (field "perception.type"; the message lists the valid names).
     """
     names = perception_names()
-    if name not in _REGISTRY:
+    if name not in names:
         valid = ", ".join(repr(n) for n in names)
         raise InputError("", "perception.type", f"{name!r} is not one of {valid}")
-    return _REGISTRY[name]
+    return _TYPES.get(name)
 
 
 def perception_of(params: Any) -> type:
     """The perception type whose `Params` `params` is an instance of (TypeError if none)."""
-    _discover()
-    for cls in _REGISTRY.values():
+    for cls in _TYPES.classes():
         if type(params) is cls.Params:
             return cls
     raise TypeError(f"{type(params).__name__} is no registered perception's Params")
