@@ -21,7 +21,11 @@ predicted position, with the track's velocity; a track's heading is its velocity
 once it moves faster than `min_speed`, kept while it is slower (NaN before). A track's radius
 is the features' `person_radius` (a scan cannot tell one person from another). The obstacles are
 the edges of robot i's latest processed scan within `wall_range`: walls are seen as they are
-scanned, and a wall never scanned (out of range, behind something) is not seen.
+scanned, and a wall never scanned (out of range, behind something) is not seen. A track born
+`still_time` [s] ago or more and slower than `min_speed` now is an obstacle too, its footprint
+a person's (an octagon round its disc): a scan cannot tell a round pillar from a person
+standing, and either is something to keep off, not only a mover to pass; once it walks it is
+a mover only.
 
 The ground truth (`SensorReadings.human_position`) is never read.
 """
@@ -36,13 +40,14 @@ from dataclasses import dataclass, field
 from snod_mujoco.core.contracts import Observations, Pair
 from snod_mujoco.core.fields import check_ranges, param
 from snod_mujoco.core.readings import Known, Scan, SensorReadings
-from snod_mujoco.core.segments import Segment, point_distance
+from snod_mujoco.core.segments import Segment, circle_edges, point_distance
 from snod_mujoco.perception import register
 from snod_mujoco.perception.base import check_reads
 from snod_mujoco.perception.scan_features import FeatureParams, scan_features
 from snod_mujoco.perception.tracking import Track, Tracker, TrackerParams
 
 _NAN = math.nan
+STILL_SIDES = 8  # edges of a standing track's footprint
 _new_tuple = tuple.__new__  # builds a NamedTuple from all its fields, skipping the checks
 
 
@@ -99,6 +104,13 @@ class SensedParams:
     )
     wall_range: float = param(
         5.0, gt=0, le=100, unit="m", doc="a scanned edge farther than this is not an obstacle"
+    )
+    still_time: float = param(
+        1.0,
+        gt=0,
+        le=100,
+        unit="s",
+        doc="a track this old and standing still is an obstacle too (a pillar, a person waiting)",
     )
 
     def __post_init__(self) -> None:
@@ -187,15 +199,20 @@ class SensedPerception:
         atan2, hypot, min_speed = math.atan2, math.hypot, self.params.min_speed
         r_person = self.params.features.person_radius
         heading = [atan2(ey, ex) for ex, ey in axes]
-        pos, ids, vel, h_heading, h_known = [], [], [], [], []
+        pos, ids, vel, h_heading, h_known, still = [], [], [], [], [], []
         rel_h, rho, surface, eta, eta_h = [], [], [], [], []
         for i, ((xi, yi), (ex, ey)) in enumerate(zip(robots, axes, strict=True)):
             norm = hypot(ex, ey)  # the axis may tilt slightly off the floor
             cx, cy = ex / norm, ey / norm
             last = self._heading[i]
             row: tuple[list, ...] = ([], [], [], [], [], [], [], [], [], [])
+            standing: list[Segment] = []
             for tr in self.tracks(i):
                 (x, y), (vx, vy) = tr.position, tr.velocity
+                # Standing now, and tracked long enough to tell.
+                settled = t - tr.born >= self.params.still_time
+                if settled and hypot(vx, vy) <= min_speed:
+                    standing += circle_edges(x, y, r_person, STILL_SIDES)
                 ahead = t - tr.at  # predicted to now: the state is at its last update
                 x, y = x + vx * ahead, y + vy * ahead
                 if hypot(vx, vy) > min_speed:
@@ -229,6 +246,7 @@ class SensedPerception:
                 strict=True,
             ):
                 out.append(cells)
+            still.append(standing)
         rel_r, dist_r, bearing_r = _robot_pairs(robots, axes)
         return _new_tuple(
             Observations,
@@ -253,7 +271,9 @@ class SensedPerception:
                 dist_r if want("robot_dist") else None,
                 bearing_r if want("robot_bearing") else None,
                 self._radius,  # radius
-                [list(e) for e in self.edges] if want("obstacles") else None,
+                [e + w for e, w in zip(self.edges, still, strict=True)]
+                if want("obstacles")
+                else None,
             ),
         )
 
