@@ -7,8 +7,8 @@ twice per repeat, in the same process and back to back: as it is (the oracle per
 with an observer that casts every robot's scan (`world.scan.Scanner`, robot.toml `[scan]`, here
 `--beams` rays over 360 deg, 10 Hz: every period of a 10 Hz controller). It prints the fastest
 run of each and their ratio (issue 22's bar, with tracking added: <= 1.30), and the scan's own
-time per call [us]. The scan is computed and dropped: what a perception does with it is the
-next cost.
+time per call [us]. The scan is computed and dropped: what the sensed perception does with it
+is benchmarks/bench_perception.py's.
 """
 
 from __future__ import annotations
