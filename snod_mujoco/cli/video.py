@@ -239,8 +239,6 @@ class VideoObserver:
         self._trail: list[np.ndarray] = []
         # Under a perception that scans: what each robot saw (`cli.video_perceived`).
         self._scanner = episode.sensors.scanner
-        adr = np.asarray(scene.human_pos_adr, dtype=np.intp)
-        self._human_idx = np.stack((adr, adr + 1), axis=-1)
         self._obs: Any = None
         fps = self.speed / (episode.dt * self.every)
         self.path.parent.mkdir(parents=True, exist_ok=True)
@@ -298,9 +296,8 @@ class VideoObserver:
             self._add_arrow(scn, xpos[b], scene.data.xmat[b], float(z[i]))
         sc, obs = self._scanner, self._obs
         if sc is not None and obs is not None:
-            cast_now = sc.cast_time is not None and abs(sc.cast_time - obs.time) < 1e-9
-            humans = scene.data.sensordata[self._human_idx]
-            visible = sc.visible() if cast_now else None
+            humans = episode.sensors.human_positions()
+            visible = sc.visible_at(obs.time)
             add_perceived(scn, episode.perception, obs, visible, humans, t - obs.time)
         mujoco.mjr_render(self._rect, scn, con)
         names = "\n".join(scene.robot_names)

@@ -58,10 +58,7 @@ class RecordingObserver:
         # humans' true positions at each observation's time (kept from the period before).
         self._scanner = episode.sensors.scanner
         if self._scanner is not None:
-            scene = episode.scene
-            adr = np.asarray(scene.human_pos_adr, dtype=np.intp)
-            self._human_idx = np.stack((adr, adr + 1), axis=-1)
-            self._truth = scene.data.sensordata[self._human_idx].copy()
+            self._truth = episode.sensors.human_positions()
 
     def step(self, episode: EpisodeView, info: StepInfo) -> None:
         out = info.output
@@ -95,10 +92,7 @@ class RecordingObserver:
                 rec.log_collision(ev.time, names.index(ev.robot), ev.kind, ev.other, ev.position)
 
     def _log_perceived(self, episode: EpisodeView, info: StepInfo) -> None:
-        sc, obs = self._scanner, info.obs
-        visible = None
-        if sc.cast_time is not None and abs(sc.cast_time - obs.time) < 1e-9:
-            visible = sc.visible()
+        obs = info.obs
         rec = self.recording
         assert rec is not None
         log_perceived(
@@ -108,10 +102,10 @@ class RecordingObserver:
             episode.scene.robot_names,
             episode.perception,
             obs,
-            visible,
+            self._scanner.visible_at(obs.time),
             self._truth,
         )
-        self._truth = episode.scene.data.sensordata[self._human_idx].copy()
+        self._truth = episode.sensors.human_positions()
 
     def close(self, episode: EpisodeView) -> None:
         if self.recording is not None:

@@ -130,8 +130,8 @@ class MetricsObserver:
         self._walled = len(scene.wall_geom_ids) > 0
         self._pinned = [0] * scene.n_robots
         # A perception that scans: its tracks against the truth (`sim.tracking_audit`).
-        scanner = episode.sensors.scanner
-        self._watch = None if scanner is None else TrackingWatch(scene, scanner)
+        sensors = episode.sensors
+        self._watch = None if sensors.scanner is None else TrackingWatch(scene, sensors)
 
     def step(self, episode: EpisodeView, info: StepInfo) -> None:
         self._t.append(info.t)

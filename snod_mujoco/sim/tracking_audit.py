@@ -51,26 +51,24 @@ class TrackingWatch:
     """Keeps the `TrackingRecord` of a run, one entry per period (the metrics observer's).
 
     Args:
-        scene: the episode's scene (the humans' sensors: the truth; their body geoms).
-        scanner: the episode's scanner (`world.scan.Scanner`: which geom each beam hit).
+        scene: the episode's scene (how many robots and humans).
+        sensors: the episode's sensors (`world.sensors.Sensors`: the humans' positions, the
+            truth; its scanner: which human each beam hit).
     """
 
-    def __init__(self, scene: Any, scanner: Any) -> None:
-        self._sd = scene.data.sensordata
-        adr = np.asarray(scene.human_pos_adr, dtype=np.intp)
-        self._idx = np.stack((adr, adr + 1), axis=-1)  # (M, 2): x, y of each human
-        self._scanner = scanner
+    def __init__(self, scene: Any, sensors: Any) -> None:
+        self._sensors, self._scanner = sensors, sensors.scanner
         self._n_r, self._n_h = scene.n_robots, scene.n_humans
         self.record = TrackingRecord()
-        self._truth = self._sd[self._idx].copy()  # at the first observation (t = 0)
+        self._truth = sensors.human_positions()  # at the first observation (t = 0)
 
     def step(self, obs: Any) -> None:
         """One period: the observation's tracks, the truth and visibility at its time."""
         rec, sc = self.record, self._scanner
         rec.times.append(float(obs.time))
         rec.truth.append(self._truth)
-        cast_now = sc.cast_time is not None and abs(sc.cast_time - obs.time) < 1e-9
-        rec.visible.append(sc.visible() if cast_now else np.zeros((self._n_r, self._n_h), bool))
+        visible = sc.visible_at(obs.time)
+        rec.visible.append(np.zeros((self._n_r, self._n_h), bool) if visible is None else visible)
         rec.tracks.append(
             [
                 [(tid, p[0], p[1], v[0], v[1]) for tid, p, v in zip(ids, pos, vel, strict=True)]
@@ -79,7 +77,7 @@ class TrackingWatch:
                 )
             ]
         )
-        self._truth = self._sd[self._idx].copy()  # the next observation's time: now
+        self._truth = self._sensors.human_positions()  # the next observation's time: now
 
 
 def _true_velocity(times: np.ndarray, truth: np.ndarray) -> np.ndarray:

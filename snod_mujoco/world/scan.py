@@ -132,6 +132,12 @@ class Scanner:
         self.cast_time: float | None = None
         self.hits: list[np.ndarray | None] = [None] * len(self.params)
 
+    def visible_at(self, t: float) -> np.ndarray | None:
+        """`visible()` if the last scans were cast at time t [s], else None (no scan then)."""
+        if self.cast_time is None or abs(self.cast_time - t) >= 1e-9:
+            return None
+        return self.visible()
+
     def visible(self) -> np.ndarray:
         """(R, M) bool: which humans each robot's last scan returned from (the ground truth of
         what it could see, for an audit or a recording; never for a perception); all False

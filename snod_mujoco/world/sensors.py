@@ -62,12 +62,19 @@ class Sensors:
         ).astype(np.intp)
         self._data = scene.data
         self._sd = scene.data.sensordata
+        adr = np.asarray(scene.human_pos_adr, dtype=np.intp)
+        self._human_idx = np.stack((adr, adr + 1), axis=-1)  # (M, 2): x, y of each human
         self.known = Known(
             goal=scene.goals.tolist(),
             robot_radius=scene.robot_radius.tolist(),
             human_radius=scene.human_radius.tolist(),
             walls=tuple(static_segments(scene.model, scene.wall_geom_ids)),
         )
+
+    def human_positions(self) -> np.ndarray:
+        """(M, 2) the humans' sensed positions now [m] (a new array): what the readings'
+        `human_position` holds, for an audit or a drawing of the truth."""
+        return self._sd[self._human_idx]
 
     def reset(self, seed: int) -> None:
         """The scanners' draws start again from `seed` (the episode's), the next scan due now."""
