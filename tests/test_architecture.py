@@ -56,6 +56,24 @@ def test_a_run_without_recording_imports_no_rerun() -> None:
     assert "rerun" not in imported_after(code)
 
 
+def test_an_oracle_run_imports_none_of_the_sensed_perceptions_scipy() -> None:
+    # scipy.signal, .stats and .optimize cost most of a second of start-up between them: the
+    # sensed perception's features and tracker and the tracking audit import them where they
+    # are used, not when their packages load (the registry imports every perception module).
+    code = (
+        "from snod_mujoco.scenario.load import load_scenario\nfrom snod_mujoco.sim import run\n"
+        "run(load_scenario('head_on'), duration=0.5)\n"
+        "run(load_scenario('corridor'), duration=0.5)\n"
+        "import sys\nprint(sorted(m for m in sys.modules if m.startswith('scipy.')))"
+    )
+    res = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, timeout=60, check=True
+    )
+    loaded = res.stdout.splitlines()[-1]
+    for heavy in ("scipy.signal", "scipy.stats", "scipy.optimize"):
+        assert f"'{heavy}'" not in loaded, heavy
+
+
 def test_every_error_the_package_raises_has_one_root() -> None:
     for cls in (InputError, FieldError, SimulationError):
         assert issubclass(cls, SnodError)

@@ -38,7 +38,6 @@ from dataclasses import dataclass
 from typing import NamedTuple
 
 import numpy as np
-from scipy.signal import find_peaks
 
 from snod_mujoco.core.fields import check_ranges, param
 from snod_mujoco.core.segments import Segment
@@ -173,6 +172,8 @@ def _parts(run: list[int], ranges: np.ndarray, width: float, p: FeatureParams) -
     `scipy.signal.find_peaks`' prominence."""
     if not p.person_width < width <= GROUP * p.person_width or len(run) < 2 * p.min_points:
         return [run]
+    from scipy.signal import find_peaks  # here: scipy.signal costs a second of start-up
+
     peaks, _ = find_peaks(ranges[run], prominence=p.split_depth)
     if not len(peaks):
         return [run]

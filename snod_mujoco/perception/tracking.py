@@ -32,8 +32,6 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
-from scipy.optimize import linear_sum_assignment
-from scipy.stats import chi2
 
 from snod_mujoco.core.errors import InputError, install_hint
 from snod_mujoco.core.fields import check_ranges, param
@@ -110,6 +108,12 @@ class Tracker:
             raise InputError("", "perception", what) from None
         self._filter_class, self._white_noise = KalmanFilter, Q_discrete_white_noise
         self.params = params or TrackerParams()
+        # Imported here, as filterpy is: the perception package loads on every run, and these
+        # cost most of a second of start-up.
+        from scipy.optimize import linear_sum_assignment
+        from scipy.stats import chi2
+
+        self._assignment = linear_sum_assignment
         self._gate = float(chi2.ppf(self.params.gate_probability, df=2))
         self._models: dict[float, tuple[np.ndarray, np.ndarray]] = {}
         self.reset()
@@ -184,7 +188,7 @@ class Tracker:
         d = z[None, :, :] - x[:, None, :]  # (tracks, detections, 2)
         m2 = np.einsum("tki,tij,tkj->tk", d, np.linalg.inv(P + R), d)
         cost = np.where(m2 <= self._gate, m2, _FAR)
-        rows, cols = linear_sum_assignment(cost)
+        rows, cols = self._assignment(cost)
         return [(int(i), int(k)) for i, k in zip(rows, cols, strict=True) if cost[i, k] < _FAR]
 
     def _birth(self, t: float, z: np.ndarray) -> Track:

@@ -30,7 +30,6 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
-from scipy.optimize import linear_sum_assignment
 
 MATCH_RADIUS = 0.5  # [m]: a track farther than this from every person tracks none of them
 
@@ -90,6 +89,8 @@ def _true_velocity(times: np.ndarray, truth: np.ndarray) -> np.ndarray:
 def audit(record: TrackingRecord, decision_times: list[list[float]]) -> list[dict[str, Any]]:
     """The tracking fields of every robot (module docstring). decision_times: per robot, the
     times [s] of its decision events (empty for a controller without them)."""
+    from scipy.optimize import linear_sum_assignment  # here: only runs that scan need it
+
     times = np.asarray(record.times, dtype=float)
     k_n = len(times)
     n_r = len(decision_times)

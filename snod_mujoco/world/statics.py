@@ -14,7 +14,6 @@ import math
 
 import mujoco
 import numpy as np
-from scipy.spatial import ConvexHull
 
 from snod_mujoco.core.segments import Segment, circle_edges
 
@@ -28,6 +27,8 @@ _ROUND = {
 
 def _hull_edges(points: np.ndarray) -> list[Segment]:
     """The edges of the convex hull of planar points (n, 2), counter-clockwise."""
+    from scipy.spatial import ConvexHull  # here: scipy.spatial is a quarter second of start-up
+
     hull = ConvexHull(points)
     ring = points[hull.vertices].tolist()  # counter-clockwise in 2-D
     return [(*ring[k], *ring[(k + 1) % len(ring)]) for k in range(len(ring))]
