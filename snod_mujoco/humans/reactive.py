@@ -169,13 +169,12 @@ class ReactiveWalker:
     def poses_all(cls, walkers: Sequence[ReactiveWalker], t: np.ndarray) -> np.ndarray:
         """Poses (..., M, 3) of walkers (M) at times t [s] (each one's `poses(t)`): at once
         where every t is on every walker's current piece (the stepper's case)."""
-        table = np.array([(*w._state[:5], w._h) for w in walkers])  # (M, 6)
-        if not (t.size and t.min() >= table[:, 4].max()):
+        if not (t.size and t.min() >= max(w._state[4] for w in walkers)):
             return np.stack([w.poses(t) for w in walkers], axis=-2)
+        table = np.array([(*w._state[:5], w._h) for w in walkers])  # (M, 6)
         dt = t[..., None] - table[:, 4]  # (..., M)
         out = np.empty((*dt.shape, 3))
-        out[..., 0] = table[:, 0] + table[:, 2] * dt
-        out[..., 1] = table[:, 1] + table[:, 3] * dt
+        out[..., :2] = table[:, 0:2] + table[:, 2:4] * dt[..., None]
         out[..., 2] = table[:, 5]
         return out
 
@@ -208,9 +207,7 @@ class ReactiveWalker:
         table = np.array([w._state + w._row for w in walkers])  # (M, 14)
         body, top, view_range, sees, recoil_speed, recoil_time, period, delay = table[:, 6:].T
         # Where its piece took it (complex x + iy, as all the geometry below).
-        x = (table[:, 0] + table[:, 2] * (t - table[:, 4])) + 1j * (
-            table[:, 1] + table[:, 3] * (t - table[:, 4])
-        )
+        x = as_complex(table[:, 0:2] + table[:, 2:4] * (t - table[:, 4:5]))
         v = np.zeros(m, dtype=complex)
         free = (t >= table[:, 5]) & (t >= delay)  # not standing: after a touch, or at the start
         touched = None
@@ -221,10 +218,10 @@ class ReactiveWalker:
             dr = robot_x[None, :] - x[:, None]  # (M, R)
             dist = np.abs(dr)
             gap = dist - robot_radius - body[:, None]
-            near = gap.argmin(axis=1)
-            rows = np.arange(m)
-            touch = gap[rows, near] < TOUCH_MARGIN
-            if touch.any():
+            touch = gap.min(axis=1) < TOUCH_MARGIN
+            if touch.any():  # (rare: the nearest robot is looked up only then)
+                near = gap.argmin(axis=1)
+                rows = np.arange(m)
                 touched = touch
                 away = -dr[rows, near] / np.maximum(dist[rows, near], 1e-9)
                 v[touched] = (away * recoil_speed)[touched]
@@ -243,26 +240,30 @@ class ReactiveWalker:
                 targets.append(target)
         if go:
             w = np.array(go)
+            # Everyone walks (the usual case): slices, not the gathers of an index array.
+            sel = slice(None) if len(go) == m else w
             n_h = len(humans.position)
             pos = np.concatenate([humans.position, robots.position])
-            seen = np.abs(as_complex(pos)[None, :] - x[w, None]) <= view_range[w, None]
-            me = np.asarray(index)[w]
+            seen = np.abs(as_complex(pos)[None, :] - x[sel, None]) <= view_range[sel, None]
+            me = np.asarray(index)[sel]
             mine = me >= 0
             seen[np.flatnonzero(mine), me[mine]] = False
             if n_r:
-                seen[:, n_h:] &= sees[w, None] > 0
+                seen[:, n_h:] &= sees[sel, None] > 0
             vel = np.concatenate([humans.velocity, robots.velocity])
-            sight = Sight(pos, vel, seen, n_h, robot_radius, wall_gap[w], as_plane(wall_away[w]))
+            wall = wall_gap[sel], as_plane(wall_away[sel])
+            sight = Sight(pos, vel, seen, n_h, robot_radius, *wall)
             groups = cls._groups(walkers)
             if groups is not None:  # a group sees its members as they all stand now
                 sight = sight._replace(groups=groups, crowd=xy, crowd_index=w)
-            u = as_complex(cls._commands([walkers[i] for i in go], xy[w], table[w, 2:4],
-                                         np.array(targets), sight, period[w]))  # fmt: skip
+            going = list(walkers) if len(go) == m else [walkers[i] for i in go]
+            u = as_complex(cls._commands(going, xy[sel], table[sel, 2:4], np.array(targets),
+                                         sight, period[sel]))  # fmt: skip
             speed = np.abs(u)
-            fast = speed > top[w]
+            fast = speed > top[sel]
             if fast.any():
-                u[fast] *= top[w][fast] / speed[fast]
-            v[w] = u
+                u[fast] *= top[sel][fast] / speed[fast]
+            v[sel] = u
         if len(walls.edges):
             within_walls(x, v, body, period, walls.edges, wall_gap)
         moving = np.abs(v) > _MOVING

@@ -145,11 +145,14 @@ def force_params(spec: SocialForceType) -> tuple[float, ...]:
             spec.group_sight, spec.group_gap)  # fmt: skip
 
 
-def _weights(force: np.ndarray, e: np.ndarray, cos_phi: np.ndarray, c: np.ndarray) -> np.ndarray:
-    """w(-f) of forces (W, K) on W walkers heading along e (W,), complex (x + iy): 1 where -f
-    points within the walker's field of sight, else its c ((W,) each)."""
-    seen = -(force * e.conj()[:, None]).real > cos_phi[:, None] * np.abs(force)
-    return np.where(seen, 1.0, c[:, None])
+def _weights(
+    force: np.ndarray, e_conj: np.ndarray, neg_cos: np.ndarray, c: np.ndarray
+) -> np.ndarray:
+    """w(-f) of forces (W, K) on W walkers heading along e (W,), complex (x + iy; e_conj: its
+    conjugate (W, 1)): 1 where -f points within the walker's field of sight (angle phi,
+    neg_cos = -cos(phi) (W, 1)), else its c ((W, 1) each)."""
+    # -(f e*).real > cos(phi) |f|, written without negating a (W, K) array (the same bits).
+    return np.where((force * e_conj).real < neg_cos * np.abs(force), 1.0, c)
 
 
 def social_force(
@@ -172,23 +175,26 @@ def social_force(
     there = dist == 0.0
     e = delta / np.where(there, 1.0, dist)
     force = (speed * e - vc) / tau
+    look = e.conj()[:, None], -cos_phi[:, None], c[:, None]  # what `_weights` compares with
     if sight.seen.any():
         d = xc[:, None] - as_complex(sight.position)[None, :]  # (W, K)
         s = as_complex(sight.velocity)[None, :] * ahead[:, None]
         d2 = d - s
         n1, n2, n3 = np.abs(d), np.abs(d2), np.abs(s)
         b = 0.5 * np.sqrt(np.maximum((n1 + n2) ** 2 - n3**2, 0.0))
-        ok = sight.seen & (b > 0) & (n1 > 0) & (n2 > 0)
+        # b > 0 implies n1, n2 > 0: n1 = 0 (d = 0) gives n2 = n3 and n2 = 0 (d = s) gives
+        # n1 = n3, so b = 0 exactly either way.
+        ok = sight.seen & (b > 0)
         b_safe, n1s, n2s = np.where(ok, b, 1.0), np.where(ok, n1, 1.0), np.where(ok, n2, 1.0)
         grad = (0.5 / b_safe) * (2 * d + 2 * d2 + (0.5 * n1s / n2s) * d2 + (0.5 * n2s / n1s) * d)
         # -grad_x V = -V'(b) grad b, V'(b) = -A exp(-b / B) / B; nothing from the unseen.
         f = grad * np.where(ok, a[:, None] * np.exp(-b / b_len[:, None]) / b_len[:, None], 0.0)
-        force = force + (_weights(f, e, cos_phi, c) * f).sum(axis=1)
+        force = force + (_weights(f, *look) * f).sum(axis=1)
     if sight.wall_gap.shape[1]:
         gap = sight.wall_gap  # (W, S)
         unit = as_complex(sight.wall_away) / np.where(gap > 0, gap, 1.0)
         f = unit * (a_w[:, None] / b_w[:, None] * np.exp(-gap / b_w[:, None]))
-        force = force + (_weights(f, e, cos_phi, c) * f).sum(axis=1)
+        force = force + (_weights(f, *look) * f).sum(axis=1)
     if sight.groups is not None:
         crowd, me = sight.crowd, sight.crowd_index
         assert crowd is not None and me is not None

@@ -61,7 +61,8 @@ def _mocap_table(poses: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 def _yaw(quat: np.ndarray) -> np.ndarray:
     """Yaw [rad] of unit quaternions (..., 4) (w, x, y, z)."""
-    w, x, y, z = np.moveaxis(quat, -1, 0)
+    # Columns by index, not `np.moveaxis` (which costs as much as the arithmetic here).
+    w, x, y, z = quat[..., 0], quat[..., 1], quat[..., 2], quat[..., 3]
     return np.arctan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
 
 
