@@ -23,6 +23,8 @@ import tempfile
 import time
 from pathlib import Path
 
+import numpy as np
+
 from snod_mujoco.scenario.load import load_scenario
 from snod_mujoco.sim import Episode
 
@@ -48,6 +50,32 @@ def scenario(kind: str, decision_period: float, folder: Path, groups: bool = Fal
     return load_scenario(str(path))
 
 
+def same_paths(episode: Episode, name: str, folder: Path) -> Episode:
+    """The episode's scene with its humans replayed (`type = "replay"`) along the paths they
+    walked in its last run: the same positions at every decision instant and straight between
+    (a reactive walker's path is straight between its decisions), so the robot meets them
+    exactly as it met the reactive ones and only the humans' model differs."""
+    scene = episode.scenario
+    period = scene.humans[0].decision_period  # type: ignore[attr-defined]
+    times = np.arange(round(scene.duration / period) + 1) * period
+    rows = []
+    for j, walker in enumerate(episode.humans.movers):
+        for f, (x, y, _) in enumerate(np.asarray(walker.poses(times))):
+            rows.append(f"{f} {j} {x:.17g} 0 {y:.17g} 0 0 0")
+    recording = folder / f"{name}.txt"
+    recording.write_text("\n".join(rows) + "\n")
+    lines = [
+        'world = "open"', f"duration = {scene.duration}", 'controller = "snod"', "[[robots]]",
+        "start = [-6.0, 0.0]", "heading = 0.0", "goal = [6.0, 0.0]",
+    ]  # fmt: skip
+    for j in range(len(episode.humans.movers)):
+        lines += ["[[humans]]", 'type = "replay"', f'file = "{recording}"', f"pedestrian = {j}",
+                  f"frame_rate = {1 / period}"]  # fmt: skip
+    path = folder / f"{name}_replayed.toml"
+    path.write_text("\n".join(lines))
+    return Episode(load_scenario(str(path)))
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeats", type=int, default=5)
@@ -61,6 +89,15 @@ def main() -> None:
                 cases[f"{kind} {p:g} s"] = Episode(scenario(kind, p, folder))
         for p in args.decision_period:  # the group terms' cost (Moussaid et al. 2010)
             cases[f"sf pairs {p:g} s"] = Episode(scenario("social_force", p, folder, True))
+        # Each reactive case against the scripts on its own paths (`same_paths`): the robot
+        # meets the same people at the same places, so the physics and the controller cost
+        # the same and the difference is the human model's alone.
+        twins, drift = {}, {}
+        for name in list(cases)[1:]:
+            first = cases[name].run().positions
+            twins[name] = f"{name} replayed"
+            cases[twins[name]] = same_paths(cases[name], name.replace(" ", "_"), folder)
+            drift[name] = float(np.abs(cases[twins[name]].run().positions - first).max())
         spent = {name: timed(episode.humans) for name, episode in cases.items()}
         best = dict.fromkeys(cases, (math.inf, 0.0))
         for _ in range(args.repeats):
@@ -72,9 +109,13 @@ def main() -> None:
                 if per < best[name][0]:
                     best[name] = (per, spent[name][0] / len(result.t) * 1e6)
     base = best["scripted"][0]
-    print(f"{'10 humans':<22} {'us/period':>10} {'ratio':>7} {'humans':>8} {'rest':>8}")
+    head = f"{'10 humans':<22} {'us/period':>10} {'ratio':>7} {'humans':>8} {'rest':>8}"
+    print(f"{head} {'same paths':>11} {'robot moved':>12}")
     for name, (per, humans) in best.items():
-        print(f"{name:<22} {per:>10.0f} {per / base:>7.2f} {humans:>8.0f} {per - humans:>8.0f}")
+        row = f"{name:<22} {per:>10.0f} {per / base:>7.2f} {humans:>8.0f} {per - humans:>8.0f}"
+        if name in twins:  # against the scripts on its own paths; how far the robot's differ
+            row += f" {per / best[twins[name]][0]:>11.2f} {drift[name]:>10.1e} m"
+        print(row)
 
 
 def timed(driver) -> list[float]:
