@@ -13,11 +13,15 @@ target: at most 1.25), split into the humans' part (deciding, `MoverDriver.plan`
 its `rows`/`row_at`) and the rest (the controller, the physics). The rest differs too: reactive
 humans walk other paths than the scripts, so the robot meets them for longer or shorter, and
 near stepping (`world.stepping`) takes physics steps one by one while a human is within 1.2 m.
+So each reactive case is also run against scripts on its own paths (`same_paths`, the column
+"same paths"): the same encounter, only the humans' model differs ("robot moved": how far the
+robot's path differs between the two, which should be rounding).
 """
 
 from __future__ import annotations
 
 import argparse
+import gc
 import math
 import tempfile
 import time
@@ -100,14 +104,22 @@ def main() -> None:
             drift[name] = float(np.abs(cases[twins[name]].run().positions - first).max())
         spent = {name: timed(episode.humans) for name, episode in cases.items()}
         best = dict.fromkeys(cases, (math.inf, 0.0))
+        # The garbage collector is held off within a run and run between runs (as in
+        # bench_perception.py): a pass costs in proportion to everything alive, here a dozen
+        # episodes and their histories, and falls on whichever run allocates the most, which
+        # a run of one episode in its own process does not pay.
+        gc.collect()
+        gc.disable()
         for _ in range(args.repeats):
             for name, episode in cases.items():
                 spent[name][0] = 0.0
                 t0 = time.process_time()
                 result = episode.run()
                 per = (time.process_time() - t0) / len(result.t) * 1e6
+                gc.collect()
                 if per < best[name][0]:
                     best[name] = (per, spent[name][0] / len(result.t) * 1e6)
+        gc.enable()
     base = best["scripted"][0]
     head = f"{'10 humans':<22} {'us/period':>10} {'ratio':>7} {'humans':>8} {'rest':>8}"
     print(f"{head} {'same paths':>11} {'robot moved':>12}")
