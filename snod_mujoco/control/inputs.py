@@ -37,6 +37,7 @@ import math
 from dataclasses import dataclass
 from typing import NamedTuple
 
+from snod_mujoco.control.backoff import BackOffBudget
 from snod_mujoco.control.risk import GAP_CAP, lane_room, mover_risk
 from snod_mujoco.control.speed import SpeedParams, speed_factor, wall_cap
 from snod_mujoco.core.contracts import Observations
@@ -123,6 +124,7 @@ def opinion_inputs(
     task: TaskParams,
     status: TaskStatus,
     aim: list[float] | None = None,
+    backoff: BackOffBudget | None = None,
 ) -> OpinionInputs:
     """Attention, proxy, evidence and speed factor of every robot from its observations, with
     the speed law `law`, the task's cruise speed and the task's decisions of this period
@@ -229,9 +231,12 @@ def opinion_inputs(
                 law.top_speed,
                 law.speed_horizon,
                 len(humans),
-                law.reverse_factor,
+                law.reverse_factor if backoff is None or backoff.allowed(i) else 0.0,
                 law.reverse_gap,
+                law.speed_gap,
             )
+            if backoff is not None:  # negative here: backing off from a human
+                backoff.record(i, speed_f[i] < 0.0)
         if seen:
             speed_f[i] = wall_cap(speed_f[i], xi, yi, th, radius[i], seen, cruise, law)
         u[i] = p.attention(worst)

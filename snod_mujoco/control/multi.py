@@ -178,7 +178,9 @@ class MultiOptionController(OpinionController):
                 ((wx - x) ** 2 + (wy - y) ** 2) ** 0.5 + ((gx - wx) ** 2 + (gy - wy) ** 2) ** 0.5
             )
         aim = self._aim_at(obs, targets)
-        u, _, _, speed = opinion_inputs(obs, self.inputs, self.speed, self.task, status, aim)
+        u, _, _, speed = opinion_inputs(
+            obs, self.inputs, self.speed, self.task, status, aim, self.backoff
+        )
         u = [ui + ei for ui, ei in zip(u, urgency, strict=True)]
         spikes = [0] * n
         if model is not None:
@@ -215,7 +217,9 @@ class MultiOptionController(OpinionController):
         """The two-option reading (module docstring): eq. (5) through the multi-option model."""
         model, status = self.model, task.status
         aim = self._aim(obs)
-        u, h, b, speed = opinion_inputs(obs, self.inputs, self.speed, self.task, status, aim)
+        u, h, b, speed = opinion_inputs(
+            obs, self.inputs, self.speed, self.task, status, aim, self.backoff
+        )
         spikes = [0] * self.n
         if model is not None:
             A = np.asarray(adjacency(obs.robot_dist, self.network, self.opinion.a_self))

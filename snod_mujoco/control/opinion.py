@@ -28,6 +28,7 @@ from typing import Any, ClassVar
 
 import numpy as np
 
+from snod_mujoco.control.backoff import BackOffBudget
 from snod_mujoco.control.base import OpinionState
 from snod_mujoco.control.inputs import opinion_inputs
 from snod_mujoco.control.network import NetworkParams, adjacency
@@ -142,6 +143,7 @@ class OpinionController:
     def reset(self, seed: int) -> None:
         """Neutral opinions and a fresh noise stream seeded with `seed`."""
         self.state = OpinionState.initial(self.n, self.opinion, seed)
+        self.backoff = BackOffBudget(self.n, self.speed.reverse_time, self.dt)
 
     def _drive(
         self,
@@ -184,7 +186,9 @@ class OpinionController:
         """
         s, model, status = self.state, self.model, task.status
         aim = self._aim(obs)
-        u, h, b, speed = opinion_inputs(obs, self.inputs, self.speed, self.task, status, aim)
+        u, h, b, speed = opinion_inputs(
+            obs, self.inputs, self.speed, self.task, status, aim, self.backoff
+        )
         if model is not None:
             A = adjacency(obs.robot_dist, self.network, self.opinion.a_self)
             for _ in range(self._ode_steps):

@@ -10,11 +10,13 @@ would leave all of them tied and the choice to the tie-break.
 
 The candidates are SPEED_FACTORS x cruise (up to `top_speed`), and the one nearest to cruise
 among those within SPEED_TOLERANCE of the best wins: the robot keeps its cruise speed unless
-yielding or speeding up buys room. If even the best of them lets a human within `reverse_gap`
-[m] (the intimate zone: a human walking into the robot, where standing still does not help),
-the robot may also back off, at REVERSE_STEPS x `reverse_factor` x cruise, each scored over the
-whole CPA, not only within the horizon. Backing off answers humans only: two robots that back
-away from each other would do so until the run ends.
+yielding or speeding up buys room; room beyond `speed_gap` (by default GAP_CAP) buys nothing.
+If even the best of them lets a human within `reverse_gap` [m] (the intimate zone: a human
+walking into the robot, where standing still does not help), the robot may also back off,
+at REVERSE_STEPS x `reverse_factor` x cruise, each scored over the whole CPA, not only within
+the horizon. Backing off answers humans only: two robots that back away from each other would
+do so until the run ends. How long a robot may back off in a row is the controller's
+(`control.backoff`, `reverse_time`; no limit by default).
 
 Walls and obstacles the robot perceives cap the result (`wall_cap`): it never drives faster
 than reaches the nearest static edge along its way within `wall_time`, keeping `wall_margin`;
@@ -67,6 +69,22 @@ class SpeedParams:
         unit="m",
         doc="back off only when every forward speed, standing included, would let a human "
         "closer than this (the intimate zone)",
+    )
+    speed_gap: float = param(
+        GAP_CAP,
+        gt=0,
+        le=GAP_CAP,
+        unit="m",
+        doc="a speed whose closest approach leaves a mover this much room is as good as any "
+        "that leaves more",
+    )
+    reverse_time: float = param(
+        0.0,
+        ge=0,
+        le=60,
+        unit="s",
+        doc="back off from humans for at most this long in a row, then not again until as "
+        "long has passed without (`control.backoff`; 0: no limit)",
     )
 
     wall_time: float = param(
@@ -123,6 +141,7 @@ def speed_factor(
     n_humans: int | None = None,
     reverse_factor: float = 0.0,
     reverse_gap: float = 0.0,
+    enough: float = GAP_CAP,
 ) -> float:
     """The speed [x cruise] along `heading` that passes the movers with the most room (module
     docstring); negative: backing off.
@@ -153,13 +172,20 @@ def speed_factor(
                 human_near = human_near or n_humans is None or k < n_humans
     if not near:
         return 1.0
-    scores = _scores(near, SPEED_FACTORS, cruise, c, s, top_speed, horizon)
+    scores = _scores(near, SPEED_FACTORS, cruise, c, s, top_speed, horizon, enough)
     best = max(score for _, score in scores)
     if reverse_factor > 0.0 and human_near and best < reverse_gap:
         # Scored without the horizon: backing away from a human who keeps walking at the robot
         # only pushes the contact past the horizon, which would look safe.
         back = _scores(
-            near, [f * reverse_factor for f in REVERSE_STEPS], cruise, c, s, top_speed, math.inf
+            near,
+            [f * reverse_factor for f in REVERSE_STEPS],
+            cruise,
+            c,
+            s,
+            top_speed,
+            math.inf,
+            enough,
         )
         best = max(best, *(score for _, score in back))
         scores = back + scores
@@ -179,6 +205,7 @@ def _scores(
     s: float,
     top_speed: float,
     horizon: float,
+    enough: float = GAP_CAP,
 ) -> list[tuple[float, float]]:
     """(factor, score) of each candidate up to `top_speed` [m/s]: its smallest CPA gap [m] to
     the near movers within the horizon, in [-radius, GAP_CAP]."""
@@ -187,7 +214,7 @@ def _scores(
         v = f * cruise
         if v > top_speed + 1e-9:
             break
-        score = GAP_CAP
+        score = enough
         for rx, ry, vx, vy, radius in near:
             # `cpa` inlined (the hot loop of the controller), the same arithmetic.
             wx, wy = vx - v * c, vy - v * s
