@@ -122,6 +122,7 @@ class OpinionController:
         )
         self._report = self.telemetry.Report
         self.state = OpinionState.initial(self.n, self.opinion, seed=0)
+        self.backoff = BackOffBudget(self.n, self.speed.reverse_time, self.dt)
 
     def opinion_model(self) -> SnodParams | None:
         """The S-NOD constants this controller integrates (None: no opinion, z = 0)."""
