@@ -216,3 +216,23 @@ def test_a_swing_to_another_door_without_returning_to_neutral_is_a_spike(tmp_pat
     onsets = [s for s in spikes if s]
     assert onsets[0] == 2 and 1 in onsets[1:]  # door2 first, then a spike toward door1
     assert info.output.report.choice[0] == 0 and info.task.reached[0] and not touched
+
+
+# Every door stood in for the whole run (each person walks into its door by 1.5 s and stays).
+STANDERS = "".join(
+    f'[[humans]]\ntype = "waypoints"\nstart = [1.5, {y}]\nwaypoints = [[0.0, {y}]]\nspeeds = [1.0]\n'
+    for y in (-2.5, 0.0, 2.5)
+)
+
+
+@pytest.mark.parametrize("controller", ["snod_multi", "nod_multi", "nearest_door", "door_goal"])
+def test_a_person_standing_in_the_chosen_door_stops_the_robot_short(
+    tmp_path: Path, controller: str
+) -> None:
+    # The multi-option controllers steer to a passage, not around people, and the shared speed
+    # law leaves standing people to the steering: without `options.standing_cap` each of them
+    # drove into the person in its door. It waits outside the intimate zone instead.
+    scenario = load_scenario(_write(tmp_path, DOORS.format(duration=15.0, extra=STANDERS)))
+    robot = Episode(scenario, controller).run().metrics["robots"][0]
+    assert robot["collisions"]["human"] == 0
+    assert robot["min_clearance_human"] >= scenario.controller_params.speed.reverse_gap - 0.02

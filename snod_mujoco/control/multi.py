@@ -31,7 +31,12 @@ import numpy as np
 from snod_mujoco.control.inputs import opinion_inputs
 from snod_mujoco.control.network import NetworkParams, adjacency
 from snod_mujoco.control.opinion import OpinionController
-from snod_mujoco.control.options import OptionInputParams, option_inputs, waypoint
+from snod_mujoco.control.options import (
+    OptionInputParams,
+    option_inputs,
+    standing_cap,
+    waypoint,
+)
 from snod_mujoco.control.params import ControllerParams
 from snod_mujoco.control.route import route_heading
 from snod_mujoco.core.contracts import (
@@ -117,6 +122,11 @@ class MultiOptionController(OpinionController):
         if problem is not None:
             raise InputError("", "controller_params.options", problem)
         self.passages = tuple(passages)
+        # People standing in the way are kept out of the intimate zone, as the speed law keeps
+        # walking ones (`reverse_gap`), not at the walls' margin: a person standing in a door
+        # walks out of it toward the robot waiting there.
+        gap = min(max(self.speed.wall_margin, self.speed.reverse_gap), 2.0)
+        self._people_law = dataclasses.replace(self.speed, wall_margin=gap)
         names = tuple(p.name or f"passage{j + 1}" for j, p in enumerate(passages)) or SIDES
         self.n_options = len(names)
         spec = telemetry(names, self.decides, tuple(p.centre for p in passages))
@@ -182,6 +192,13 @@ class MultiOptionController(OpinionController):
             obs, self.inputs, self.speed, self.task, status, aim, self.backoff
         )
         u = [ui + ei for ui, ei in zip(u, urgency, strict=True)]
+        cruise = self.task.cruise_speed
+        for i in range(n):  # people standing in its way stop it short (`options.standing_cap`)
+            radii = [a - c for a, c in zip(obs.rho[i], obs.rho_surface[i], strict=True)]
+            (x, y), people, vel = obs.position[i], obs.human_position[i], obs.human_velocity[i]
+            speed[i] = standing_cap(
+                speed[i], x, y, obs.heading[i], people, vel, radii, cruise, self._people_law
+            )
         spikes = [0] * n
         if model is not None:
             A = np.asarray(adjacency(obs.robot_dist, self.network, self.opinion.a_self))

@@ -34,6 +34,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from snod_mujoco.control.speed import STILL, SpeedParams, wall_cap
 from snod_mujoco.core.contracts import Observations, Passage
 from snod_mujoco.core.fields import check_ranges, param
 
@@ -201,3 +202,27 @@ def waypoint(
     if before > APPROACH and along > 0.5 * w - radius - MARGIN:
         return cx - lead * nx, cy - lead * ny
     return cx + lead * nx, cy + lead * ny
+
+
+def standing_cap(
+    factor: float,
+    x: float,
+    y: float,
+    heading: float,
+    people: list[list[float]],
+    velocity: list[tuple[float, float]],
+    radii: list[float],
+    cruise: float,
+    law: SpeedParams,
+) -> float:
+    """The speed factor `factor` [x cruise] capped by the perceived people at `people` (M, 2)
+    [m] who stand (slower than `speed.STILL`, by `velocity` [m/s]), each as a post of the
+    walls (`speed.wall_cap`: the robot's and the person's radii, `radii` [m], swept along
+    `heading` [rad] from (x, y) [m]). A robot heading through a passage is not steered around
+    people (its opinion picks the passage, not a side of them; the shared speed law leaves
+    standing people to the steering), so one standing in its way stops it short of them,
+    instead of it driving into them, until they walk on or its choice moves it elsewhere."""
+    for (px, py), (vx, vy), rr in zip(people, velocity, radii, strict=True):
+        if vx * vx + vy * vy < STILL * STILL:
+            factor = wall_cap(factor, x, y, heading, rr, [(px, py, px, py)], cruise, law)
+    return factor
