@@ -220,7 +220,8 @@ def test_a_swing_to_another_door_without_returning_to_neutral_is_a_spike(tmp_pat
 
 # Every door stood in for the whole run (each person walks into its door by 1.5 s and stays).
 STANDERS = "".join(
-    f'[[humans]]\ntype = "waypoints"\nstart = [1.5, {y}]\nwaypoints = [[0.0, {y}]]\nspeeds = [1.0]\n'
+    f'[[humans]]\ntype = "waypoints"\nstart = [1.5, {y}]\nwaypoints = [[0.0, {y}]]\n'
+    "speeds = [1.0]\n"
     for y in (-2.5, 0.0, 2.5)
 )
 
