@@ -8,7 +8,7 @@ import math
 import pytest
 
 from snod_mujoco.control.inputs import InputParams
-from snod_mujoco.control.risk import GAP_CAP, cpa, mover_risk
+from snod_mujoco.control.risk import GAP_CAP, KEEP_RIGHT, cpa, mover_risk
 from snod_mujoco.control.speed import SpeedParams, speed_factor
 from snod_mujoco.task.params import TaskParams
 
@@ -33,9 +33,16 @@ def test_cpa_of_a_mover_walking_straight_at_the_robot() -> None:
     assert t == 2.0 and gap == pytest.approx(math.hypot(6.0, 1.0) - R)
 
 
-def test_a_head_on_human_is_a_risk_with_no_side_to_prefer() -> None:
-    m = risk(4.0, 0.0, -1.0, 0.0)
-    assert m.risk > 0.8 and m.side == 0.0  # the pitchfork must break the tie
+def test_a_head_on_mover_is_a_risk_with_no_side_to_prefer_but_the_convention() -> None:
+    m = risk(4.0, 0.0, -1.0, 0.0)  # as another robot is judged: no convention
+    assert m.risk > 0.8 and m.side == 0.0  # the robots' coupling breaks their ties
+    # A human: keep right, by a nudge any real asymmetry outweighs.
+    human = mover_risk(4.0, 0.0, -1.0, 0.0, R, 0.0, 0.0, TASK.cruise_speed, *HILL,
+                       keep_right=KEEP_RIGHT)  # fmt: skip
+    assert human.risk == m.risk and human.side == -KEEP_RIGHT
+    offset = mover_risk(4.0, -0.1, -1.0, 0.0, R, 0.0, 0.0, TASK.cruise_speed, *HILL,
+                        keep_right=KEEP_RIGHT)  # fmt: skip
+    assert offset.side > KEEP_RIGHT  # 0.1 m to the right of the line: pass on the left
 
 
 def test_the_side_is_away_from_an_offset_oncoming_human() -> None:

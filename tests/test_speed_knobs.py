@@ -5,6 +5,7 @@
 from __future__ import annotations
 
 import dataclasses
+import math
 from pathlib import Path
 
 import pytest
@@ -78,31 +79,53 @@ def _longest_backing(path: Path, reverse_time: float) -> tuple[float, bool]:
     return longest * episode.dt, reached
 
 
-HEAD_ON = """world = "open"
+# Two people abreast, 0.7 m apart, walking down the robot's line at 0.7 m/s (social force):
+# their side evidence cancels exactly, so only the speed law answers them.
+PAIR = """world = "open"
 duration = 30.0
 controller = "snod"
 [[robots]]
 start = [0.0, 0.0]
 heading = 0.0
 goal = [12.0, 0.0]
-[[humans]]
-type = "social_force"
-start = [8.0, 0.0]
-waypoints = [[-12.0, 0.0]]
-speed = 0.7
-"""
+""" + "".join(
+    f'[[humans]]\ntype = "social_force"\nstart = [8.0, {y}]\nwaypoints = [[-12.0, {y}]]\n'
+    "speed = 0.7\n"
+    for y in (-0.35, 0.35)
+)
 
 
 @pytest.mark.parametrize("limit", [1.0, 2.0])
 def test_a_robot_retreating_before_a_person_walking_at_it_stops_after_its_budget(
     tmp_path: Path, limit: float
 ) -> None:
-    # A person walking down the robot's line at 0.7 m/s: without a budget the robot backs away
-    # before it, a period at a time, for the whole run, and never arrives; with one it backs
-    # off at most `limit` in a row, stands, and the person (social force) steps around it.
-    path = tmp_path / "head_on.toml"
-    path.write_text(HEAD_ON)
+    # Without a budget the robot backs away before them, a stretch at a time, for the whole run,
+    # and never arrives; with one it backs off at most `limit` in a row, stands, and they (social
+    # force) step around it.
+    path = tmp_path / "pair.toml"
+    path.write_text(PAIR)
     _, reached = _longest_backing(path, 0.0)
     assert not reached
     longest, reached = _longest_backing(path, limit)
     assert longest <= limit + 1e-9 and reached
+
+
+@pytest.mark.parametrize("controller", ["snod", "nod"])
+def test_a_person_met_exactly_head_on_is_passed_on_the_right(
+    tmp_path: Path, controller: str
+) -> None:
+    # One person walking exactly down the robot's line: the side evidence of both lanes is the
+    # same, and with no noise the opinion left z = 0 never (the robot backed away before the
+    # person for the whole run); the pedestrians' convention (`risk.KEEP_RIGHT`) decides.
+    path = tmp_path / "exact.toml"
+    path.write_text(PAIR.split("[[humans]]")[0] + '[[humans]]\ntype = "waypoints"\n'
+                    "start = [8.0, 0.0]\nwaypoints = [[-12.0, 0.0]]\nspeeds = [0.7]\n")  # fmt: skip
+    episode = Episode(load_scenario(str(path)), controller)
+    lowest, result = math.inf, None
+    episode.reset(0)
+    for _ in range(episode.periods(episode.duration)):
+        episode.advance(episode.decide())
+        lowest = min(lowest, float(episode.positions[0][1]))
+    result = episode.run().metrics["robots"][0]
+    assert result["reached_goal"] and result["collisions"]["human"] == 0
+    assert lowest < -0.3  # it swerved to its right

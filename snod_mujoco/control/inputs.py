@@ -38,7 +38,7 @@ from dataclasses import dataclass
 from typing import NamedTuple
 
 from snod_mujoco.control.backoff import BackOffBudget
-from snod_mujoco.control.risk import GAP_CAP, lane_room, mover_risk
+from snod_mujoco.control.risk import GAP_CAP, KEEP_RIGHT, lane_room, mover_risk
 from snod_mujoco.control.speed import SpeedParams, speed_factor, wall_cap
 from snod_mujoco.core.contracts import Observations
 from snod_mujoco.core.fields import check_ranges, param
@@ -186,6 +186,7 @@ def opinion_inputs(
                 t_goal,
                 left_room,
                 right_room,
+                KEEP_RIGHT,
             )
             evidence += m.risk * m.risk * m.side
             movers.append((rx, ry, vx, vy, r_sum[j]))

@@ -31,11 +31,14 @@ the CPA gaps, clipped to [0, GAP_CAP], of the robot driving toward its goal alon
 heading, because a spike is a swerve that returns to the goal line: judged by heading, running
 ahead of a crossing human looks safe until the robot turns back into it; judged by lane, the
 robot passes behind a crossing human that arrives first and in front of one that arrives late.
-A mover met exactly head-on, or crossing exactly on time, gives side_j = 0: the choice is then
-the opinion's own (the pitchfork breaks the tie). Walls and obstacles cap each lane's clearance
-by the room they leave it (`lane_room`): next to a wall, the lane on the wall's side has less
-room or none, so the evidence points away from the wall, and only while a mover is a risk
-(the walls alone never make a robot decide).
+A human that cuts both lanes alike (met exactly head-on, or crossing exactly on time) gives
+side_j = -KEEP_RIGHT: a nudge to keep right, the pedestrians' convention, since with no noise
+an opinion at z = 0 with b = 0 stays at 0 however attentive (the pitchfork needs a nudge); any
+asymmetry larger than the nudge still decides. Another robot met so gives 0: the robots'
+coupling (`[network]`) is what breaks their ties (the paper's Fig. 6). Walls and obstacles
+cap each lane's clearance by the room they leave it (`lane_room`): next to a wall, the lane on
+the wall's side has less room or none, so the evidence points away from the wall, and only
+while a mover is a risk (the walls alone never make a robot decide).
 
 The speed law built on the same CPA is `control.speed`.
 """
@@ -48,6 +51,7 @@ from typing import NamedTuple
 from snod_mujoco.core.segments import Segment, segment_distance, segments_cross
 
 GAP_CAP = 2.0  # [m]: clearance beyond which a mover no longer matters for the side
+KEEP_RIGHT = 0.05  # side evidence toward the right for a mover that cuts both lanes alike
 
 
 class MoverRisk(NamedTuple):
@@ -130,12 +134,15 @@ def mover_risk(
     t_goal: float = math.inf,
     left_room: float = GAP_CAP,
     right_room: float = GAP_CAP,
+    keep_right: float = 0.0,
 ) -> MoverRisk:
     """Risk and side evidence of a mover at r [m] (world frame, relative to the robot) with
     velocity v [m/s], for a robot heading `heading` [rad] at `speed` [m/s] whose goal lies
     along `goal_heading` [rad], `t_goal` [s] away at that speed (module docstring). `radius` is
     the sum of the two radii [m]. `left_room` and `right_room` [m] cap each lane's clearance:
-    the room the walls leave it (`lane_room`), GAP_CAP in the open."""
+    the room the walls leave it (`lane_room`), GAP_CAP in the open. `keep_right` is the side
+    evidence toward the right for a mover that cuts both lanes alike (KEEP_RIGHT for humans;
+    0 for robots, whose coupling is what breaks their ties)."""
     c, s = math.cos(heading), math.sin(heading)
     t, gap = cpa(rx, ry, vx - speed * c, vy - speed * s, radius, t_goal, vx, vy)
     cg, sg = math.cos(goal_heading), math.sin(goal_heading)
@@ -151,6 +158,11 @@ def mover_risk(
     dx, dy = -sg * shift, cg * shift
     left = _clear(rx - dx, ry - dy, wx, wy, radius, left_room, t_goal, vx, vy)
     right = _clear(rx + dx, ry + dy, wx, wy, radius, right_room, t_goal, vx, vy)
+    if keep_right and left == right and left < min(left_room, right_room):
+        # The mover cuts both lanes alike (met exactly head-on): no side buys room, and a
+        # noiseless opinion at z = 0 with b = 0 would stay there whatever its attention, while
+        # the speed law backed the robot away. Keep right, the pedestrians' convention.
+        return MoverRisk(risk, -keep_right)
     return MoverRisk(risk, (left - right) / GAP_CAP)
 
 
