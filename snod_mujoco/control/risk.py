@@ -31,14 +31,15 @@ the CPA gaps, clipped to [0, GAP_CAP], of the robot driving toward its goal alon
 heading, because a spike is a swerve that returns to the goal line: judged by heading, running
 ahead of a crossing human looks safe until the robot turns back into it; judged by lane, the
 robot passes behind a crossing human that arrives first and in front of one that arrives late.
-A human that cuts both lanes alike (met exactly head-on, or crossing exactly on time) gives
-side_j = -KEEP_RIGHT: a nudge to keep right, the pedestrians' convention, since with no noise
-an opinion at z = 0 with b = 0 stays at 0 however attentive (the pitchfork needs a nudge); any
-asymmetry larger than the nudge still decides. Another robot met so gives 0: the robots'
-coupling (`[network]`) is what breaks their ties (the paper's Fig. 6). Walls and obstacles
-cap each lane's clearance by the room they leave it (`lane_room`): next to a wall, the lane on
-the wall's side has less room or none, so the evidence points away from the wall, and only
-while a mover is a risk (the walls alone never make a robot decide).
+A human that leaves both lanes the same room, some but less than the lanes' own (met exactly
+head-on, or crossing exactly on time), gives side_j = -KEEP_RIGHT: a nudge to keep right, the
+pedestrians' convention, since with no noise an opinion at z = 0 with b = 0 stays at 0 however
+attentive (the pitchfork needs a nudge); any asymmetry larger than the nudge still decides.
+Another robot met so gives 0: the robots' coupling (`[network]`) is what breaks their ties (the
+paper's Fig. 6). Walls and obstacles cap each lane's clearance by the room they leave it
+(`lane_room`): next to a wall, the lane on the wall's side has less room or none, so the
+evidence points away from the wall, and only while a mover is a risk (the walls alone never
+make a robot decide).
 
 The speed law built on the same CPA is `control.speed`.
 """
@@ -158,10 +159,11 @@ def mover_risk(
     dx, dy = -sg * shift, cg * shift
     left = _clear(rx - dx, ry - dy, wx, wy, radius, left_room, t_goal, vx, vy)
     right = _clear(rx + dx, ry + dy, wx, wy, radius, right_room, t_goal, vx, vy)
-    if keep_right and left == right and left < min(left_room, right_room):
-        # The mover cuts both lanes alike (met exactly head-on): no side buys room, and a
+    if keep_right and left == right and 0.0 < left < min(left_room, right_room):
+        # The mover passes both lanes alike (met exactly head-on): no side buys room, and a
         # noiseless opinion at z = 0 with b = 0 would stay there whatever its attention, while
-        # the speed law backed the robot away. Keep right, the pedestrians' convention.
+        # the speed law backed the robot away. Keep right, the pedestrians' convention. (Both
+        # lanes blocked, gaps clipped at 0, is another tie: left as it was, evidence 0.)
         return MoverRisk(risk, -keep_right)
     return MoverRisk(risk, (left - right) / GAP_CAP)
 
