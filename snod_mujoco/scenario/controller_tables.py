@@ -18,7 +18,6 @@ every field, NOD's Ku as `nod_Ku`. `nod_Ku = 2.3` in `[controller_params]`, or i
 from __future__ import annotations
 
 import dataclasses
-import typing
 from collections.abc import Mapping
 from typing import Any, NamedTuple
 
@@ -31,7 +30,7 @@ from snod_mujoco.control import (
 )
 from snod_mujoco.core.errors import FieldError, InputError
 from snod_mujoco.core.fields import range_problem
-from snod_mujoco.scenario.tables import build, coerce
+from snod_mujoco.scenario.tables import build, coerce, hints
 
 # Old name -> (controller, field of its own parameters).
 LEGACY_FIELDS: dict[str, tuple[str, str]] = {"nod_Ku": ("nod", "Ku")}
@@ -96,10 +95,10 @@ def every_field() -> dict[str, tuple[Any, dataclasses.Field]]:
         for name, slot in controller_fields(cls).items():
             if name not in out:
                 owner = COMPONENTS[slot.owner] if slot.owner else cls.Params
-                out[name] = (typing.get_type_hints(owner)[name], slot.field)
+                out[name] = (hints(owner)[name], slot.field)
     for old, (controller, name) in LEGACY_FIELDS.items():
         field = controller_fields(controller_class(controller))[name].field
-        out[old] = (typing.get_type_hints(controller_class(controller).Params)[name], field)
+        out[old] = (hints(controller_class(controller).Params)[name], field)
     return out
 
 
@@ -163,7 +162,7 @@ def read_tables(data: Mapping[str, Any], controller: str, file: str) -> Controll
         if key in given:
             what = f"sets {target.controller}'s {key[1]}, as {given[key]} does: set it once"
             raise InputError(file, where, what)
-        hint = typing.get_type_hints(controller_class(target.controller).Params)[key[1]]
+        hint = hints(controller_class(target.controller).Params)[key[1]]
         value = coerce(value, hint, file, where)  # checked here: the name as written
         problem = range_problem(value, target.field.metadata)
         if problem is not None:

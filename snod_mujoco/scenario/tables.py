@@ -9,6 +9,7 @@ built into a dataclass, every problem an `InputError` naming the file and the do
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 import types
 import typing
@@ -69,10 +70,22 @@ def coerce(value: Any, tp: Any, file: str, where: str) -> Any:
     return value
 
 
+@functools.cache
+def hints(cls: type) -> dict[str, Any]:
+    """`typing.get_type_hints(cls)`, worked out once per class (do not change the dict): with
+    `from __future__ import annotations` every call compiles each annotation anew, which was
+    most of the cost of reading a scenario (a campaign draws thousands)."""
+    return typing.get_type_hints(cls)
+
+
+@functools.cache
+def _init_fields(cls: type) -> dict[str, dataclasses.Field]:
+    return {f.name: f for f in dataclasses.fields(cls) if f.init}
+
+
 def build(cls: type, table: Mapping[str, Any], file: str, where: str) -> Any:
     """Build dataclass `cls` from a TOML table, naming the field of any problem."""
-    hints = typing.get_type_hints(cls)
-    fields = {f.name: f for f in dataclasses.fields(cls) if f.init}
+    types_of, fields = hints(cls), _init_fields(cls)
     prefix = f"{where}." if where else ""
     for key in table:
         if key not in fields:
@@ -81,7 +94,7 @@ def build(cls: type, table: Mapping[str, Any], file: str, where: str) -> Any:
     kwargs = {}
     for name, f in fields.items():
         if name in table:
-            value = coerce(table[name], hints[name], file, prefix + name)
+            value = coerce(table[name], types_of[name], file, prefix + name)
             problem = range_problem(value, f.metadata)
             if problem is not None:
                 raise InputError(file, prefix + name, problem)
