@@ -336,19 +336,12 @@ def test_a_mujoco_episode_is_coarse_stepped_exactly_and_reruns_bit_identically(m
     assert d.mocap_pos[ids[0], 0] < 0.0  # the first walked past the robot's start line
 
 
-def test_the_peers_loop_moves_the_humans_as_the_mujoco_loop_does(mixed: str) -> None:
-    pytest.importorskip("navground.core")
+def humans_in_both_loops(sc) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The humans' positions (K, H, 2) [m] after each of the scenario's K control periods as
+    the MuJoCo loop posed them (mocap); navground HL's loop's humans at every physics step
+    (S + 1, H, 2) [m]; and the steps (K,) of that array the MuJoCo rows match."""
     from snod_mujoco.baselines.navground import simulate
 
-    # Robot-free for the humans: the one robot parks far off, seen by nobody.
-    text = MIXED.replace("[-6.0, 0.0]\nheading", "[-9.5, 1.5]\nheading").replace(
-        "goal = [6.0, 0.0]", "goal = [-9.0, 1.5]"
-    )
-    text = text.replace('type = "social_force"', 'type = "social_force"\nsees_robots = false')
-    text = text.replace('type = "orca"', 'type = "orca"\nsees_robots = false')
-    text = text.replace("sees_robots = false\nstart = [0.0, -1.5]", "start = [0.0, -1.5]")
-    Path(mixed).write_text(text)
-    sc = load_scenario(mixed)
     peer = simulate(sc, "navground_hl")
     log = Log()
     episode = Episode(sc)
@@ -360,9 +353,24 @@ def test_the_peers_loop_moves_the_humans_as_the_mujoco_loop_does(mixed: str) -> 
     )[:, ids, :2]
     # After period k the mocap holds the pose written before its last physics step.
     steps = np.arange(1, len(result.t) + 1) * sc.physics.substeps - 1
+    return mocap, peer.humans, steps
+
+
+def test_the_peers_loop_moves_the_humans_as_the_mujoco_loop_does(mixed: str) -> None:
+    pytest.importorskip("navground.core")
+
+    # Robot-free for the humans: the one robot parks far off, seen by nobody.
+    text = MIXED.replace("[-6.0, 0.0]\nheading", "[-9.5, 1.5]\nheading").replace(
+        "goal = [6.0, 0.0]", "goal = [-9.0, 1.5]"
+    )
+    text = text.replace('type = "social_force"', 'type = "social_force"\nsees_robots = false')
+    text = text.replace('type = "orca"', 'type = "orca"\nsees_robots = false')
+    text = text.replace("sees_robots = false\nstart = [0.0, -1.5]", "start = [0.0, -1.5]")
+    Path(mixed).write_text(text)
+    mocap, peer, steps = humans_in_both_loops(load_scenario(mixed))
     tolerance = 1e-12  # [m]: stated; they agree bit for bit
-    assert np.abs(mocap - peer.humans[steps]).max() <= tolerance
-    assert np.abs(np.diff(peer.humans[:, :3, 0], axis=0)).sum() > 5.0  # they did walk
+    assert np.abs(mocap - peer[steps]).max() <= tolerance
+    assert np.abs(np.diff(peer[:, :3, 0], axis=0)).sum() > 5.0  # they did walk
 
 
 @pytest.mark.parametrize(

@@ -11,7 +11,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from test_reactive_humans import Log, walk
+from test_reactive_humans import humans_in_both_loops, walk
 
 from snod_mujoco import cli
 from snod_mujoco.core.errors import FieldError
@@ -20,7 +20,6 @@ from snod_mujoco.humans.social_force import SocialForceType
 from snod_mujoco.humans.social_groups import group_force, groups
 from snod_mujoco.humans.twins import check_twin, reactive_twin
 from snod_mujoco.scenario.load import load_scenario
-from snod_mujoco.sim import Episode
 
 BETA = (4.0, 3.0, 1.0, math.pi / 2, 0.3)  # the paper's beta1, beta2, beta3, phi; gap [m]
 
@@ -172,24 +171,12 @@ sees_robots = false
 
 def test_the_peers_loop_moves_a_group_as_the_mujoco_loop_does(tmp_path: Path) -> None:
     pytest.importorskip("navground.core")
-    from snod_mujoco.baselines.navground import simulate
-
     path = tmp_path / "group.toml"
     path.write_text(GROUP)
-    sc = load_scenario(str(path))
-    peer = simulate(sc, "navground_hl")
-    log = Log()
-    episode = Episode(sc)
-    result = episode.run(observers=[log])
-    ids = episode.scene.human_mocap_ids
-    nq = episode.scene.model.nq
-    mocap = np.array(log.state)[:, nq : nq + 3 * episode.scene.model.nmocap].reshape(
-        len(result.t), -1, 3
-    )[:, ids, :2]
-    steps = np.arange(1, len(result.t) + 1) * sc.physics.substeps - 1
-    assert np.abs(mocap - peer.humans[steps]).max() <= 1e-12  # [m]: stated (bit for bit)
+    mocap, peer, steps = humans_in_both_loops(load_scenario(str(path)))
+    assert np.abs(mocap - peer[steps]).max() <= 1e-12  # [m]: stated (bit for bit)
     # The one behind caught up more than its slower speed alone would let it.
-    assert peer.humans[-1, 1, 0] - peer.humans[-1, 0, 0] > -1.0 + 0.3
+    assert peer[-1, 1, 0] - peer[-1, 0, 0] > -1.0 + 0.3
 
 
 BAD = {
