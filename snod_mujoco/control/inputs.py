@@ -165,7 +165,7 @@ def opinion_inputs(
             left_room, right_room = lane_room(xi, yi, tg, shift, reach, radius[i], seen)
         # Sum of the radii of robot i and each human [m], from the sensed centre and surface
         # distances.
-        r_sum = [a - c for a, c in zip(obs.rho[i], obs.rho_surface[i], strict=True)]
+        r_sum = obs.radius_sums(i)
         humans, h_vel = all_humans[i], all_vel[i]  # the humans robot i perceives
         for j, (x, y) in enumerate(humans):
             vx, vy = h_vel[j]

@@ -194,7 +194,7 @@ class MultiOptionController(OpinionController):
         u = [ui + ei for ui, ei in zip(u, urgency, strict=True)]
         cruise = self.task.cruise_speed
         for i in range(n):  # people standing in its way stop it short (`options.standing_cap`)
-            radii = [a - c for a, c in zip(obs.rho[i], obs.rho_surface[i], strict=True)]
+            radii = obs.radius_sums(i)
             (x, y), people, vel = obs.position[i], obs.human_position[i], obs.human_velocity[i]
             speed[i] = standing_cap(
                 speed[i], x, y, obs.heading[i], people, vel, radii, cruise, self._people_law

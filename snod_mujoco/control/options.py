@@ -168,7 +168,7 @@ def option_inputs(
             b.append([0.0] * k)
             scores.append([0.0] * k)
             continue
-        radii = [a - c for a, c in zip(obs.rho[i], obs.rho_surface[i], strict=True)]
+        radii = obs.radius_sums(i)
         people, vel = obs.human_position[i], obs.human_velocity[i]
         via = [math.hypot(cx - x, cy - y) + math.hypot(gx - cx, gy - cy) for cx, cy in centres]
         best = min(via)

@@ -80,6 +80,11 @@ class Observations(NamedTuple):
     radius: list[float]
     obstacles: list[list[tuple[float, float, float, float]]]
 
+    def radius_sums(self, i: int) -> list[float]:
+        """Robot i's radius plus each human's it perceives [m] (M_i,): centre distance less
+        surface distance."""
+        return [a - c for a, c in zip(self.rho[i], self.rho_surface[i], strict=True)]
+
 
 class Passage(NamedTuple):
     """A known way through: the opening between two points a and b (a door between its jambs,
